@@ -1,0 +1,70 @@
+//! The feasible law (6.15) of Lemma 6.1: the LMPC's fallback and the selectable baseline.
+//!
+//! v = G⁻¹(v^a + v^d), v^a = −c·s − Σλ_l(x_{l+2} − ξ_{l+2} − Δ̂_{l+2}) − f(x) + ξ̇_r,
+//! v^d = −k_s·χ̲⁻¹·sgn(s), u⁰ = sat(v). The saturation maps onto the admissible virtual-input
+//! set (the χ·v of (3.19) for boxes; see [`FollowerModel::saturate_virtual`] for the UAV).
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::model::FollowerModel;
+use crate::sliding::SlidingSurface;
+
+/// Gains of (6.15).
+#[derive(Debug, Clone)]
+pub struct FeasibleLaw {
+    pub model: FollowerModel,
+    pub surface: SlidingSurface,
+    pub c: f64,
+    pub k_s: f64,
+    pub u_min: Vec<f64>,
+    pub u_max: Vec<f64>,
+}
+
+/// What the estimator hands the controller at t_k.
+#[derive(Debug, Clone)]
+pub struct Reference<'a> {
+    pub xi: &'a DVector<f64>,
+    pub s_hat: &'a DMatrix<f64>,
+    pub delta: &'a DVector<f64>,
+}
+
+impl FeasibleLaw {
+    /// Saturated virtual input u⁰ for state x and leader estimate ξ (already propagated to the
+    /// instant of interest).
+    pub fn virtual_input(&self, x: &DVector<f64>, xi: &DVector<f64>, s_hat: &DMatrix<f64>, delta: &DVector<f64>) -> DVector<f64> {
+        let s = self.surface.s(x, xi, delta);
+        let xi_dot = s_hat * xi;
+        let drift = self.surface.drift(&self.model, x, xi, &xi_dot, delta);
+        let va = -&s * self.c - drift; // (6.15c)
+        let vd = s.map(|e| -self.k_s * sgn(e)); // (6.15d), χ̲ = I
+        let g = self.model.g(x.as_slice());
+        let v = g.clone().try_inverse().unwrap_or(g) * (va + vd); // (6.15b)
+        self.model.saturate_virtual(v.as_slice(), &self.u_min, &self.u_max) // (6.15a)
+    }
+
+    /// The law's closed-loop prediction over `steps` periods of `dt` (for assumed trajectories):
+    /// virtual inputs and states at the period boundaries.
+    pub fn rollout(&self, x0: &DVector<f64>, r: &Reference<'_>, dt: f64, steps: usize, substeps: usize) -> (Vec<DVector<f64>>, Vec<DVector<f64>>) {
+        let phi = (r.s_hat * dt).exp();
+        let (mut x, mut xi) = (x0.clone(), r.xi.clone());
+        let (mut xs, mut vs) = (vec![x.clone()], Vec::with_capacity(steps));
+        for _ in 0..steps {
+            let v = self.virtual_input(&x, &xi, r.s_hat, r.delta);
+            x = crate::mpc::propagate(&self.model, &x, v.as_slice(), dt, substeps);
+            xi = &phi * xi;
+            xs.push(x.clone());
+            vs.push(v);
+        }
+        (vs, xs)
+    }
+}
+
+fn sgn(e: f64) -> f64 {
+    if e > 0.0 {
+        1.0
+    } else if e < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}

@@ -1,0 +1,133 @@
+//! The communication digraph of Section 2.1.2 and its edge list.
+
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+
+use crate::scenario::GraphSpec;
+
+/// A directed edge `from → to`. Agents count from 1; `from = 0` is the leader (a pinning edge).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub struct Edge {
+    pub from: usize,
+    pub to: usize,
+}
+
+impl Edge {
+    pub fn is_pinning(&self) -> bool {
+        self.from == 0
+    }
+}
+
+/// Nominal weights a_ij, b_i.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Graph {
+    pub adjacency: DMatrix<f64>,
+    pub pinning: Vec<f64>,
+}
+
+impl Graph {
+    pub fn from_spec(spec: &GraphSpec) -> Self {
+        let m = spec.pinning.len();
+        Graph { adjacency: DMatrix::from_fn(m, m, |i, j| spec.adjacency[i][j]), pinning: spec.pinning.clone() }
+    }
+
+    pub fn m(&self) -> usize {
+        self.pinning.len()
+    }
+
+    /// Every edge with a positive nominal weight, ordered by receiver, pinning edge first, then by sender.
+    /// This order indexes the link-weight vectors on the wire.
+    pub fn edges(&self) -> Vec<Edge> {
+        let mut out = Vec::new();
+        for i in 0..self.m() {
+            if self.pinning[i] > 0.0 {
+                out.push(Edge { from: 0, to: i + 1 });
+            }
+            for j in 0..self.m() {
+                if self.adjacency[(i, j)] > 0.0 {
+                    out.push(Edge { from: j + 1, to: i + 1 });
+                }
+            }
+        }
+        out
+    }
+
+    /// Nominal weight of an edge (0 when absent).
+    pub fn weight(&self, e: Edge) -> f64 {
+        match e.from {
+            0 => self.pinning[e.to - 1],
+            j => self.adjacency[(e.to - 1, j - 1)],
+        }
+    }
+
+    /// In-neighbours of agent `i` (1-based), in ascending order.
+    pub fn in_neighbours(&self, i: usize) -> Vec<usize> {
+        (0..self.m()).filter(|&j| self.adjacency[(i - 1, j)] > 0.0).map(|j| j + 1).collect()
+    }
+
+    /// Out-neighbours of agent `j` (1-based).
+    pub fn out_neighbours(&self, j: usize) -> Vec<usize> {
+        (0..self.m()).filter(|&i| self.adjacency[(i, j - 1)] > 0.0).map(|i| i + 1).collect()
+    }
+
+    /// Agents with no directed path from the leader (Assumption 6.4 asks for none).
+    pub fn unreachable_from_leader(&self) -> Vec<usize> {
+        let m = self.m();
+        let mut seen: Vec<bool> = self.pinning.iter().map(|b| *b > 0.0).collect();
+        let mut changed = true;
+        while changed {
+            changed = false;
+            for i in 0..m {
+                if !seen[i] && (0..m).any(|j| seen[j] && self.adjacency[(i, j)] > 0.0) {
+                    seen[i] = true;
+                    changed = true;
+                }
+            }
+        }
+        (0..m).filter(|&i| !seen[i]).map(|i| i + 1).collect()
+    }
+
+    /// L + B (Section 2.1.2, Lemma 2.5) for the given weights.
+    pub fn laplacian_plus_pinning(&self) -> DMatrix<f64> {
+        let m = self.m();
+        let mut l = -self.adjacency.clone();
+        for i in 0..m {
+            l[(i, i)] = self.adjacency.row(i).sum() + self.pinning[i];
+        }
+        l
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ch6() -> Graph {
+        Graph::from_spec(&GraphSpec {
+            adjacency: vec![
+                vec![0.0, 0.0, 0.0, 0.0, 0.0],
+                vec![1.0, 0.0, 0.0, 0.0, 0.0],
+                vec![1.0, 0.0, 0.0, 0.0, 0.0],
+                vec![0.0, 1.0, 1.0, 0.0, 0.0],
+                vec![0.0, 0.0, 1.0, 1.0, 0.0],
+            ],
+            pinning: vec![1.0, 0.0, 0.0, 0.0, 0.0],
+        })
+    }
+
+    #[test]
+    fn edges_of_684() {
+        let g = ch6();
+        let e: Vec<(usize, usize)> = g.edges().iter().map(|e| (e.from, e.to)).collect();
+        assert_eq!(e, vec![(0, 1), (1, 2), (1, 3), (2, 4), (3, 4), (3, 5), (4, 5)]);
+        assert_eq!(g.in_neighbours(5), vec![3, 4]);
+        assert!(g.unreachable_from_leader().is_empty());
+    }
+
+    #[test]
+    fn finds_unreachable_agents() {
+        let mut g = ch6();
+        g.adjacency[(2, 0)] = 0.0; // cut 1 → 3; 3 and (through 3 only) nobody else is lost: 5 still hears 4.
+        assert_eq!(g.unreachable_from_leader(), vec![3]);
+    }
+}

@@ -1,0 +1,172 @@
+//! Condensing of the prediction (6.14c)-(6.14f) and the cost (6.14a) into ½VᵀPV + qᵀV + const.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::propagate;
+use crate::fallback::Reference;
+use crate::model::FollowerModel;
+use crate::scenario::ControllerSpec;
+use crate::sliding::SlidingSurface;
+
+/// Central-difference step for the sensitivities of the RK4 sub-step map.
+const FD_STEP: f64 = 1e-6;
+
+/// Fixed data of the condensed problem.
+#[derive(Debug, Clone)]
+pub struct Condensed {
+    pub horizon: usize,
+    pub quadrature: usize,
+    delta: f64,
+    q: DMatrix<f64>,
+    rv: DMatrix<f64>,
+    v_ref: DVector<f64>,
+    surface: SlidingSurface,
+    /// (A, B) of the sub-step map when the model is linear in (x, v) (the UAV): computed once.
+    linear: Option<(DMatrix<f64>, DMatrix<f64>)>,
+}
+
+/// The condensed program of one instant.
+#[derive(Debug, Clone)]
+pub struct QpData {
+    /// Hessian P (full, symmetric), nV × nV.
+    pub p: DMatrix<f64>,
+    pub q: DVector<f64>,
+    pub constant: f64,
+}
+
+impl QpData {
+    /// ½VᵀPV + qᵀV + const: the predicted cost (6.14a) of inputs V under the linearised prediction.
+    pub fn cost_of(&self, v: &[f64]) -> f64 {
+        let v = DVector::from_column_slice(v);
+        0.5 * v.dot(&(&self.p * &v)) + self.q.dot(&v) + self.constant
+    }
+}
+
+impl Condensed {
+    pub fn new(model: &FollowerModel, spec: &ControllerSpec, horizon: usize, delta: f64) -> Self {
+        let quadrature = spec.quadrature.max(1) as usize;
+        let (rv, v_ref) = model.virtual_input_weight(&spec.r);
+        let q = DMatrix::from_diagonal(&DVector::from_column_slice(&spec.q));
+        let surface = SlidingSurface::new(model, &spec.lambda);
+        let mut c = Condensed { horizon, quadrature, delta, q, rv, v_ref, surface, linear: None };
+        if matches!(model.spec, crate::scenario::ModelSpec::Uav { .. }) {
+            let x = DVector::zeros(model.nx());
+            let v = DVector::zeros(model.n());
+            c.linear = Some(c.jacobians(model, &x, &v));
+        }
+        c
+    }
+
+    fn h(&self) -> f64 {
+        self.delta / self.quadrature as f64
+    }
+
+    /// ∂F/∂x, ∂F/∂v of the sub-step map F(x, v) = RK4 over h, by central differences.
+    fn jacobians(&self, model: &FollowerModel, x: &DVector<f64>, v: &DVector<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
+        let (nx, n, h) = (model.nx(), model.n(), self.h());
+        let mut a = DMatrix::zeros(nx, nx);
+        let mut b = DMatrix::zeros(nx, n);
+        for j in 0..nx {
+            let (mut xp, mut xm) = (x.clone(), x.clone());
+            xp[j] += FD_STEP;
+            xm[j] -= FD_STEP;
+            let d = (propagate(model, &xp, v.as_slice(), h, 1) - propagate(model, &xm, v.as_slice(), h, 1)) / (2.0 * FD_STEP);
+            a.set_column(j, &d);
+        }
+        for j in 0..n {
+            let (mut vp, mut vm) = (v.clone(), v.clone());
+            vp[j] += FD_STEP;
+            vm[j] -= FD_STEP;
+            let d = (propagate(model, x, vp.as_slice(), h, 1) - propagate(model, x, vm.as_slice(), h, 1)) / (2.0 * FD_STEP);
+            b.set_column(j, &d);
+        }
+        (a, b)
+    }
+
+    /// Leader prediction (6.14d) at every sub-step point, from ξ̂_i (6.14f).
+    fn leader_points(&self, r: &Reference<'_>) -> Vec<DVector<f64>> {
+        let phi = (r.s_hat * self.h()).exp();
+        let mut out = Vec::with_capacity(self.horizon * self.quadrature + 1);
+        out.push(r.xi.clone());
+        for p in 0..self.horizon * self.quadrature {
+            let next = &phi * &out[p];
+            out.push(next);
+        }
+        out
+    }
+
+    /// Trapezoid weight of sub-step point p of P.
+    fn weight(&self, p: usize) -> f64 {
+        let last = self.horizon * self.quadrature;
+        if p == 0 || p == last {
+            self.h() / 2.0
+        } else {
+            self.h()
+        }
+    }
+
+    /// Builds the condensed program linearised along `nominal` (one virtual input per period).
+    pub fn build(&self, model: &FollowerModel, x0: &DVector<f64>, r: &Reference<'_>, nominal: &[DVector<f64>]) -> QpData {
+        let (nx, n) = (model.nx(), model.n());
+        let nv = n * self.horizon;
+        let xi = self.leader_points(r);
+        let vbar = DVector::from_iterator(nv, nominal.iter().flat_map(|v| v.iter().copied()));
+        let mut hess = DMatrix::zeros(nv, nv);
+        let mut grad = DVector::zeros(nv);
+        let mut constant = 0.0;
+        let mut xbar = x0.clone();
+        let mut sens = DMatrix::zeros(nx, nv);
+        for p in 0..=self.horizon * self.quadrature {
+            // s_p = M_p V + m_p with M_p = C S_p, m_p = C(x̄_p − ξ_p − Δ̂) − M_p V̄.
+            let mp = &self.surface.c * &sens;
+            let m0 = self.surface.s(&xbar, &xi[p], r.delta) - &mp * &vbar;
+            let w = self.weight(p);
+            let qm = &self.q * &mp;
+            hess += mp.transpose() * &qm * w;
+            grad += qm.transpose() * &m0 * w;
+            constant += w * m0.dot(&(&self.q * &m0));
+            if p == self.horizon * self.quadrature {
+                break;
+            }
+            let k = p / self.quadrature;
+            let vk = &nominal[k];
+            let (a, b) = match &self.linear {
+                Some(ab) => ab.clone(),
+                None => self.jacobians(model, &xbar, vk),
+            };
+            sens = &a * &sens;
+            let mut block = sens.columns_mut(k * n, n);
+            block += &b;
+            xbar = propagate(model, &xbar, vk.as_slice(), self.h(), 1);
+        }
+        for k in 0..self.horizon {
+            let mut blk = hess.view_mut((k * n, k * n), (n, n));
+            blk += &self.rv * self.delta;
+            let g = &self.rv * &self.v_ref * self.delta;
+            let mut gk = grad.rows_mut(k * n, n);
+            gk -= g;
+            constant += self.delta * self.v_ref.dot(&(&self.rv * &self.v_ref));
+        }
+        QpData { p: hess * 2.0, q: grad * 2.0, constant }
+    }
+
+    /// Cost (6.14a) of a plan under the nonlinear prediction (used for the feasible law's plan).
+    pub fn plan_cost(&self, model: &FollowerModel, surface: &SlidingSurface, plan: &[DVector<f64>], x0: &DVector<f64>, r: &Reference<'_>) -> f64 {
+        let xi = self.leader_points(r);
+        let mut x = x0.clone();
+        let mut cost = 0.0;
+        for p in 0..=self.horizon * self.quadrature {
+            let s = surface.s(&x, &xi[p], r.delta);
+            cost += self.weight(p) * s.dot(&(&self.q * &s));
+            if p == self.horizon * self.quadrature {
+                break;
+            }
+            x = propagate(model, &x, plan[p / self.quadrature].as_slice(), self.h(), 1);
+        }
+        for v in plan {
+            let e = v - &self.v_ref;
+            cost += self.delta * e.dot(&(&self.rv * &e));
+        }
+        cost
+    }
+}

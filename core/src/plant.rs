@@ -1,0 +1,44 @@
+//! The world's plant: every follower integrated with RK4 at `world_dt`, inputs held over a tick.
+
+use nalgebra::DVector;
+
+use crate::integrate::rk4_step;
+use crate::model::FollowerModel;
+use crate::scenario::Scenario;
+
+/// All followers' true states.
+#[derive(Debug, Clone)]
+pub struct Plant {
+    pub models: Vec<FollowerModel>,
+    pub states: Vec<DVector<f64>>,
+    world_dt: f64,
+    steps_per_tick: u64,
+    /// States that went non-finite and were frozen (checkpoint counter).
+    pub non_finite_states: u64,
+}
+
+impl Plant {
+    pub fn new(scenario: &Scenario) -> Self {
+        Plant {
+            models: scenario.agents.iter().map(|a| FollowerModel::new(a.model)).collect(),
+            states: scenario.agents.iter().map(|a| DVector::from_column_slice(&a.x0)).collect(),
+            world_dt: scenario.timing.world_dt,
+            steps_per_tick: scenario.world_steps_per_tick().max(1),
+            non_finite_states: 0,
+        }
+    }
+
+    /// Integrates agent `i` (0-based) over one communication tick with applied input `u` held.
+    pub fn advance_agent(&mut self, i: usize, u: &[f64]) {
+        let model = self.models[i];
+        let mut x = self.states[i].clone();
+        for _ in 0..self.steps_per_tick {
+            x = rk4_step(&x, self.world_dt, |z| model.rhs_applied(z.as_slice(), u));
+        }
+        if x.iter().all(|v| v.is_finite()) {
+            self.states[i] = x;
+        } else {
+            self.non_finite_states += 1;
+        }
+    }
+}

@@ -1,0 +1,77 @@
+//! Typed, strict scenario files (`configs/*.toml`).
+//!
+//! Every table denies unknown keys; [`Scenario::validate`] names the field path and the bad value.
+//! Command-line overrides (`--set path=value`) are applied to the TOML tree before typing, so they
+//! are checked exactly like the file.
+
+mod overrides;
+mod types;
+mod validate;
+
+pub use overrides::apply_override;
+pub use types::*;
+
+use thiserror::Error;
+
+/// What can be wrong with a scenario.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ScenarioError {
+    #[error("cannot parse scenario: {0}")]
+    Parse(String),
+    #[error("invalid scenario field `{field}` = {value}: {reason}")]
+    Invalid { field: String, value: String, reason: String },
+    #[error("bad override `{0}`: {1}")]
+    Override(String, String),
+}
+
+impl ScenarioError {
+    pub(crate) fn invalid(field: impl Into<String>, value: impl std::fmt::Debug, reason: impl Into<String>) -> Self {
+        ScenarioError::Invalid { field: field.into(), value: format!("{value:?}"), reason: reason.into() }
+    }
+}
+
+impl Scenario {
+    /// Parses TOML text, applies `path=value` overrides in order, types and validates the result.
+    pub fn from_toml_str(text: &str, overrides: &[(String, String)]) -> Result<Scenario, ScenarioError> {
+        let mut tree: toml::Value = toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+        for (path, value) in overrides {
+            apply_override(&mut tree, path, value)?;
+        }
+        let scenario: Scenario = tree.try_into().map_err(|e: toml::de::Error| ScenarioError::Parse(e.to_string()))?;
+        scenario.validate()?;
+        Ok(scenario)
+    }
+
+    /// The fully resolved scenario as TOML (what `summary.json` and the child processes receive).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_else(|e| format!("# cannot serialise scenario: {e}\n"))
+    }
+
+    /// Number of followers M.
+    pub fn n_agents(&self) -> usize {
+        self.agents.len()
+    }
+
+    /// Number of communication ticks in the run; ticks are numbered `0..=ticks()`.
+    pub fn ticks(&self) -> u64 {
+        (self.duration / self.timing.comm_dt).round() as u64
+    }
+
+    /// Communication ticks per MPC period δ.
+    pub fn ticks_per_mpc(&self) -> u64 {
+        (self.timing.mpc_dt / self.timing.comm_dt).round() as u64
+    }
+
+    /// World RK4 steps per communication tick.
+    pub fn world_steps_per_tick(&self) -> u64 {
+        (self.timing.comm_dt / self.timing.world_dt).round() as u64
+    }
+
+    /// Simulated time of tick `k`.
+    pub fn tick_time(&self, k: u64) -> f64 {
+        k as f64 * self.timing.comm_dt
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,250 @@
+//! Checks that run before any process starts. Every error names the field path and the value.
+
+use super::{ModelSpec, Scenario, ScenarioError};
+use crate::graph::Graph;
+use crate::model::FollowerModel;
+
+type Check = Result<(), ScenarioError>;
+
+fn positive(field: &str, v: f64) -> Check {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(ScenarioError::invalid(field, v, "must be a finite number > 0"))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Check {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(ScenarioError::invalid(field, v, "must be a finite number ≥ 0"))
+    }
+}
+
+fn finite_vec(field: &str, v: &[f64], len: usize) -> Check {
+    if v.len() != len {
+        return Err(ScenarioError::invalid(field, v, format!("must have length {len}, has {}", v.len())));
+    }
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(i) => Err(ScenarioError::invalid(format!("{field}[{i}]"), v[i], "must be finite")),
+        None => Ok(()),
+    }
+}
+
+fn square(field: &str, rows: &[Vec<f64>], n: usize) -> Check {
+    if rows.len() != n {
+        return Err(ScenarioError::invalid(field, rows.len(), format!("must have {n} rows")));
+    }
+    for (i, r) in rows.iter().enumerate() {
+        finite_vec(&format!("{field}[{i}]"), r, n)?;
+    }
+    Ok(())
+}
+
+/// Whether `k` is (numerically) a positive integer multiple ratio a/b.
+fn multiple(a: f64, b: f64) -> bool {
+    let r = a / b;
+    r >= 1.0 - 1e-9 && (r - r.round()).abs() < 1e-6
+}
+
+impl Scenario {
+    /// Validates every table; the first problem found is returned.
+    pub fn validate(&self) -> Check {
+        if self.name.is_empty() || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
+            return Err(ScenarioError::invalid("name", &self.name, "must be non-empty ASCII letters, digits, '-' or '_'"));
+        }
+        positive("duration", self.duration)?;
+        self.validate_timing()?;
+        if self.agents.is_empty() {
+            return Err(ScenarioError::invalid("agents", 0, "needs at least one follower"));
+        }
+        let nx = self.leader.xi0.len();
+        if nx == 0 {
+            return Err(ScenarioError::invalid("leader.xi0", &self.leader.xi0, "must not be empty"));
+        }
+        finite_vec("leader.xi0", &self.leader.xi0, nx)?;
+        square("leader.s0", &self.leader.s0, nx)?;
+        for (i, a) in self.agents.iter().enumerate() {
+            self.validate_agent(i, a, nx)?;
+        }
+        self.validate_graph()?;
+        self.validate_links()?;
+        self.validate_observer(nx)?;
+        self.validate_controller()
+    }
+
+    fn validate_timing(&self) -> Check {
+        let t = &self.timing;
+        positive("timing.world_dt", t.world_dt)?;
+        positive("timing.comm_dt", t.comm_dt)?;
+        positive("timing.mpc_dt", t.mpc_dt)?;
+        positive("timing.tick_deadline", t.tick_deadline)?;
+        if !multiple(t.comm_dt, t.world_dt) {
+            return Err(ScenarioError::invalid("timing.comm_dt", t.comm_dt, format!("must be a whole multiple of timing.world_dt = {}", t.world_dt)));
+        }
+        if !multiple(t.mpc_dt, t.comm_dt) {
+            return Err(ScenarioError::invalid("timing.mpc_dt", t.mpc_dt, format!("must be a whole multiple of timing.comm_dt = {}", t.comm_dt)));
+        }
+        Ok(())
+    }
+
+    fn validate_agent(&self, i: usize, a: &super::AgentSpec, nx: usize) -> Check {
+        let p = format!("agents[{i}]");
+        if let ModelSpec::Uav { mass, gravity } = a.model {
+            positive(&format!("{p}.model.mass"), mass)?;
+            positive(&format!("{p}.model.gravity"), gravity)?;
+        }
+        let m = FollowerModel::new(a.model);
+        if m.nx() != nx {
+            return Err(ScenarioError::invalid(
+                format!("{p}.model"),
+                a.model,
+                format!("has state dimension {} but the leader's xi0 has {nx}", m.nx()),
+            ));
+        }
+        finite_vec(&format!("{p}.x0"), &a.x0, nx)?;
+        finite_vec(&format!("{p}.displacement"), &a.displacement, nx)?;
+        finite_vec(&format!("{p}.u_min"), &a.u_min, m.nu())?;
+        finite_vec(&format!("{p}.u_max"), &a.u_max, m.nu())?;
+        for c in 0..m.nu() {
+            if a.u_min[c] >= a.u_max[c] {
+                return Err(ScenarioError::invalid(format!("{p}.u_min[{c}]"), a.u_min[c], format!("must be below u_max[{c}] = {}", a.u_max[c])));
+            }
+        }
+        if let ModelSpec::Uav { mass, gravity } = a.model {
+            if mass * gravity + a.u_min[0] <= 0.0 {
+                return Err(ScenarioError::invalid(format!("{p}.u_min[0]"), a.u_min[0], "thrust m·g + u_F,min must stay positive"));
+            }
+            for c in 1..3 {
+                if a.u_min[c] >= 0.0 || a.u_max[c] <= 0.0 || a.u_max[c].max(-a.u_min[c]) >= std::f64::consts::FRAC_PI_2 {
+                    return Err(ScenarioError::invalid(format!("{p}.u_max[{c}]"), a.u_max[c], "tilt bounds must contain 0 and stay within ±π/2"));
+                }
+            }
+            if a.u_min[3] > 0.0 || a.u_max[3] < 0.0 {
+                return Err(ScenarioError::invalid(format!("{p}.u_min[3]"), a.u_min[3], "yaw bounds must contain ψ = 0"));
+            }
+        } else if a.u_min[0] > 0.0 || a.u_max[0] < 0.0 {
+            return Err(ScenarioError::invalid(format!("{p}.u_min"), &a.u_min, "bounds must contain 0 (3.19)"));
+        }
+        Ok(())
+    }
+
+    fn validate_graph(&self) -> Check {
+        let m = self.n_agents();
+        let g = &self.graph;
+        if g.adjacency.len() != m {
+            return Err(ScenarioError::invalid("graph.adjacency", g.adjacency.len(), format!("must have {m} rows, one per agent")));
+        }
+        for (i, row) in g.adjacency.iter().enumerate() {
+            finite_vec(&format!("graph.adjacency[{i}]"), row, m)?;
+            for (j, w) in row.iter().enumerate() {
+                non_negative(&format!("graph.adjacency[{i}][{j}]"), *w)?;
+                if i == j && *w != 0.0 {
+                    return Err(ScenarioError::invalid(format!("graph.adjacency[{i}][{i}]"), *w, "self-loops are not allowed"));
+                }
+            }
+        }
+        finite_vec("graph.pinning", &g.pinning, m)?;
+        for (i, b) in g.pinning.iter().enumerate() {
+            non_negative(&format!("graph.pinning[{i}]"), *b)?;
+        }
+        let lost = Graph::from_spec(g).unreachable_from_leader();
+        if !lost.is_empty() {
+            return Err(ScenarioError::invalid("graph", &lost, "these agents have no directed path from the leader (Assumption 6.4)"));
+        }
+        Ok(())
+    }
+
+    fn validate_links(&self) -> Check {
+        let graph = Graph::from_spec(&self.graph);
+        let edges = graph.edges();
+        for (k, f) in self.links.faults.iter().enumerate() {
+            let p = format!("links.faults[{k}]");
+            let e = crate::graph::Edge { from: f.edge[0], to: f.edge[1] };
+            if !edges.contains(&e) {
+                return Err(ScenarioError::invalid(format!("{p}.edge"), f.edge, "is not an edge of the graph (from 0 = leader; agents count from 1)"));
+            }
+            if self.links.faults[..k].iter().any(|g| g.edge == f.edge) {
+                return Err(ScenarioError::invalid(format!("{p}.edge"), f.edge, "is listed twice"));
+            }
+            for (name, v) in [("amplitude", f.amplitude), ("omega", f.omega), ("phase", f.phase), ("bias", f.bias)] {
+                if !v.is_finite() {
+                    return Err(ScenarioError::invalid(format!("{p}.{name}"), v, "must be finite"));
+                }
+            }
+            positive(&format!("{p}.rand_interval"), f.rand_interval)?;
+            // Assumption 6.2: the faulty weight keeps the sign of the nominal one.
+            let worst = graph.weight(e) + f.bias - f.amplitude.abs();
+            if worst <= 0.0 {
+                return Err(ScenarioError::invalid(format!("{p}.amplitude"), f.amplitude, format!("weight could reach {worst} ≤ 0 and change sign (Assumption 6.2)")));
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_observer(&self, nx: usize) -> Check {
+        let o = &self.observer;
+        positive("observer.c_xi", o.c_xi)?;
+        if !(o.c_s0 >= 1.0 && o.c_s0.is_finite()) {
+            return Err(ScenarioError::invalid("observer.c_s0", o.c_s0, "must be ≥ 1 (6.8)"));
+        }
+        if !(o.c_delta0 >= 1.0 && o.c_delta0.is_finite()) {
+            return Err(ScenarioError::invalid("observer.c_delta0", o.c_delta0, "must be ≥ 1 (6.11)"));
+        }
+        if let Some(v) = &o.xi_hat0 {
+            finite_vec("observer.xi_hat0", v, nx)?;
+        }
+        if let Some(v) = &o.delta_hat0 {
+            finite_vec("observer.delta_hat0", v, nx)?;
+        }
+        if let Some(s) = &o.s_hat0 {
+            square("observer.s_hat0", s, nx)?;
+        }
+        if o.substeps == 0 {
+            return Err(ScenarioError::invalid("observer.substeps", o.substeps, "must be ≥ 1"));
+        }
+        Ok(())
+    }
+
+    fn validate_controller(&self) -> Check {
+        let c = &self.controller;
+        let model = FollowerModel::new(self.agents[0].model);
+        positive("controller.horizon", c.horizon)?;
+        if c.horizon < self.timing.mpc_dt - 1e-12 {
+            return Err(ScenarioError::invalid("controller.horizon", c.horizon, format!("T must be ≥ δ = timing.mpc_dt = {}", self.timing.mpc_dt)));
+        }
+        if !multiple(c.horizon, self.timing.mpc_dt) {
+            return Err(ScenarioError::invalid("controller.horizon", c.horizon, "must be a whole multiple of timing.mpc_dt"));
+        }
+        positive("controller.c", c.c)?;
+        non_negative("controller.k_s", c.k_s)?;
+        for (i, a) in self.agents.iter().enumerate() {
+            let m = FollowerModel::new(a.model);
+            if (m.n(), m.r(), m.nu()) != (model.n(), model.r(), model.nu()) {
+                return Err(ScenarioError::invalid(format!("agents[{i}].model"), a.model, "all agents share one controller table, so their dimensions must match"));
+            }
+        }
+        finite_vec("controller.lambda", &c.lambda, model.r() - 1)?;
+        for (i, l) in c.lambda.iter().enumerate() {
+            positive(&format!("controller.lambda[{i}]"), *l)?;
+        }
+        finite_vec("controller.q", &c.q, model.n())?;
+        for (i, q) in c.q.iter().enumerate() {
+            positive(&format!("controller.q[{i}]"), *q)?;
+        }
+        finite_vec("controller.r", &c.r, model.nu())?;
+        for (i, r) in c.r.iter().enumerate() {
+            non_negative(&format!("controller.r[{i}]"), *r)?;
+        }
+        if c.quadrature == 0 {
+            return Err(ScenarioError::invalid("controller.quadrature", c.quadrature, "must be ≥ 1"));
+        }
+        positive("controller.solver.tol", c.solver.tol)?;
+        positive("controller.solver.time_limit", c.solver.time_limit)?;
+        if c.solver.max_iter == 0 {
+            return Err(ScenarioError::invalid("controller.solver.max_iter", 0, "must be ≥ 1"));
+        }
+        Ok(())
+    }
+}
