@@ -91,6 +91,23 @@ impl FollowerModel {
         dx
     }
 
+    /// ẋ for a virtual input v, written into `out` without allocating (the world's hot path).
+    pub fn rhs_virtual_into(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
+        let (n, r) = (self.n(), self.r());
+        out[..(r - 1) * n].copy_from_slice(&x[n..r * n]);
+        let top = &mut out[(r - 1) * n..r * n];
+        match self.spec {
+            ModelSpec::Uav { gravity, .. } => {
+                top.copy_from_slice(&v[..3]);
+                top[2] -= gravity;
+            }
+            _ => {
+                let f = self.f(x);
+                top[0] = f[0] + v[0];
+            }
+        }
+    }
+
     /// ẋ for an applied input u (what the world integrates).
     pub fn rhs_applied(&self, x: &[f64], u: &[f64]) -> DVector<f64> {
         let v = self.to_virtual(u);

@@ -7,7 +7,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::integrate::rk4_step;
+use crate::integrate::{rk4_in_place, Rk4Work};
 use crate::scenario::SampleHold;
 
 /// ξ̂_i, Ŝ_i, Δ̂_i and the adaptive gains c_S, c_Δ.
@@ -55,12 +55,32 @@ pub fn matrix_from_row_major(nx: usize, data: &[f64]) -> DMatrix<f64> {
     DMatrix::from_row_slice(nx, nx, data)
 }
 
-/// Everything the right-hand side needs, with neighbour ξ̂ values on the half-step grid.
-struct TickInputs {
-    weights: Vec<f64>,
-    xi_grid: Vec<Vec<DVector<f64>>>,
-    s: Vec<DMatrix<f64>>,
-    delta_target: Vec<DVector<f64>>,
+/// exp(A·τ): a Taylor series when ‖Aτ‖₁ is small (every observer half-step), nalgebra otherwise.
+pub fn expm_scaled(a: &DMatrix<f64>, tau: f64) -> DMatrix<f64> {
+    let at = a * tau;
+    if at.lp_norm(1) > 0.05 {
+        return at.exp();
+    }
+    let n = a.nrows();
+    let mut sum = DMatrix::identity(n, n);
+    let mut term = DMatrix::identity(n, n);
+    for k in 1..=8 {
+        term = &term * &at / k as f64;
+        sum += &term;
+    }
+    sum
+}
+
+/// The consensus terms of one tick, aggregated: Σ_k w_k (X − X_k) = W·X − Σ_k w_k X_k, so the
+/// right-hand side needs the total weight W and the weighted sums only.
+struct TickSums {
+    w: f64,
+    /// Σ w_k ξ̂_k(τ) on the half-step grid τ = g·h/2, g = 0..=2·steps, flattened (nx per point).
+    xi_grid: Vec<f64>,
+    /// Σ w_k Ŝ_k, column-major.
+    s: Vec<f64>,
+    /// Σ w_k (Δ̂_k + Δ_ik).
+    delta: Vec<f64>,
 }
 
 impl Observer {
@@ -73,110 +93,120 @@ impl Observer {
         let nx = self.nx();
         let steps = self.substeps.max(1) as usize;
         let h = dt / steps as f64;
-        let inputs = self.tick_inputs(h, steps, neighbours, pin);
+        let sums = self.tick_sums(h, steps, neighbours, pin);
         let mut z = self.pack();
+        let mut work = Rk4Work::default();
+        let c_xi = self.c_xi;
         for k in 0..steps {
-            let c_xi = self.c_xi;
-            // RK4 stages at τ = k·h, k·h + h/2 (twice), (k+1)·h: grid indices 2k, 2k+1, 2k+2.
-            let mut stage = 0usize;
-            z = rk4_step(&z, h, |z| {
-                let g = 2 * k + [0, 1, 1, 2][stage.min(3)];
-                stage += 1;
-                rhs(nx, c_xi, z, &inputs, g)
-            });
+            // RK4 stages at τ = k·h, k·h + h/2 (twice), (k+1)·h: grid points 2k, 2k+1, 2k+1, 2k+2.
+            rk4_in_place(&mut z, h, &mut work, |stage, z, out| rhs(nx, c_xi, z, &sums, 2 * k + [0, 1, 1, 2][stage], out));
         }
         self.unpack(&z);
     }
 
-    fn tick_inputs(&self, h: f64, steps: usize, nb: &[NeighbourEstimate<'_>], pin: Option<LeaderLink<'_>>) -> TickInputs {
+    fn tick_sums(&self, h: f64, steps: usize, nb: &[NeighbourEstimate<'_>], pin: Option<LeaderLink<'_>>) -> TickSums {
         let nx = self.nx();
-        let half = match self.hold {
-            SampleHold::Model => Some((&self.state.s * (h / 2.0)).exp()),
+        let points = 2 * steps + 1;
+        let mut t = TickSums { w: 0.0, xi_grid: vec![0.0; points * nx], s: vec![0.0; nx * nx], delta: vec![0.0; nx] };
+        let add_grid = |x0: DVector<f64>, phi: Option<DMatrix<f64>>, grid: &mut Vec<f64>| {
+            let mut x = x0;
+            for g in 0..points {
+                for c in 0..nx {
+                    grid[g * nx + c] += x[c];
+                }
+                if let Some(p) = &phi {
+                    x = p * x;
+                }
+            }
+        };
+        let mut nb_xi = DVector::zeros(nx);
+        for n in nb {
+            t.w += n.weight;
+            nb_xi += DVector::from_column_slice(n.xi) * n.weight;
+            let sj = matrix_from_row_major(nx, n.s);
+            for (acc, v) in t.s.iter_mut().zip(sj.as_slice()) {
+                *acc += n.weight * v;
+            }
+            for c in 0..nx {
+                t.delta[c] += n.weight * (n.delta[c] + n.delta_ij[c]);
+            }
+        }
+        // Model hold: the neighbours' ξ̂_j propagate with the receiver's Ŝ_i, linearly, so their
+        // weighted sum does too.
+        let hold = |a: &DMatrix<f64>| match self.hold {
+            SampleHold::Model => Some(expm_scaled(a, h / 2.0)),
             SampleHold::Zoh => None,
         };
-        let grid = |x0: DVector<f64>, phi: &Option<DMatrix<f64>>| -> Vec<DVector<f64>> {
-            let mut out = Vec::with_capacity(2 * steps + 1);
-            out.push(x0);
-            for g in 1..=2 * steps {
-                let next = match phi {
-                    Some(p) => p * &out[g - 1],
-                    None => out[g - 1].clone(),
-                };
-                out.push(next);
-            }
-            out
-        };
-        let mut t = TickInputs { weights: vec![], xi_grid: vec![], s: vec![], delta_target: vec![] };
-        for n in nb {
-            t.weights.push(n.weight);
-            t.xi_grid.push(grid(DVector::from_column_slice(n.xi), &half));
-            t.s.push(matrix_from_row_major(nx, n.s));
-            t.delta_target.push(DVector::from_column_slice(n.delta) + DVector::from_column_slice(n.delta_ij));
+        if !nb.is_empty() {
+            add_grid(nb_xi, hold(&self.state.s), &mut t.xi_grid);
         }
         if let Some(p) = pin {
             // The pinned agent knows S₀, so its model hold of ξ₀ is exact.
-            let phi = match self.hold {
-                SampleHold::Model => Some((p.s0 * (h / 2.0)).exp()),
-                SampleHold::Zoh => None,
-            };
-            t.weights.push(p.weight);
-            t.xi_grid.push(grid(DVector::from_column_slice(p.xi0), &phi));
-            t.s.push(p.s0.clone());
-            t.delta_target.push(DVector::from_column_slice(p.delta_i));
+            t.w += p.weight;
+            add_grid(DVector::from_column_slice(p.xi0) * p.weight, hold(p.s0), &mut t.xi_grid);
+            for (acc, v) in t.s.iter_mut().zip(p.s0.as_slice()) {
+                *acc += p.weight * v;
+            }
+            for c in 0..nx {
+                t.delta[c] += p.weight * p.delta_i[c];
+            }
         }
         t
     }
 
-    fn pack(&self) -> DVector<f64> {
-        let nx = self.nx();
+    fn pack(&self) -> Vec<f64> {
         let st = &self.state;
-        let mut z = DVector::zeros(2 * nx + nx * nx + 2);
-        z.rows_mut(0, nx).copy_from(&st.xi);
-        z.rows_mut(nx, nx * nx).copy_from_slice(st.s.as_slice());
-        z.rows_mut(nx + nx * nx, nx).copy_from(&st.delta);
-        z[2 * nx + nx * nx] = st.c_s;
-        z[2 * nx + nx * nx + 1] = st.c_delta;
+        let mut z = Vec::with_capacity(2 * self.nx() + st.s.len() + 2);
+        z.extend_from_slice(st.xi.as_slice());
+        z.extend_from_slice(st.s.as_slice());
+        z.extend_from_slice(st.delta.as_slice());
+        z.extend_from_slice(&[st.c_s, st.c_delta]);
         z
     }
 
-    fn unpack(&mut self, z: &DVector<f64>) {
+    fn unpack(&mut self, z: &[f64]) {
         let nx = self.nx();
-        self.state.xi.copy_from(&z.rows(0, nx));
-        self.state.s.copy_from_slice(z.rows(nx, nx * nx).as_slice());
-        self.state.delta.copy_from(&z.rows(nx + nx * nx, nx));
+        self.state.xi.copy_from_slice(&z[..nx]);
+        self.state.s.copy_from_slice(&z[nx..nx + nx * nx]);
+        self.state.delta.copy_from_slice(&z[nx + nx * nx..2 * nx + nx * nx]);
         self.state.c_s = z[2 * nx + nx * nx];
         self.state.c_delta = z[2 * nx + nx * nx + 1];
     }
 }
 
-/// Right-hand side of the packed observer state at half-step grid point `g`.
-fn rhs(nx: usize, c_xi: f64, z: &DVector<f64>, inp: &TickInputs, g: usize) -> DVector<f64> {
-    let xi = z.rows(0, nx);
-    let s = DMatrix::from_column_slice(nx, nx, z.rows(nx, nx * nx).as_slice());
-    let delta = z.rows(nx + nx * nx, nx);
-    let (c_s, c_delta) = (z[2 * nx + nx * nx], z[2 * nx + nx * nx + 1]);
-
-    let mut eps_xi = DVector::zeros(nx); // (6.6)
-    let mut eps_s = DMatrix::zeros(nx, nx); // (6.9)
-    let mut eps_d = DVector::zeros(nx); // (6.12)
-    for (k, w) in inp.weights.iter().enumerate() {
-        eps_xi += (&xi - &inp.xi_grid[k][g]) * *w;
-        eps_s += (&s - &inp.s[k]) * *w;
-        eps_d += (&delta - &inp.delta_target[k]) * *w;
+/// Right-hand side of the packed observer state [ξ̂, vec(Ŝ), Δ̂, c_S, c_Δ] at grid point `g`.
+fn rhs(nx: usize, c_xi: f64, z: &[f64], t: &TickSums, g: usize, out: &mut [f64]) {
+    let (xi, rest) = z.split_at(nx);
+    let (s, rest) = rest.split_at(nx * nx);
+    let (delta, gains) = rest.split_at(nx);
+    let (c_s, c_delta) = (gains[0], gains[1]);
+    let (dxi, rest) = out.split_at_mut(nx);
+    let (ds, rest) = rest.split_at_mut(nx * nx);
+    let (dd, dgains) = rest.split_at_mut(nx);
+    let grid = &t.xi_grid[g * nx..(g + 1) * nx];
+    for r in 0..nx {
+        let s_xi: f64 = (0..nx).map(|c| s[c * nx + r] * xi[c]).sum();
+        let eps = t.w * xi[r] - grid[r]; // (6.6)
+        dxi[r] = s_xi - c_xi * eps; // (6.7)
     }
-    let dc_s = eps_s.norm_squared(); // (6.10)
-    let dc_d = eps_d.norm_squared(); // (6.13)
-    let dxi = &s * &xi - eps_xi * c_xi; // (6.7)
-    let ds = eps_s * -(c_s + dc_s); // (6.8)
-    let dd = eps_d * -(c_delta + dc_d); // (6.11)
-
-    let mut out = DVector::zeros(z.len());
-    out.rows_mut(0, nx).copy_from(&dxi);
-    out.rows_mut(nx, nx * nx).copy_from_slice(ds.as_slice());
-    out.rows_mut(nx + nx * nx, nx).copy_from(&dd);
-    out[2 * nx + nx * nx] = dc_s;
-    out[2 * nx + nx * nx + 1] = dc_d;
-    out
+    let mut dc_s = 0.0;
+    for (d, (sv, sum)) in ds.iter_mut().zip(s.iter().zip(&t.s)) {
+        *d = t.w * sv - sum; // (6.9), stored until the gain is known
+        dc_s += *d * *d; // (6.10)
+    }
+    for d in ds.iter_mut() {
+        *d *= -(c_s + dc_s); // (6.8)
+    }
+    let mut dc_d = 0.0;
+    for (d, (dv, sum)) in dd.iter_mut().zip(delta.iter().zip(&t.delta)) {
+        *d = t.w * dv - sum; // (6.12)
+        dc_d += *d * *d; // (6.13)
+    }
+    for d in dd.iter_mut() {
+        *d *= -(c_delta + dc_d); // (6.11)
+    }
+    dgains[0] = dc_s;
+    dgains[1] = dc_d;
 }
 
 #[cfg(test)]

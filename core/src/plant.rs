@@ -2,7 +2,7 @@
 
 use nalgebra::DVector;
 
-use crate::integrate::rk4_step;
+use crate::integrate::{rk4_in_place, Rk4Work};
 use crate::model::FollowerModel;
 use crate::scenario::Scenario;
 
@@ -15,6 +15,7 @@ pub struct Plant {
     steps_per_tick: u64,
     /// States that went non-finite and were frozen (checkpoint counter).
     pub non_finite_states: u64,
+    work: Rk4Work,
 }
 
 impl Plant {
@@ -25,15 +26,18 @@ impl Plant {
             world_dt: scenario.timing.world_dt,
             steps_per_tick: scenario.world_steps_per_tick().max(1),
             non_finite_states: 0,
+            work: Rk4Work::default(),
         }
     }
 
     /// Integrates agent `i` (0-based) over one communication tick with applied input `u` held.
     pub fn advance_agent(&mut self, i: usize, u: &[f64]) {
         let model = self.models[i];
+        // The applied input is held over the tick, so its virtual input is computed once.
+        let v = model.to_virtual(u);
         let mut x = self.states[i].clone();
         for _ in 0..self.steps_per_tick {
-            x = rk4_step(&x, self.world_dt, |z| model.rhs_applied(z.as_slice(), u));
+            rk4_in_place(x.as_mut_slice(), self.world_dt, &mut self.work, |_, z, out| model.rhs_virtual_into(z, v.as_slice(), out));
         }
         if x.iter().all(|v| v.is_finite()) {
             self.states[i] = x;
