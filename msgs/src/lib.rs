@@ -1,1 +1,114 @@
+//! Every wire type of the swarm, one file per direction, plus the service topology shared by all
+//! processes and the per-run iceoryx2 configuration.
+//!
+//! Payloads are `#[repr(C)]` plain data with fixed capacities, so every process maps the same
+//! bytes. The capacities bound what a scenario may ask for; the coordinator checks them with
+//! [`check_capacity`] before it spawns anything:
+//!
+//! * [`MAX_X`] = 12: state dimension nx of a follower (and of the leader ξ₀),
+//! * [`MAX_U`] = 4: input dimension nu,
+//! * [`MAX_H`] = 16: states of an assumed plan, i.e. horizon steps N = T/δ plus one.
+//!
+//! Only the first `nx` / `nu` / `horizon` entries of an array are meaningful; the rest are zero.
 
+pub mod agent_to_agent;
+pub mod agent_to_world;
+pub mod coordinator_to_agent;
+pub mod runtime;
+pub mod topology;
+pub mod world_to_agent;
+
+pub use agent_to_agent::{AssumedPlan, Estimate};
+pub use agent_to_world::Command;
+pub use coordinator_to_agent::LinkHeader;
+pub use runtime::{cleanup_prefix, leftovers, run_config, RuntimeError};
+pub use topology::Topology;
+pub use world_to_agent::{Measurement, TickHeader};
+
+use thiserror::Error;
+
+/// Largest state dimension on the wire.
+pub const MAX_X: usize = 12;
+/// Largest input dimension on the wire.
+pub const MAX_U: usize = 4;
+/// Largest number of states in an assumed plan (horizon steps + 1).
+pub const MAX_H: usize = 16;
+
+/// A scenario that does not fit the fixed wire capacities.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[error("invalid scenario field `{field}` = {value}: {reason}")]
+pub struct CapacityError {
+    pub field: String,
+    pub value: String,
+    pub reason: String,
+}
+
+/// Checks one agent's dimensions and the plan length against the wire capacities.
+/// `agent` counts from 1 and only names the field in the error.
+pub fn check_capacity(agent: usize, nx: usize, nu: usize, horizon_steps: usize) -> Result<(), CapacityError> {
+    if nx > MAX_X {
+        return Err(CapacityError {
+            field: format!("agents[{}].x0", agent - 1),
+            value: format!("{nx} states"),
+            reason: format!("the wire carries at most MAX_X = {MAX_X} states"),
+        });
+    }
+    if nu > MAX_U {
+        return Err(CapacityError {
+            field: format!("agents[{}].u_min", agent - 1),
+            value: format!("{nu} inputs"),
+            reason: format!("the wire carries at most MAX_U = {MAX_U} inputs"),
+        });
+    }
+    if horizon_steps + 1 > MAX_H {
+        return Err(CapacityError {
+            field: "controller.horizon".into(),
+            value: format!("{horizon_steps} steps"),
+            reason: format!("an assumed plan carries at most MAX_H = {MAX_H} states (horizon/mpc_dt + 1)"),
+        });
+    }
+    Ok(())
+}
+
+/// Copies the first `src.len()` entries into a zero-filled fixed array.
+pub fn pack<const N: usize>(src: &[f64]) -> [f64; N] {
+    let mut out = [0.0; N];
+    let n = src.len().min(N);
+    out[..n].copy_from_slice(&src[..n]);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn capacity_errors_name_the_field() {
+        assert!(check_capacity(1, 6, 4, 4).is_ok());
+        assert_eq!(check_capacity(2, 13, 1, 4).unwrap_err().field, "agents[1].x0");
+        assert_eq!(check_capacity(1, 3, 5, 4).unwrap_err().field, "agents[0].u_min");
+        assert_eq!(check_capacity(1, 3, 1, 16).unwrap_err().field, "controller.horizon");
+        assert!(check_capacity(1, 3, 1, 15).is_ok());
+    }
+
+    /// Golden sizes: a change here changes the wire format of every process (bump the type names).
+    #[test]
+    fn wire_sizes_and_alignment_are_stable() {
+        use std::mem::{align_of, size_of};
+        assert_eq!(size_of::<TickHeader>(), 152);
+        assert_eq!(size_of::<Measurement>(), 128);
+        assert_eq!(size_of::<Estimate>(), 1384);
+        assert_eq!(size_of::<AssumedPlan>(), 24 + 8 * MAX_H * (MAX_X + MAX_U));
+        assert_eq!(size_of::<Command>(), 96);
+        assert_eq!(size_of::<LinkHeader>(), 16);
+        for a in [align_of::<TickHeader>(), align_of::<Measurement>(), align_of::<Estimate>(), align_of::<AssumedPlan>(), align_of::<Command>(), align_of::<LinkHeader>()] {
+            assert_eq!(a, 8);
+        }
+    }
+
+    #[test]
+    fn pack_zero_fills() {
+        let a: [f64; 4] = pack(&[1.0, 2.0]);
+        assert_eq!(a, [1.0, 2.0, 0.0, 0.0]);
+    }
+}

@@ -1,0 +1,64 @@
+//! Agent → out-neighbours (and coordinator): services `agent/{i}/estimate` and `agent/{i}/plan`.
+
+use iceoryx2::prelude::*;
+
+use crate::{MAX_H, MAX_U, MAX_X};
+
+/// Observer state of agent `agent` valid at t_tick.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm.Estimate.v1")]
+pub struct Estimate {
+    /// The estimate is valid at t_tick.
+    pub tick: u64,
+    /// t_tick, s.
+    pub t: f64,
+    pub c_s: f64,
+    pub c_delta: f64,
+    /// Sender, from 1.
+    pub agent: u32,
+    pub nx: u32,
+    /// ξ̂_i, first nx entries.
+    pub xi: [f64; MAX_X],
+    /// Ŝ_i row-major nx × nx, first nx·nx entries.
+    pub s: [f64; MAX_X * MAX_X],
+    /// Δ̂_i, first nx entries.
+    pub delta: [f64; MAX_X],
+}
+
+impl Default for Estimate {
+    fn default() -> Self {
+        Estimate { tick: 0, t: 0.0, c_s: 0.0, c_delta: 0.0, agent: 0, nx: 0, xi: [0.0; MAX_X], s: [0.0; MAX_X * MAX_X], delta: [0.0; MAX_X] }
+    }
+}
+
+impl Estimate {
+    pub fn xi(&self) -> &[f64] {
+        &self.xi[..self.nx as usize]
+    }
+
+    pub fn s(&self) -> &[f64] {
+        let nx = self.nx as usize;
+        &self.s[..nx * nx]
+    }
+
+    pub fn delta(&self) -> &[f64] {
+        &self.delta[..self.nx as usize]
+    }
+}
+
+/// Assumed trajectory of agent `agent` after an MPC instant, valid from t_tick.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm.AssumedPlan.v1")]
+pub struct AssumedPlan {
+    /// First tick of the plan (t0_tick).
+    pub tick: u64,
+    pub agent: u32,
+    /// Number of inputs N; `x` holds N + 1 states.
+    pub horizon: u32,
+    pub nx: u32,
+    pub nu: u32,
+    pub x: [[f64; MAX_X]; MAX_H],
+    pub u: [[f64; MAX_U]; MAX_H],
+}

@@ -1,0 +1,32 @@
+//! Agent → world (and coordinator): service `agent/{i}/command`, one sample per tick.
+
+use iceoryx2::prelude::*;
+
+use crate::MAX_U;
+
+/// Input of agent `agent` applied over [t_tick, t_{tick+1}) and the statistics of its tick.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm.Command.v1")]
+pub struct Command {
+    pub tick: u64,
+    /// Predicted cost of the MPC plan (0 when no MPC ran).
+    pub cost: f64,
+    /// Wall time of `control` at an MPC instant, ns.
+    pub solve_ns: u64,
+    /// Samples this agent has published so far (cumulative, this command included).
+    pub msgs_sent: u64,
+    /// Samples this agent has received so far (cumulative).
+    pub msgs_received: u64,
+    /// Applied input, first nu entries.
+    pub u: [f64; MAX_U],
+    /// Sender, from 1.
+    pub agent: u32,
+    pub nu: u32,
+    /// 1 when tick is an MPC instant.
+    pub mpc_ran: u32,
+    pub iterations: u32,
+    /// `MpcStatus` code (meaningful when `mpc_ran == 1`).
+    pub status: u8,
+    pub _pad: [u8; 7],
+}

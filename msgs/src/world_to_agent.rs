@@ -1,0 +1,44 @@
+//! World → agents (and coordinator): service `world/tick`, one sample per communication tick.
+//!
+//! User header [`TickHeader`] + slice payload `[Measurement]` with one entry per agent
+//! (index = agent id − 1).
+
+use iceoryx2::prelude::*;
+
+use crate::{MAX_U, MAX_X};
+
+/// Header of world tick `tick`: simulated time, leader state and the world's own bookkeeping.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm.TickHeader.v1")]
+pub struct TickHeader {
+    /// Communication tick k (K + 1 for the shutdown header).
+    pub tick: u64,
+    /// Simulated time t_k, s.
+    pub t: f64,
+    /// Wall time the world spent on tick k − 1 (publish → all commands → integration), ns.
+    pub wall_ns_prev: u64,
+    /// Samples the world has published so far (tick headers).
+    pub world_sent: u64,
+    /// Samples the world has received so far (commands).
+    pub world_received: u64,
+    /// 1 = the run is over, exit.
+    pub shutdown: u32,
+    pub n_agents: u32,
+    /// Length of `xi0`.
+    pub nx: u32,
+    pub _pad: u32,
+    /// Leader state ξ₀(t_k), first `nx` entries.
+    pub xi0: [f64; MAX_X],
+}
+
+/// True state of one agent at t_k.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm.Measurement.v1")]
+pub struct Measurement {
+    /// x_i(t_k), first nx entries.
+    pub x: [f64; MAX_X],
+    /// Input held over [t_{k−1}, t_k) (zero at k = 0).
+    pub u_prev: [f64; MAX_U],
+}
