@@ -98,6 +98,16 @@ impl Graph {
     }
 }
 
+impl Graph {
+    /// Eigenvalues of L + B (Lemma 2.5: all have positive real part iff Assumption 6.4 holds),
+    /// as (re, im) pairs sorted by real part.
+    pub fn spectrum(&self) -> Vec<(f64, f64)> {
+        let mut ev: Vec<(f64, f64)> = self.laplacian_plus_pinning().complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect();
+        ev.sort_by(|a, b| a.0.total_cmp(&b.0));
+        ev
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -122,6 +132,13 @@ mod tests {
         assert_eq!(e, vec![(0, 1), (1, 2), (1, 3), (2, 4), (3, 4), (3, 5), (4, 5)]);
         assert_eq!(g.in_neighbours(5), vec![3, 4]);
         assert!(g.unreachable_from_leader().is_empty());
+    }
+
+    #[test]
+    fn spectrum_of_a_pinned_tree_is_its_in_degrees() {
+        let ev = ch6().spectrum();
+        let re: Vec<f64> = ev.iter().map(|e| (e.0 * 1e9).round() / 1e9).collect();
+        assert_eq!(re, vec![1.0, 1.0, 1.0, 2.0, 2.0]);
     }
 
     #[test]

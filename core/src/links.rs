@@ -76,8 +76,9 @@ impl LinkSchedule {
         let faults = edges
             .iter()
             .map(|e| {
-                scenario.links.faults.iter().find(|f| f.edge == [e.from, e.to]).map(|f| FaultSignal {
-                    spec: f.clone(),
+                let explicit = scenario.links.faults.iter().find(|f| f.edge == [e.from, e.to]);
+                explicit.or(scenario.links.rule.as_ref()).map(|f| FaultSignal {
+                    spec: LinkFaultSpec { edge: [e.from, e.to], ..f.clone() },
                     stream: RandStream::new(scenario.seed, *e),
                 })
             })

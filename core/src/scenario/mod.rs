@@ -4,10 +4,12 @@
 //! Command-line overrides (`--set path=value`) are applied to the TOML tree before typing, so they
 //! are checked exactly like the file.
 
+mod generate;
 mod overrides;
 mod types;
 mod validate;
 
+pub use generate::{formation_offsets, topology_edges};
 pub use overrides::apply_override;
 pub use types::*;
 
@@ -37,7 +39,8 @@ impl Scenario {
         for (path, value) in overrides {
             apply_override(&mut tree, path, value)?;
         }
-        let scenario: Scenario = tree.try_into().map_err(|e: toml::de::Error| ScenarioError::Parse(e.to_string()))?;
+        let mut scenario: Scenario = tree.try_into().map_err(|e: toml::de::Error| ScenarioError::Parse(e.to_string()))?;
+        scenario.expand_generated()?;
         scenario.validate()?;
         Ok(scenario)
     }

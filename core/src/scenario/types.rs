@@ -18,10 +18,15 @@ pub struct Scenario {
     pub timing: Timing,
     /// Virtual leader (6.2).
     pub leader: LeaderSpec,
-    /// Followers 1..=M, in order.
+    /// Followers 1..=M, in order. Filled in from `[generate]` when that table is present.
+    #[serde(default)]
     pub agents: Vec<AgentSpec>,
-    /// Nominal communication graph (Section 2.1.2).
+    /// Nominal communication graph (Section 2.1.2). Filled in from `[generate]` when present.
+    #[serde(default)]
     pub graph: GraphSpec,
+    /// Generated swarm: topology, formation and agent template for any number of agents.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub generate: Option<GenerateSpec>,
     /// Time-varying link-fault signals (6.4) on edges of the graph.
     #[serde(default)]
     pub links: LinksSpec,
@@ -125,7 +130,7 @@ pub struct AgentSpec {
 
 /// Nominal weighted digraph: `adjacency[i][j] = a_ij > 0` means an edge from follower j+1 to
 /// follower i+1; `pinning[i] = b_i > 0` means follower i+1 hears the leader.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GraphSpec {
     /// 𝒜, M × M, zero diagonal, entries ≥ 0.
@@ -138,9 +143,13 @@ pub struct GraphSpec {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LinksSpec {
-    /// One entry per faulty edge; edges not listed keep their nominal weight.
+    /// One entry per faulty edge; edges not listed keep their nominal weight (or follow `rule`).
     #[serde(default)]
     pub faults: Vec<LinkFaultSpec>,
+    /// A fault applied to every edge not listed in `faults` ("every edge: 1 + 0.5 sin(t)·rand").
+    /// Its `edge` field is ignored. Default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rule: Option<LinkFaultSpec>,
 }
 
 /// ϑ(t) on one edge: a_ij^f(t) = a_ij + amplitude·sin(omega·t + phase)·rand(t) + bias.
@@ -148,6 +157,8 @@ pub struct LinksSpec {
 #[serde(deny_unknown_fields)]
 pub struct LinkFaultSpec {
     /// `[from, to]`: follower numbers counted from 1, `from = 0` is the pinning edge of `to`.
+    /// Required in `links.faults`; ignored in `links.rule`.
+    #[serde(default)]
     pub edge: [usize; 2],
     /// Amplitude of the sinusoid, same unit as the weight. Default 0.
     #[serde(default)]
@@ -305,4 +316,66 @@ impl Default for SolverSpec {
     fn default() -> Self {
         SolverSpec { tol: d_tol(), max_iter: d_iter(), time_limit: d_tlim() }
     }
+}
+
+/// `[generate]`: builds `agents` and `graph` for `agents` followers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GenerateSpec {
+    /// Number of followers M (`--agents` sets it).
+    pub agents: usize,
+    /// Communication topology.
+    pub topology: TopologySpec,
+    /// Formation displacements Δ_i (position part; velocity part zero).
+    pub formation: FormationSpec,
+    /// Nominal weight of every follower edge a_ij. Default 1.
+    #[serde(default = "d_one")]
+    pub weight: f64,
+    /// Nominal weight of every pinning edge b_i. Default 1.
+    #[serde(default = "d_one")]
+    pub pinning_weight: f64,
+    /// What every follower is.
+    pub agent: AgentTemplate,
+}
+
+/// Generated topologies. Agent 1 is always pinned; edges run from parents to children.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind", deny_unknown_fields)]
+pub enum TopologySpec {
+    /// 1 → 2 → … → M.
+    Chain,
+    /// k-ary tree in breadth-first order: parent of i is (i − 2)/k + 1.
+    Tree { arity: usize },
+    /// Seeded random spanning tree with bounded in-degree plus `extra_edges` random forward edges
+    /// (from a lower to a higher number, so the graph stays acyclic and every in-degree ≤ `max_in_degree`).
+    RandomTree { max_in_degree: usize, extra_edges: usize },
+    /// Directed ring 1 → 2 → … → M → 1 with agent 1 pinned.
+    Ring,
+}
+
+/// Generated formations of position offsets around the leader, `spacing` metres apart.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind", deny_unknown_fields)]
+pub enum FormationSpec {
+    /// Along x, centred.
+    Line { spacing: f64 },
+    /// Row-major square-ish grid in the x–y plane, centred.
+    Grid { spacing: f64 },
+    /// Evenly on a circle in the x–y plane whose chord between neighbours is `spacing`.
+    Circle { spacing: f64 },
+    /// A V behind the leader: agent 1 at the tip, then alternating left/right.
+    Wedge { spacing: f64 },
+}
+
+/// The follower every generated agent is; its initial state is the leader's initial state plus
+/// its displacement, offset by `initial_offset` (position part) to give the controller work.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AgentTemplate {
+    pub model: ModelSpec,
+    pub u_min: Vec<f64>,
+    pub u_max: Vec<f64>,
+    /// Added to every agent's initial position, length n. Default zeros.
+    #[serde(default)]
+    pub initial_offset: Vec<f64>,
 }

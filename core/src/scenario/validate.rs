@@ -180,6 +180,14 @@ impl Scenario {
                 return Err(ScenarioError::invalid(format!("{p}.amplitude"), f.amplitude, format!("weight could reach {worst} ≤ 0 and change sign (Assumption 6.2)")));
             }
         }
+        if let Some(r) = &self.links.rule {
+            positive("links.rule.rand_interval", r.rand_interval)?;
+            let lightest = edges.iter().map(|e| graph.weight(*e)).fold(f64::INFINITY, f64::min);
+            let worst = lightest + r.bias - r.amplitude.abs();
+            if worst <= 0.0 || !r.amplitude.is_finite() || !r.omega.is_finite() {
+                return Err(ScenarioError::invalid("links.rule.amplitude", r.amplitude, format!("the lightest edge could reach {worst} ≤ 0 and change sign (Assumption 6.2)")));
+            }
+        }
         Ok(())
     }
 
