@@ -1,1 +1,189 @@
+//! The agent process: one follower's observer + MPC (`swarm_core::agent::AgentCore`) behind its
+//! receiving transport layer.
+//!
+//! Per world tick k: wait for the world's tick k and the coordinator's link weights of tick k;
+//! read each in-neighbour's estimate valid at t_k; `control`; publish the plan (MPC instants);
+//! `observe` with the faulty weights of the in-edges (applied here, never inside the observer);
+//! publish the estimate valid at t_{k+1}; then publish the command of tick k and notify the world.
+//! Publishing the estimate before the command guarantees it exists before world tick k+1.
 
+mod transport;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use swarm_core::agent::{AgentCore, AgentError, ControlOutput, NeighbourSample, PinSample};
+use swarm_core::graph::Graph;
+use swarm_core::{Scenario, ScenarioError};
+use swarm_msgs::{pack, AssumedPlan, Command, Estimate, RuntimeError, TickHeader, MAX_H, MAX_U, MAX_X};
+use thiserror::Error;
+
+pub use transport::Transport;
+
+/// Command line of an agent process.
+#[derive(Debug, Clone)]
+pub struct AgentArgs {
+    pub scenario: PathBuf,
+    pub prefix: String,
+    /// Agent id, from 1.
+    pub id: usize,
+}
+
+#[derive(Debug, Error)]
+pub enum AgentProcessError {
+    #[error("cannot read scenario {path}: {source}")]
+    Read { path: PathBuf, source: std::io::Error },
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error(transparent)]
+    Core(#[from] AgentError),
+    #[error(transparent)]
+    Runtime(#[from] RuntimeError),
+    #[error("the coordinator is gone (parent changed); exiting")]
+    Orphaned,
+}
+
+impl AgentProcessError {
+    /// Process exit code: 2 bad input, 4 orphaned, 130 interrupted, 1 otherwise.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            AgentProcessError::Read { .. } | AgentProcessError::Scenario(_) | AgentProcessError::Core(_) => 2,
+            AgentProcessError::Orphaned => 4,
+            AgentProcessError::Runtime(RuntimeError::Interrupted) => 130,
+            AgentProcessError::Runtime(_) => 1,
+        }
+    }
+}
+
+/// Where the weights of this agent's in-edges sit in a link-weight vector.
+#[derive(Debug, Clone)]
+pub struct InEdges {
+    /// (in-neighbour j, index of edge j → i).
+    pub neighbours: Vec<(usize, usize)>,
+    /// Index of the pinning edge 0 → i.
+    pub pin: Option<usize>,
+}
+
+impl InEdges {
+    pub fn new(graph: &Graph, id: usize) -> Self {
+        let edges = graph.edges();
+        let index = |from: usize| edges.iter().position(|e| e.from == from && e.to == id);
+        let neighbours = graph.in_neighbours(id).into_iter().filter_map(|j| index(j).map(|e| (j, e))).collect();
+        InEdges { neighbours, pin: index(0) }
+    }
+}
+
+/// One tick's inputs as the transport delivered them.
+pub struct TickInput<'a> {
+    pub header: &'a TickHeader,
+    pub x: &'a [f64],
+    pub weights: &'a [f64],
+    /// In-neighbour estimates valid at t_k (same order as `InEdges::neighbours`; None = missing).
+    pub neighbours: &'a [Option<Estimate>],
+}
+
+/// What one tick produces for the wire.
+pub struct TickOutput {
+    pub plan: Option<AssumedPlan>,
+    pub estimate: Estimate,
+    pub command: Command,
+}
+
+/// The agent's computation of one tick, independent of the transport.
+pub fn step(core: &mut AgentCore, edges: &InEdges, comm_dt: f64, input: &TickInput<'_>) -> TickOutput {
+    let k = input.header.tick;
+    let mpc = core.is_mpc_instant(k);
+    let start = Instant::now();
+    let out = core.control(k, input.x);
+    let solve_ns = if mpc { start.elapsed().as_nanos() as u64 } else { 0 };
+    let plan = out.plan.as_ref().map(|p| plan_message(core.id, core.model.nx(), core.model.nu(), p));
+    let samples: Vec<NeighbourSample<'_>> = edges
+        .neighbours
+        .iter()
+        .zip(input.neighbours)
+        .filter_map(|(&(j, e), est)| {
+            est.as_ref().map(|est| NeighbourSample { from: j, weight: input.weights[e], xi: est.xi(), s: est.s(), delta: est.delta() })
+        })
+        .collect();
+    let nx = input.header.nx as usize;
+    let pin = match (core.is_pinned(), edges.pin) {
+        (true, Some(e)) => Some(PinSample { weight: input.weights[e], xi0: &input.header.xi0[..nx.min(MAX_X)] }),
+        _ => None,
+    };
+    core.observe(&samples, pin);
+    let estimate = estimate_message(core, k + 1, (k + 1) as f64 * comm_dt);
+    TickOutput { plan, estimate, command: command_message(core, k, &out, solve_ns) }
+}
+
+/// The current observer state as a wire estimate valid at t_tick.
+pub fn estimate_message(core: &AgentCore, tick: u64, t: f64) -> Estimate {
+    let st = core.estimate();
+    let nx = st.xi.len().min(MAX_X);
+    let mut s = [0.0; MAX_X * MAX_X];
+    for r in 0..nx {
+        for c in 0..nx {
+            s[r * nx + c] = st.s[(r, c)];
+        }
+    }
+    Estimate {
+        tick,
+        t,
+        c_s: st.c_s,
+        c_delta: st.c_delta,
+        agent: core.id as u32,
+        nx: nx as u32,
+        xi: pack(st.xi.as_slice()),
+        s,
+        delta: pack(st.delta.as_slice()),
+    }
+}
+
+fn command_message(core: &AgentCore, k: u64, out: &ControlOutput, solve_ns: u64) -> Command {
+    let (mpc_ran, status, iterations, cost) = match out.mpc {
+        Some(r) => (1, r.status as u8, r.iterations, r.cost),
+        None => (0, 0, 0, 0.0),
+    };
+    Command {
+        tick: k,
+        cost,
+        solve_ns,
+        msgs_sent: 0,
+        msgs_received: 0,
+        u: pack::<MAX_U>(out.u.as_slice()),
+        agent: core.id as u32,
+        nu: out.u.len() as u32,
+        mpc_ran,
+        iterations,
+        status,
+        _pad: [0; 7],
+    }
+}
+
+fn plan_message(id: usize, nx: usize, nu: usize, p: &swarm_core::agent::AssumedTrajectory) -> AssumedPlan {
+    let mut plan = AssumedPlan { tick: p.t0_tick, agent: id as u32, horizon: p.u.len().min(MAX_H) as u32, nx: nx as u32, nu: nu as u32, ..AssumedPlan::default() };
+    for (dst, src) in plan.x.iter_mut().zip(&p.x) {
+        *dst = pack(src.as_slice());
+    }
+    for (dst, src) in plan.u.iter_mut().zip(&p.u) {
+        *dst = pack(src.as_slice());
+    }
+    plan
+}
+
+/// Reads and validates a resolved scenario file.
+pub fn load_scenario(path: &PathBuf) -> Result<Scenario, AgentProcessError> {
+    let text = std::fs::read_to_string(path).map_err(|source| AgentProcessError::Read { path: path.clone(), source })?;
+    Ok(Scenario::from_toml_str(&text, &[])?)
+}
+
+/// Runs agent `args.id` until the world's shutdown header.
+pub fn run(args: &AgentArgs) -> Result<u64, AgentProcessError> {
+    let scenario = load_scenario(&args.scenario)?;
+    let mut core = AgentCore::new(&scenario, args.id)?;
+    let graph = Graph::from_spec(&scenario.graph);
+    let edges = InEdges::new(&graph, args.id);
+    let mut transport = Transport::open(&scenario, &graph, args)?;
+    transport.publish_estimate(&estimate_message(&core, 0, 0.0))?;
+    let comm_dt = scenario.timing.comm_dt;
+    transport.serve(|input| step(&mut core, &edges, comm_dt, input))
+}

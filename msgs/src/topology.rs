@@ -57,6 +57,19 @@ impl Topology {
         Topology { m: out_degree.len(), n_edges, out_degree, lookahead }
     }
 
+    /// Sizes from the edge list `(from, to)` of the graph (agents from 1, `from = 0` = leader).
+    pub fn from_edges(m: usize, edges: impl IntoIterator<Item = (usize, usize)>, lookahead: usize) -> Self {
+        let mut out_degree = vec![0; m];
+        let mut n_edges = 0;
+        for (from, _to) in edges {
+            n_edges += 1;
+            if let Some(d) = from.checked_sub(1).and_then(|j| out_degree.get_mut(j)) {
+                *d += 1;
+            }
+        }
+        Topology::new(n_edges, out_degree, lookahead)
+    }
+
     /// Largest per-subscriber buffer of every pub/sub service.
     pub fn buffer(&self) -> usize {
         self.lookahead + 4
@@ -210,6 +223,8 @@ mod tests {
         assert!(t.max_nodes() >= t.m + 2);
         assert_eq!(t.out_degree_of(1), 2);
         assert_eq!(t.out_degree_of(5), 0);
+        let e = [(0, 1), (1, 2), (1, 3), (2, 4), (3, 4), (3, 5), (4, 5)];
+        assert_eq!(Topology::from_edges(5, e, LOOKAHEAD), t);
     }
 
     #[test]

@@ -1,0 +1,221 @@
+//! The agent's receiving and sending transport layer over iceoryx2.
+//!
+//! Faulty link weights are applied here: the coordinator's weight vector of tick k is read, the
+//! in-edges are picked out and handed to the observer with the samples. Every wait blocks in a
+//! WaitSet (world tick event, link-weight event, a 1 s interval for the orphan check).
+
+use std::collections::{BTreeMap, VecDeque};
+use std::time::Duration;
+
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::update_connections::UpdateConnections;
+use iceoryx2::prelude::*;
+use iceoryx2::waitset::WaitSetRunResult;
+use swarm_core::graph::Graph;
+use swarm_core::Scenario;
+use swarm_msgs::{create_node, run_config, wait_until, AssumedPlan, Command, Estimate, LinkHeader, Measurement, RuntimeError, TickHeader, Topology, LOOKAHEAD};
+use tracing::warn;
+
+use crate::{AgentArgs, AgentProcessError, TickInput, TickOutput};
+
+type Ipc = ipc::Service;
+
+/// How long the agent waits for its out-neighbours to connect.
+const STARTUP_TIMEOUT: Duration = Duration::from_secs(30);
+/// Wake-up period of the orphan check while idle.
+const IDLE_CHECK: Duration = Duration::from_secs(1);
+
+/// All ports of one agent.
+pub struct Transport {
+    id: usize,
+    nx: usize,
+    topo: Topology,
+    links: Subscriber<Ipc, [f64], LinkHeader>,
+    /// Taken by `serve` (the WaitSet borrows it while `self` is mutated).
+    links_listener: Option<Listener<Ipc>>,
+    estimate: Publisher<Ipc, Estimate, ()>,
+    neighbours: Vec<Subscriber<Ipc, Estimate, ()>>,
+    neighbour_buf: Vec<VecDeque<Estimate>>,
+    plan: Publisher<Ipc, AssumedPlan, ()>,
+    command: Publisher<Ipc, Command, ()>,
+    command_notifier: Notifier<Ipc>,
+    weights: BTreeMap<u64, Vec<f64>>,
+    pending: VecDeque<(TickHeader, Vec<f64>)>,
+    sent: u64,
+    received: u64,
+    parent: u32,
+    // Last: ports must be dropped before their node.
+    node: Node<Ipc>,
+}
+
+fn ipc_err(what: &'static str) -> impl FnOnce(String) -> RuntimeError {
+    move |e| RuntimeError::Ipc { what: what.into(), detail: e }
+}
+
+macro_rules! ipc {
+    ($what:expr, $e:expr) => {
+        $e.map_err(|e| ipc_err($what)(format!("{e:?}")))
+    };
+}
+
+impl Transport {
+    /// Opens every port except the world tick subscription (that one signals readiness) and waits
+    /// until every out-neighbour (and the coordinator) subscribed to this agent's estimates.
+    pub fn open(scenario: &Scenario, graph: &Graph, args: &AgentArgs) -> Result<Self, RuntimeError> {
+        let id = args.id;
+        let topo = Topology::from_edges(scenario.n_agents(), graph.edges().iter().map(|e| (e.from, e.to)), LOOKAHEAD);
+        let cfg = run_config(&args.prefix)?;
+        let node = create_node::<Ipc>(&cfg, &format!("agent-{id}"))?;
+        let links = ipc!("links subscriber", topo.links(&node)?.subscriber_builder().buffer_size(topo.buffer()).create())?;
+        let links_listener = ipc!("links listener", topo.links_event(&node)?.listener_builder().create())?;
+        let mut neighbours = Vec::new();
+        for j in graph.in_neighbours(id) {
+            neighbours.push(ipc!("estimate subscriber", topo.estimate(&node, j)?.subscriber_builder().buffer_size(topo.buffer()).create())?);
+        }
+        let est_svc = topo.estimate(&node, id)?;
+        let estimate = ipc!("estimate publisher", est_svc.publisher_builder().create())?;
+        let plan = ipc!("plan publisher", topo.plan(&node, id)?.publisher_builder().create())?;
+        let command = ipc!("command publisher", topo.command(&node, id)?.publisher_builder().create())?;
+        let command_notifier = ipc!("command notifier", topo.command_event(&node)?.notifier_builder().create())?;
+        let readers = graph.out_neighbours(id).len() + 1;
+        wait_until(&node, "out-neighbours to subscribe to this agent's estimates", STARTUP_TIMEOUT, || {
+            est_svc.dynamic_config().number_of_subscribers() >= readers
+        })?;
+        ipc!("estimate connections", estimate.update_connections())?;
+        let nx = scenario.agents[id - 1].x0.len();
+        let neighbour_buf = vec![VecDeque::new(); neighbours.len()];
+        Ok(Transport {
+            id,
+            nx,
+            topo,
+            links,
+            links_listener: Some(links_listener),
+            estimate,
+            neighbours,
+            neighbour_buf,
+            plan,
+            command,
+            command_notifier,
+            weights: BTreeMap::new(),
+            pending: VecDeque::new(),
+            sent: 0,
+            received: 0,
+            parent: std::os::unix::process::parent_id(),
+            node,
+        })
+    }
+
+    pub fn publish_estimate(&mut self, est: &Estimate) -> Result<(), RuntimeError> {
+        ipc!("estimate send", self.estimate.send_copy(*est))?;
+        self.sent += 1;
+        Ok(())
+    }
+
+    /// Subscribes to the world tick (the world starts once everyone did), then calls `on_tick`
+    /// for every tick until the shutdown header. Returns the number of ticks served.
+    pub fn serve(&mut self, mut on_tick: impl FnMut(&TickInput<'_>) -> TickOutput) -> Result<u64, AgentProcessError> {
+        let tick_listener = ipc!("world/tick listener", self.topo.world_tick_event(&self.node)?.listener_builder().create())?;
+        let tick_sub = ipc!("world/tick subscriber", self.topo.world_tick(&self.node)?.subscriber_builder().buffer_size(4).create())?;
+        let waitset = ipc!("waitset", WaitSetBuilder::new().create::<Ipc>())?;
+        let g_tick = ipc!("waitset attach", waitset.attach_notification(&tick_listener))?;
+        let links_listener = self.links_listener.take().ok_or_else(|| RuntimeError::ipc("links listener", "serve called twice"))?;
+        let g_links = ipc!("waitset attach", waitset.attach_notification(&links_listener))?;
+        let _g_idle = ipc!("waitset attach", waitset.attach_interval(IDLE_CHECK))?;
+        let mut served = 0;
+        loop {
+            self.drain_ticks(&tick_sub)?;
+            self.drain_weights()?;
+            if let Some((header, x)) = self.pending.front() {
+                if header.shutdown != 0 {
+                    return Ok(served);
+                }
+                if let Some(weights) = self.weights.get(&header.tick) {
+                    let (header, x, weights) = (*header, x.clone(), weights.clone());
+                    self.pending.pop_front();
+                    let neighbours = self.neighbour_estimates(header.tick)?;
+                    let output = on_tick(&TickInput { header: &header, x: &x, weights: &weights, neighbours: &neighbours });
+                    self.publish_outputs(output)?;
+                    self.weights.retain(|&t, _| t > header.tick);
+                    served += 1;
+                    continue;
+                }
+            }
+            let r = ipc!(
+                "waitset",
+                waitset.wait_and_process_once(|id| {
+                    if id.has_event_from(&g_tick) {
+                        let _ = tick_listener.try_wait(|_| {});
+                    } else if id.has_event_from(&g_links) {
+                        let _ = links_listener.try_wait(|_| {});
+                    }
+                    CallbackProgression::Continue
+                })
+            )?;
+            if matches!(r, WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest) {
+                return Err(RuntimeError::Interrupted.into());
+            }
+            if std::os::unix::process::parent_id() != self.parent {
+                return Err(AgentProcessError::Orphaned);
+            }
+        }
+    }
+
+    fn drain_ticks(&mut self, sub: &Subscriber<Ipc, [Measurement], TickHeader>) -> Result<(), RuntimeError> {
+        while let Some(s) = ipc!("world/tick receive", sub.receive())? {
+            self.received += 1;
+            let header = *s.user_header();
+            let x = s.payload().get(self.id - 1).map(|m| m.x[..self.nx].to_vec());
+            match x {
+                Some(x) => self.pending.push_back((header, x)),
+                None if header.shutdown != 0 => self.pending.push_back((header, Vec::new())),
+                None => warn!(tick = header.tick, "world tick without a measurement for this agent"),
+            }
+        }
+        Ok(())
+    }
+
+    fn drain_weights(&mut self) -> Result<(), RuntimeError> {
+        while let Some(s) = ipc!("links receive", self.links.receive())? {
+            self.received += 1;
+            self.weights.insert(s.user_header().tick, s.payload().to_vec());
+        }
+        Ok(())
+    }
+
+    /// Each in-neighbour's estimate valid at t_k (always published before world tick k).
+    fn neighbour_estimates(&mut self, k: u64) -> Result<Vec<Option<Estimate>>, RuntimeError> {
+        let mut out = Vec::with_capacity(self.neighbours.len());
+        for (sub, buf) in self.neighbours.iter().zip(self.neighbour_buf.iter_mut()) {
+            while let Some(s) = ipc!("estimate receive", sub.receive())? {
+                self.received += 1;
+                buf.push_back(*s);
+            }
+            while buf.front().is_some_and(|e| e.tick < k) {
+                buf.pop_front();
+            }
+            let est = buf.front().filter(|e| e.tick == k).copied();
+            if est.is_none() {
+                warn!(tick = k, "an in-neighbour's estimate is missing; it drops out of this tick");
+            }
+            out.push(est);
+        }
+        Ok(out)
+    }
+
+    fn publish_outputs(&mut self, out: TickOutput) -> Result<(), RuntimeError> {
+        if let Some(plan) = out.plan {
+            let sample = ipc!("plan loan", self.plan.loan_uninit())?;
+            ipc!("plan send", sample.write_payload(plan).send())?;
+            self.sent += 1;
+        }
+        self.publish_estimate(&out.estimate)?;
+        self.sent += 1;
+        let command = Command { msgs_sent: self.sent, msgs_received: self.received, ..out.command };
+        ipc!("command send", self.command.send_copy(command))?;
+        ipc!("command notify", self.command_notifier.notify())?;
+        Ok(())
+    }
+}
