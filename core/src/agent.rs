@@ -85,6 +85,34 @@ pub struct AgentCore {
     ticks_per_mpc: u64,
     /// Non-finite inputs replaced by the held input (checkpoint counter).
     pub non_finite_inputs: u64,
+    /// Non-finite estimates rolled back (checkpoint counter).
+    pub non_finite_estimates: u64,
+    /// Last good sample of each in-neighbour (same order as `in_neighbours`).
+    cache: Vec<Option<CachedSample>>,
+    staleness_ticks: u64,
+    tick: u64,
+    isolated: bool,
+}
+
+/// A neighbour's last good estimate and the tick it is valid at.
+#[derive(Debug, Clone)]
+struct CachedSample {
+    tick: u64,
+    xi: DVector<f64>,
+    s: Vec<f64>,
+    delta: Vec<f64>,
+    isolated: bool,
+}
+
+/// What one observer step used (for the link metrics of issue 3).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ObserveReport {
+    /// In-neighbours whose sample was used although older than this tick.
+    pub stale_used: Vec<usize>,
+    /// In-neighbours left out: no sample, or older than the staleness limit.
+    pub left_out: Vec<usize>,
+    /// No fresh leader data reaches this agent through any used edge.
+    pub isolated: bool,
 }
 
 impl AgentCore {
@@ -127,6 +155,11 @@ impl AgentCore {
             comm_dt: scenario.timing.comm_dt,
             ticks_per_mpc: scenario.ticks_per_mpc().max(1),
             non_finite_inputs: 0,
+            non_finite_estimates: 0,
+            cache: vec![None; graph.in_neighbours(id).len()],
+            staleness_ticks: scenario.degraded.staleness_ticks,
+            tick: 0,
+            isolated: false,
         })
     }
 
@@ -148,6 +181,7 @@ impl AgentCore {
 
     /// Applied input for [t_k, t_{k+1}) given the measured state x_i(t_k).
     pub fn control(&mut self, k: u64, x: &[f64]) -> ControlOutput {
+        self.tick = k;
         if !self.is_mpc_instant(k) {
             return ControlOutput { u: self.held.clone(), mpc: None, plan: None };
         }
@@ -186,31 +220,115 @@ impl AgentCore {
         AssumedTrajectory { t0_tick: k + self.ticks_per_mpc, x, u }
     }
 
-    /// Advances the estimates from t_k to t_{k+1}. Samples from agents that are not in-neighbours
-    /// are ignored; missing neighbours simply drop out of the consensus terms for this tick.
-    pub fn observe(&mut self, neighbours: &[NeighbourSample<'_>], pin: Option<PinSample<'_>>) {
+    /// Whether the last observer step had no path to fresh leader data.
+    pub fn is_isolated(&self) -> bool {
+        self.isolated
+    }
+
+    /// Offers a validated sample from in-neighbour `from`, valid at `tick`; older ones are ignored.
+    /// Returns false when the sender is not an in-neighbour or the dimensions are wrong.
+    pub fn offer(&mut self, from: usize, tick: u64, sample: &NeighbourSample<'_>, isolated: bool) -> bool {
         let nx = self.model.nx();
-        let mut est = Vec::with_capacity(neighbours.len());
-        for nb in neighbours {
-            let Some(pos) = self.in_neighbours.iter().position(|&j| j == nb.from) else { continue };
-            if nb.xi.len() != nx || nb.s.len() != nx * nx || nb.delta.len() != nx {
-                continue;
-            }
-            est.push(NeighbourEstimate { weight: nb.weight, xi: nb.xi, s: nb.s, delta: nb.delta, delta_ij: self.delta_ij[pos].as_slice() });
+        let Some(pos) = self.in_neighbours.iter().position(|&j| j == from) else { return false };
+        if sample.xi.len() != nx || sample.s.len() != nx * nx || sample.delta.len() != nx {
+            return false;
         }
-        let link = match (&self.pinned, pin) {
-            (Some((s0, di)), Some(p)) if p.xi0.len() == nx => {
-                Some(LeaderLink { weight: p.weight, xi0: p.xi0, s0, delta_i: di.as_slice() })
+        if self.cache[pos].as_ref().is_some_and(|c| c.tick >= tick) {
+            return true;
+        }
+        self.cache[pos] = Some(CachedSample { tick, xi: DVector::from_column_slice(sample.xi), s: sample.s.to_vec(), delta: sample.delta.to_vec(), isolated });
+        true
+    }
+
+    /// Advances the estimates from t_k to t_{k+1} with the samples `neighbours`, all valid at t_k
+    /// (the lockstep case). Samples from agents that are not in-neighbours are ignored.
+    pub fn observe(&mut self, neighbours: &[NeighbourSample<'_>], pin: Option<PinSample<'_>>) {
+        let tick = self.tick;
+        let mut weights = Vec::with_capacity(neighbours.len());
+        for nb in neighbours {
+            if self.offer(nb.from, tick, nb, false) {
+                weights.push((nb.from, nb.weight));
             }
+        }
+        self.observe_cached(&weights, pin);
+    }
+
+    /// Advances the estimates from t_k to t_{k+1} with each in-neighbour's last good sample, as
+    /// long as it is at most `degraded.staleness_ticks` old (an older one, or none, leaves the edge
+    /// out of the consensus terms). A sample a ticks old is brought to t_k with the receiver's own
+    /// leader model, like the model hold between ticks. `weights` are this tick's faulty weights of
+    /// the in-edges, by sender.
+    pub fn observe_cached(&mut self, weights: &[(usize, f64)], pin: Option<PinSample<'_>>) -> ObserveReport {
+        let nx = self.model.nx();
+        let mut report = ObserveReport::default();
+        let mut used: Vec<(f64, DVector<f64>, usize)> = Vec::new();
+        let mut any_connected = false;
+        for (pos, &j) in self.in_neighbours.iter().enumerate() {
+            let Some(w) = weights.iter().find(|(f, _)| *f == j).map(|(_, w)| *w) else {
+                report.left_out.push(j);
+                continue;
+            };
+            let Some(c) = self.cache[pos].as_ref().filter(|c| self.tick.saturating_sub(c.tick) <= self.staleness_ticks) else {
+                report.left_out.push(j);
+                continue;
+            };
+            let age = self.tick.saturating_sub(c.tick);
+            let xi = if age == 0 {
+                c.xi.clone()
+            } else {
+                report.stale_used.push(j);
+                crate::observer::expm_scaled(&self.observer.state.s, age as f64 * self.comm_dt) * &c.xi
+            };
+            any_connected |= !c.isolated;
+            used.push((w, xi, pos));
+        }
+        let est: Vec<NeighbourEstimate<'_>> = used
+            .iter()
+            .filter_map(|(w, xi, pos)| {
+                let c = self.cache[*pos].as_ref()?;
+                Some(NeighbourEstimate { weight: *w, xi: xi.as_slice(), s: &c.s, delta: &c.delta, delta_ij: self.delta_ij[*pos].as_slice() })
+            })
+            .collect();
+        let link = match (&self.pinned, pin) {
+            (Some((s0, di)), Some(p)) if p.xi0.len() == nx => Some(LeaderLink { weight: p.weight, xi0: p.xi0, s0, delta_i: di.as_slice() }),
             _ => None,
         };
+        report.isolated = link.is_none() && !any_connected;
         let before = self.observer.state.clone();
         self.observer.advance(self.comm_dt, &est, link);
         let st = &self.observer.state;
         let finite = st.xi.iter().chain(st.s.iter()).chain(st.delta.iter()).all(|v| v.is_finite()) && st.c_s.is_finite() && st.c_delta.is_finite();
         if !finite {
             self.observer.state = before;
+            self.non_finite_estimates += 1;
         }
+        self.isolated = report.isolated;
+        report
+    }
+
+    /// A restarted agent's estimates, seeded from its in-neighbours' cached samples (weighted by
+    /// the nominal edge weights): ξ̂ = mean ξ̂_j, Ŝ = mean Ŝ_j, Δ̂ = mean (Δ̂_j + Δ_ij). Without any
+    /// sample it keeps the scenario's initial values. Returns whether it seeded.
+    pub fn seed_from_neighbours(&mut self) -> bool {
+        let nx = self.model.nx();
+        let samples: Vec<(usize, &CachedSample)> = self.cache.iter().enumerate().filter_map(|(p, c)| c.as_ref().map(|c| (p, c))).collect();
+        if samples.is_empty() {
+            return false;
+        }
+        let k = samples.len() as f64;
+        let mut xi = DVector::zeros(nx);
+        let mut s = DMatrix::zeros(nx, nx);
+        let mut delta = DVector::zeros(nx);
+        for (pos, c) in &samples {
+            xi += &c.xi / k;
+            s += crate::observer::matrix_from_row_major(nx, &c.s) / k;
+            delta += (DVector::from_column_slice(&c.delta) + &self.delta_ij[*pos]) / k;
+        }
+        let st = &mut self.observer.state;
+        st.xi = xi;
+        st.s = s;
+        st.delta = delta;
+        true
     }
 }
 

@@ -5,6 +5,7 @@
 
 pub mod agent;
 pub mod fallback;
+pub mod faults;
 pub mod graph;
 pub mod integrate;
 pub mod leader;

@@ -66,6 +66,8 @@ pub struct LinkSchedule {
     edges: Vec<Edge>,
     nominal: Vec<f64>,
     faults: Vec<Option<FaultSignal>>,
+    /// `[[faults]]` of kind `weight`: (edge index, signal, first and last time).
+    windowed: Vec<(usize, FaultSignal, f64, f64)>,
 }
 
 impl LinkSchedule {
@@ -83,7 +85,17 @@ impl LinkSchedule {
                 })
             })
             .collect();
-        LinkSchedule { edges, nominal, faults }
+        let mut windowed = Vec::new();
+        for f in &scenario.faults {
+            let crate::scenario::FaultKind::Weight { amplitude, omega, phase, bias, rand, rand_interval, .. } = f.fault else { continue };
+            let (a, b) = f.window.map_or((0.0, f64::INFINITY), |w| (w[0], w[1]));
+            for (k, e) in edges.iter().enumerate().filter(|(_, e)| crate::faults::covers(&f.target, **e)) {
+                let spec = LinkFaultSpec { edge: [e.from, e.to], amplitude, omega, phase, bias, rand, rand_interval };
+                let stream = RandStream::new(scenario.seed ^ 0x5745_4947_4854, *e);
+                windowed.push((k, FaultSignal { spec, stream }, a, b));
+            }
+        }
+        LinkSchedule { edges, nominal, faults, windowed }
     }
 
     /// Edge order of [`LinkSchedule::weights_at`].
@@ -93,11 +105,18 @@ impl LinkSchedule {
 
     /// a^f / b^f of every edge at time t.
     pub fn weights_at(&mut self, t: f64) -> Vec<f64> {
-        self.nominal
+        let mut w: Vec<f64> = self
+            .nominal
             .iter()
             .zip(self.faults.iter_mut())
             .map(|(w, f)| w + f.as_mut().map_or(0.0, |f| f.theta(t)))
-            .collect()
+            .collect();
+        for (k, f, a, b) in self.windowed.iter_mut() {
+            if t >= *a - 1e-12 && t <= *b + 1e-12 {
+                w[*k] += f.theta(t);
+            }
+        }
+        w
     }
 }
 

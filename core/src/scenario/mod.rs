@@ -4,11 +4,13 @@
 //! Command-line overrides (`--set path=value`) are applied to the TOML tree before typing, so they
 //! are checked exactly like the file.
 
+mod faults;
 mod generate;
 mod overrides;
 mod types;
 mod validate;
 
+pub use faults::*;
 pub use generate::{formation_offsets, topology_edges};
 pub use overrides::apply_override;
 pub use types::*;

@@ -34,6 +34,12 @@ pub struct Scenario {
     pub observer: ObserverSpec,
     /// Local controller: LMPC (6.14) or the feasible law (6.15).
     pub controller: ControllerSpec,
+    /// Faults beyond the seed's edge weights (drops, corruption, delay, crashes, …). Default none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub faults: Vec<super::FaultSpec>,
+    /// Degraded operation: staleness limit and the world's missing-input policy.
+    #[serde(default)]
+    pub degraded: super::DegradedSpec,
 }
 
 fn default_seed() -> u64 {

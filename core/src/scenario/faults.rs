@@ -1,0 +1,149 @@
+//! `[[faults]]`: the typed fault plan of a run (issue 3). Link faults are applied by the receiving
+//! transport layer, process faults by the coordinator; the observer and MPC never read this.
+
+use serde::{Deserialize, Serialize};
+
+use super::RandSignal;
+
+/// One fault: what it hits, when, and how.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FaultSpec {
+    /// `{ edge = [from, to] }` (from = 0: pinning edge), `{ agent = i }` or `{ all_edges = true }`.
+    pub target: FaultTarget,
+    /// `[start, end]` in simulated seconds; default the whole run. Process faults use `start`.
+    #[serde(default)]
+    pub window: Option<[f64; 2]>,
+    /// The fault itself.
+    pub fault: FaultKind,
+}
+
+/// What a fault hits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum FaultTarget {
+    Edge([usize; 2]),
+    Agent(usize),
+    AllEdges(bool),
+}
+
+/// Kinds of faults.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind", deny_unknown_fields)]
+pub enum FaultKind {
+    /// The seed's weight fault (6.4): ϑ(t) = amplitude·sin(omega·t + phase)·rand(t) + bias.
+    /// Sign-preserving (Assumption 6.2) unless `allow_sign_flip`, which warns.
+    Weight {
+        #[serde(default)]
+        amplitude: f64,
+        #[serde(default = "d_one")]
+        omega: f64,
+        #[serde(default)]
+        phase: f64,
+        #[serde(default)]
+        bias: f64,
+        #[serde(default)]
+        rand: RandSignal,
+        #[serde(default = "d_one")]
+        rand_interval: f64,
+        #[serde(default)]
+        allow_sign_flip: bool,
+    },
+    /// Bernoulli loss: each message lost with probability `p`.
+    Drop { p: f64 },
+    /// Gilbert–Elliott bursty loss: good/bad states with per-tick switching probabilities and
+    /// a loss probability in each state.
+    BurstDrop {
+        p_good_to_bad: f64,
+        p_bad_to_good: f64,
+        #[serde(default)]
+        loss_good: f64,
+        #[serde(default = "d_one")]
+        loss_bad: f64,
+    },
+    /// Bit flips in the received bytes, each message with probability `p`; `bits` flips per hit.
+    Corrupt {
+        p: f64,
+        #[serde(default = "d_bits")]
+        bits: u32,
+    },
+    /// Delivery `ticks` late, plus a seeded extra 0..=`jitter` ticks (reordering when > 0).
+    Delay {
+        ticks: u32,
+        #[serde(default)]
+        jitter: u32,
+    },
+    /// The link repeats its last delivered message.
+    Stuck,
+    /// Edges cut.
+    Partition,
+    /// SIGKILL the agent at the window's start.
+    Crash,
+    /// The agent stops answering at the window's start (SIGSTOP).
+    Hang,
+    /// Respawn a crashed agent at the window's start.
+    Restart,
+}
+
+fn d_one() -> f64 {
+    1.0
+}
+fn d_bits() -> u32 {
+    1
+}
+
+impl FaultKind {
+    /// Faults that act on links (the rest act on processes).
+    pub fn is_link_fault(&self) -> bool {
+        !matches!(self, FaultKind::Crash | FaultKind::Hang | FaultKind::Restart)
+    }
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            FaultKind::Weight { .. } => "weight",
+            FaultKind::Drop { .. } => "drop",
+            FaultKind::BurstDrop { .. } => "burst_drop",
+            FaultKind::Corrupt { .. } => "corrupt",
+            FaultKind::Delay { .. } => "delay",
+            FaultKind::Stuck => "stuck",
+            FaultKind::Partition => "partition",
+            FaultKind::Crash => "crash",
+            FaultKind::Hang => "hang",
+            FaultKind::Restart => "restart",
+        }
+    }
+}
+
+/// How the system degrades (issue 3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DegradedSpec {
+    /// A neighbour's last good sample is used until it is this many ticks old, then the edge is
+    /// left out of the consensus terms until fresh data returns. Default 20 (0.2 s at 10 ms).
+    #[serde(default = "d_stale")]
+    pub staleness_ticks: u64,
+    /// What the world applies when an agent misses the tick deadline. Default `last`.
+    #[serde(default)]
+    pub missing_input: MissingInput,
+}
+
+fn d_stale() -> u64 {
+    20
+}
+
+impl Default for DegradedSpec {
+    fn default() -> Self {
+        DegradedSpec { staleness_ticks: d_stale(), missing_input: MissingInput::default() }
+    }
+}
+
+/// The world's input for an agent that did not answer in time.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MissingInput {
+    /// Hold the agent's last input.
+    #[default]
+    Last,
+    /// Apply the hover input (zero deviation: u = 0 clipped to the bounds).
+    Hover,
+}
