@@ -1,1 +1,134 @@
+//! The coordinator: validates a scenario, spawns the world and one process per agent, publishes
+//! the time-varying link weights, supervises everyone, collects the metrics and writes the
+//! outputs (`timeseries.csv`, `mpc.csv`, `summary.json`). See [`cli::Cli`] for the command line
+//! and exit codes.
 
+pub mod children;
+pub mod cli;
+pub mod collect;
+pub mod session;
+pub mod setup;
+pub mod summary;
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use indicatif::{ProgressBar, ProgressStyle};
+use swarm_msgs::RuntimeError;
+use thiserror::Error;
+
+use children::Children;
+use cli::Cli;
+use collect::Collector;
+use session::Session;
+use setup::Prepared;
+
+/// Why a run did not complete.
+#[derive(Debug, Error)]
+pub enum CoordError {
+    #[error("bad input: {0}")]
+    BadInput(String),
+    #[error("{}: {source}", path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error(transparent)]
+    Runtime(#[from] RuntimeError),
+    #[error("run failed: {0}")]
+    Failed(String),
+    #[error("interrupted")]
+    Interrupted,
+}
+
+impl CoordError {
+    pub fn io(path: &Path, source: std::io::Error) -> Self {
+        CoordError::Io { path: path.to_path_buf(), source }
+    }
+
+    /// 2 bad input (nothing started), 130 interrupted, 1 any other failure.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CoordError::BadInput(_) => 2,
+            CoordError::Interrupted | CoordError::Runtime(RuntimeError::Interrupted) => 130,
+            _ => 1,
+        }
+    }
+}
+
+/// A completed run.
+pub struct RunOutcome {
+    pub out_dir: PathBuf,
+    pub table: String,
+    pub summary: serde_json::Value,
+}
+
+/// Grace period between SIGTERM and SIGKILL when stopping children.
+const STOP_GRACE: Duration = Duration::from_secs(1);
+/// How long children may take to exit after the last row.
+const EXIT_GRACE: Duration = Duration::from_secs(5);
+
+fn progress_bar(ticks: u64, quiet: bool) -> Option<ProgressBar> {
+    if quiet || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = ProgressBar::new(ticks);
+    if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} ticks {elapsed_precise}") {
+        bar.set_style(style);
+    }
+    Some(bar)
+}
+
+fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), CoordError> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| CoordError::io(path, std::io::Error::other(e)))?;
+    let tmp = path.with_extension("json.tmp");
+    std::fs::write(&tmp, text + "\n").map_err(|e| CoordError::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| CoordError::io(path, e))
+}
+
+/// Runs the lockstep with the children started; stops them on any failure.
+fn supervise(p: &Prepared, session: &mut Session, collector: &mut Collector, quiet: bool) -> Result<(Children, f64), CoordError> {
+    let start = Instant::now();
+    let mut children = Children::spawn(&p.bin_dir, &p.scenario_path, &p.prefix, p.scenario.n_agents()).map_err(|e| CoordError::Failed(e.to_string()))?;
+    write_json(&p.out_dir.join("pids.json"), &children.pids_json(&p.prefix))?;
+    let bar = progress_bar(p.scenario.ticks() + 1, quiet);
+    let result = session.run(&mut children, collector, bar.as_ref());
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
+    if let Err(e) = result {
+        children.stop(STOP_GRACE);
+        return Err(e);
+    }
+    if !children.wait_all(EXIT_GRACE) {
+        children.stop(STOP_GRACE);
+        return Err(CoordError::Failed(format!("children did not exit within {} s after the last tick", EXIT_GRACE.as_secs())));
+    }
+    if let Some(bad) = children.procs.iter().find(|c| !c.status.is_some_and(|s| s.success())) {
+        let status = bad.status.map_or("is gone".into(), children::describe);
+        return Err(CoordError::Failed(format!("{} {status} at the end of the run", bad.label())));
+    }
+    Ok((children, start.elapsed().as_secs_f64()))
+}
+
+/// The whole run: validate, prepare outputs, spawn, supervise, write, clean up.
+pub fn run(cli: &Cli) -> Result<RunOutcome, CoordError> {
+    let p = setup::prepare(cli)?;
+    let result = run_prepared(&p, cli.quiet);
+    let removed = swarm_msgs::cleanup_prefix(&p.prefix);
+    tracing::debug!(removed, prefix = %p.prefix, "removed leftovers");
+    result
+}
+
+fn run_prepared(p: &Prepared, quiet: bool) -> Result<RunOutcome, CoordError> {
+    let mut collector = Collector::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?;
+    let mut session = Session::open(&p.scenario, &p.prefix)?;
+    let outcome = supervise(p, &mut session, &mut collector, quiet);
+    session.cleanup_dead_nodes();
+    let counters = session.counters;
+    drop(session);
+    collector.flush().map_err(|e| CoordError::io(&p.out_dir, e))?;
+    let (_children, wall) = outcome?;
+    let timing = summary::Timing { wall, simulated: p.scenario.tick_time(p.scenario.ticks()) };
+    let summary = summary::summary(&p.scenario, &p.prefix, &collector, &counters, timing);
+    write_json(&p.out_dir.join("summary.json"), &summary)?;
+    Ok(RunOutcome { out_dir: p.out_dir.clone(), table: summary::table(&collector, timing), summary })
+}

@@ -1,0 +1,185 @@
+//! The run's child processes: spawn, supervise, stop.
+
+use std::os::unix::process::ExitStatusExt;
+use std::path::{Path, PathBuf};
+use std::process::{Child, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+/// Which process a child is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    World,
+    Agent(usize),
+}
+
+impl std::fmt::Display for Role {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Role::World => write!(f, "world"),
+            Role::Agent(i) => write!(f, "agent {i}"),
+        }
+    }
+}
+
+/// One child process.
+#[derive(Debug)]
+pub struct Proc {
+    pub role: Role,
+    pub child: Child,
+    pub status: Option<ExitStatus>,
+}
+
+impl Proc {
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
+    /// "agent 3 (pid 1234)".
+    pub fn label(&self) -> String {
+        format!("{} (pid {})", self.role, self.pid())
+    }
+}
+
+/// All children of a run.
+#[derive(Debug, Default)]
+pub struct Children {
+    pub procs: Vec<Proc>,
+}
+
+/// Where the `world` and `agent` binaries live: next to the running executable, or its parent if
+/// that directory is `deps` (test and bench executables).
+pub fn default_bin_dir() -> std::io::Result<PathBuf> {
+    let exe = std::env::current_exe()?;
+    let dir = exe.parent().map(Path::to_path_buf).unwrap_or_default();
+    if dir.file_name().is_some_and(|n| n == "deps") {
+        return Ok(dir.parent().map(Path::to_path_buf).unwrap_or(dir));
+    }
+    Ok(dir)
+}
+
+/// Human-readable exit status: "exited with status 3", "was killed by signal 9 (SIGKILL)".
+pub fn describe(status: ExitStatus) -> String {
+    if let Some(code) = status.code() {
+        return format!("exited with status {code}");
+    }
+    match status.signal() {
+        Some(sig) => format!("was killed by signal {sig} ({})", signal_name(sig)),
+        None => format!("ended with {status}"),
+    }
+}
+
+fn signal_name(sig: i32) -> &'static str {
+    match sig {
+        libc::SIGKILL => "SIGKILL",
+        libc::SIGTERM => "SIGTERM",
+        libc::SIGINT => "SIGINT",
+        libc::SIGSEGV => "SIGSEGV",
+        libc::SIGABRT => "SIGABRT",
+        libc::SIGBUS => "SIGBUS",
+        libc::SIGFPE => "SIGFPE",
+        _ => "signal",
+    }
+}
+
+/// Sends `sig` to `pid`.
+#[allow(unsafe_code)]
+fn send_signal(pid: u32, sig: i32) {
+    // SAFETY: kill(2) has no memory-safety preconditions; the pid is our own unreaped child, so
+    // it cannot have been recycled for another process.
+    let _ = unsafe { libc::kill(pid as libc::pid_t, sig) };
+}
+
+impl Children {
+    /// Spawns the world and M agents with the resolved scenario and the run's prefix.
+    pub fn spawn(bin_dir: &Path, scenario: &Path, prefix: &str, m: usize) -> std::io::Result<Self> {
+        let mut children = Children::default();
+        let base = |bin: &str| {
+            let mut cmd = std::process::Command::new(bin_dir.join(bin));
+            cmd.arg("--scenario").arg(scenario).arg("--prefix").arg(prefix);
+            cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::inherit());
+            cmd
+        };
+        let world = base("world").spawn().map_err(|e| std::io::Error::new(e.kind(), format!("cannot start {}: {e}", bin_dir.join("world").display())));
+        children.procs.push(Proc { role: Role::World, child: world?, status: None });
+        for i in 1..=m {
+            let agent = base("agent").arg("--id").arg(i.to_string()).spawn();
+            match agent {
+                Ok(child) => children.procs.push(Proc { role: Role::Agent(i), child, status: None }),
+                Err(e) => {
+                    children.stop(Duration::from_millis(200));
+                    return Err(std::io::Error::new(e.kind(), format!("cannot start {}: {e}", bin_dir.join("agent").display())));
+                }
+            }
+        }
+        Ok(children)
+    }
+
+    /// The first child found to have exited since the last call (reaps it).
+    pub fn poll(&mut self) -> Option<usize> {
+        for (i, p) in self.procs.iter_mut().enumerate() {
+            if p.status.is_none() {
+                if let Ok(Some(st)) = p.child.try_wait() {
+                    p.status = Some(st);
+                    return Some(i);
+                }
+            }
+        }
+        None
+    }
+
+    pub fn all_exited(&self) -> bool {
+        self.procs.iter().all(|p| p.status.is_some())
+    }
+
+    /// Waits up to `timeout` for every child to exit on its own; true if all did.
+    pub fn wait_all(&mut self, timeout: Duration) -> bool {
+        let start = Instant::now();
+        loop {
+            while self.poll().is_some() {}
+            if self.all_exited() {
+                return true;
+            }
+            if start.elapsed() >= timeout {
+                return false;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    }
+
+    /// SIGTERM to every live child, SIGKILL after `grace`, then reap all.
+    pub fn stop(&mut self, grace: Duration) {
+        for p in self.procs.iter().filter(|p| p.status.is_none()) {
+            send_signal(p.pid(), libc::SIGTERM);
+        }
+        if self.wait_all(grace) {
+            return;
+        }
+        for p in self.procs.iter_mut().filter(|p| p.status.is_none()) {
+            let _ = p.child.kill();
+            p.status = p.child.wait().ok();
+        }
+    }
+
+    /// `pids.json`: which pid is which process (tests and operators use it).
+    pub fn pids_json(&self, prefix: &str) -> serde_json::Value {
+        let agents: serde_json::Map<String, serde_json::Value> = self
+            .procs
+            .iter()
+            .filter_map(|p| match p.role {
+                Role::Agent(i) => Some((i.to_string(), serde_json::json!(p.pid()))),
+                Role::World => None,
+            })
+            .collect();
+        let world = self.procs.iter().find(|p| p.role == Role::World).map(Proc::pid);
+        serde_json::json!({ "prefix": prefix, "coordinator": std::process::id(), "world": world, "agents": agents })
+    }
+}
+
+impl Drop for Children {
+    /// Never leave a child behind, whatever path the coordinator takes out.
+    fn drop(&mut self) {
+        if !self.all_exited() {
+            self.stop(Duration::from_millis(500));
+        }
+    }
+}

@@ -1,0 +1,205 @@
+//! Metrics of the output contract, one row per agent per tick, streamed to `timeseries.csv` and
+//! `mpc.csv`, with the per-agent aggregates of `summary.json`.
+//!
+//! Floats are formatted with `{:.9e}` (t with `{:.6}`), so reruns with the same seed give
+//! byte-identical `timeseries.csv`.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+use nalgebra::{DMatrix, DVector};
+use swarm_core::leader::matrix_from_rows;
+use swarm_core::metrics::{dist, form_err, frobenius_dist, stage_cost, u_violation, ClosedLoopCost};
+use swarm_core::model::FollowerModel;
+use swarm_core::mpc::MpcStatus;
+use swarm_core::observer::matrix_from_row_major;
+use swarm_core::sliding::SlidingSurface;
+use swarm_core::Scenario;
+use swarm_msgs::{Command, Estimate, Measurement, TickHeader};
+
+/// The four tracking errors of one agent at one tick.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Errors {
+    pub form_err: f64,
+    pub xi_err: f64,
+    pub s_err: f64,
+    pub delta_err: f64,
+}
+
+impl Errors {
+    fn max(self, o: Errors) -> Errors {
+        Errors {
+            form_err: self.form_err.max(o.form_err),
+            xi_err: self.xi_err.max(o.xi_err),
+            s_err: self.s_err.max(o.s_err),
+            delta_err: self.delta_err.max(o.delta_err),
+        }
+    }
+}
+
+/// Aggregates of one agent over the run.
+#[derive(Debug, Clone, Default)]
+pub struct AgentStats {
+    pub initial: Errors,
+    pub last: Errors,
+    pub worst: Errors,
+    pub max_u_violation: f64,
+    pub solves: u64,
+    pub fallbacks: u64,
+    pub solve_us: Vec<f64>,
+    pub msgs_sent: u64,
+    pub msgs_received: u64,
+    pub rows: u64,
+}
+
+/// What the coordinator knows about one agent for its metrics (the truth, not the agent's view).
+struct AgentTruth {
+    nx: usize,
+    nu: usize,
+    u_min: Vec<f64>,
+    u_max: Vec<f64>,
+    displacement: DVector<f64>,
+    surface: SlidingSurface,
+}
+
+/// Row assembly and the output files.
+pub struct Collector {
+    agents: Vec<AgentTruth>,
+    s0: DMatrix<f64>,
+    q: Vec<f64>,
+    r: Vec<f64>,
+    mpc_dt: f64,
+    ticks_per_mpc: u64,
+    max_nx: usize,
+    max_nu: usize,
+    ts: BufWriter<File>,
+    mpc: BufWriter<File>,
+    pub stats: Vec<AgentStats>,
+    pub cost: ClosedLoopCost,
+    /// Rows that could not be written because a sample was missing.
+    pub lost: u64,
+    /// The world's wall time per tick, µs.
+    pub tick_wall_us: Vec<f64>,
+}
+
+/// One tick's inputs to the metrics.
+pub struct TickRow<'a> {
+    pub header: &'a TickHeader,
+    pub measurements: &'a [Measurement],
+    pub estimates: &'a [Option<Estimate>],
+    pub commands: &'a [Option<Command>],
+}
+
+impl Collector {
+    pub fn create(scenario: &Scenario, out_dir: &Path) -> std::io::Result<Self> {
+        let agents: Vec<AgentTruth> = scenario
+            .agents
+            .iter()
+            .map(|a| {
+                let model = FollowerModel::new(a.model);
+                AgentTruth {
+                    nx: model.nx(),
+                    nu: model.nu(),
+                    u_min: a.u_min.clone(),
+                    u_max: a.u_max.clone(),
+                    displacement: DVector::from_column_slice(&a.displacement),
+                    surface: SlidingSurface::new(&model, &scenario.controller.lambda),
+                }
+            })
+            .collect();
+        let max_nx = agents.iter().map(|a| a.nx).max().unwrap_or(0);
+        let max_nu = agents.iter().map(|a| a.nu).max().unwrap_or(0);
+        let mut ts = BufWriter::new(File::create(out_dir.join("timeseries.csv"))?);
+        let mut mpc = BufWriter::new(File::create(out_dir.join("mpc.csv"))?);
+        let mut head = String::from("t,agent,form_err,xi_err,S_err,delta_err,u_violation");
+        (0..max_nx).for_each(|i| head.push_str(&format!(",x{i}")));
+        (0..max_nu).for_each(|i| head.push_str(&format!(",u{i}")));
+        writeln!(ts, "{head}")?;
+        writeln!(mpc, "t,agent,status,solve_us,iterations,cost")?;
+        Ok(Collector {
+            stats: vec![AgentStats::default(); agents.len()],
+            agents,
+            s0: matrix_from_rows(&scenario.leader.s0),
+            q: scenario.controller.q.clone(),
+            r: scenario.controller.r.clone(),
+            mpc_dt: scenario.timing.mpc_dt,
+            ticks_per_mpc: scenario.ticks_per_mpc().max(1),
+            max_nx,
+            max_nu,
+            ts,
+            mpc,
+            cost: ClosedLoopCost::new(5.0),
+            lost: 0,
+            tick_wall_us: Vec::new(),
+        })
+    }
+
+    /// Writes the rows of tick k (one per agent) and updates the aggregates.
+    pub fn add(&mut self, row: &TickRow<'_>) -> std::io::Result<()> {
+        let h = row.header;
+        let xi0 = DVector::from_column_slice(&h.xi0[..h.nx as usize]);
+        for i in 0..self.agents.len() {
+            let (Some(m), Some(Some(est)), Some(Some(cmd))) = (row.measurements.get(i), row.estimates.get(i), row.commands.get(i)) else {
+                self.lost += 1;
+                continue;
+            };
+            self.agent_row(i, h, &xi0, m, est, cmd)?;
+        }
+        Ok(())
+    }
+
+    fn agent_row(&mut self, i: usize, h: &TickHeader, xi0: &DVector<f64>, m: &Measurement, est: &Estimate, cmd: &Command) -> std::io::Result<()> {
+        let a = &self.agents[i];
+        let x = DVector::from_column_slice(&m.x[..a.nx]);
+        let u = &cmd.u[..a.nu];
+        let err = Errors {
+            form_err: form_err(&x, xi0, &a.displacement),
+            xi_err: dist(&DVector::from_column_slice(est.xi()), xi0),
+            s_err: frobenius_dist(&matrix_from_row_major(est.nx as usize, est.s()), &self.s0),
+            delta_err: dist(&DVector::from_column_slice(est.delta()), &a.displacement),
+        };
+        let viol = u_violation(u, &a.u_min, &a.u_max);
+        let mut line = format!("{:.6},{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}", h.t, i + 1, err.form_err, err.xi_err, err.s_err, err.delta_err, viol);
+        (0..self.max_nx).for_each(|j| line.push_str(&m.x.get(j).filter(|_| j < a.nx).map_or(",".into(), |v| format!(",{v:.9e}"))));
+        (0..self.max_nu).for_each(|j| line.push_str(&u.get(j).map_or(",".into(), |v| format!(",{v:.9e}"))));
+        writeln!(self.ts, "{line}")?;
+        if h.tick % self.ticks_per_mpc == 0 {
+            let s = a.surface.s(&x, xi0, &a.displacement);
+            self.cost.add(h.t, stage_cost(&s, &self.q, u, &self.r), self.mpc_dt);
+        }
+        let st = &mut self.stats[i];
+        if st.rows == 0 {
+            st.initial = err;
+        }
+        st.rows += 1;
+        st.last = err;
+        st.worst = st.worst.max(err);
+        st.max_u_violation = st.max_u_violation.max(viol);
+        st.msgs_sent = cmd.msgs_sent;
+        st.msgs_received = cmd.msgs_received;
+        if cmd.mpc_ran == 1 {
+            self.mpc_row(i, h.t, cmd)?;
+        }
+        Ok(())
+    }
+
+    fn mpc_row(&mut self, i: usize, t: f64, cmd: &Command) -> std::io::Result<()> {
+        let status = MpcStatus::from_code(cmd.status);
+        let name = status.map_or("unknown", MpcStatus::name);
+        let solve_us = cmd.solve_ns as f64 / 1000.0;
+        writeln!(self.mpc, "{t:.6},{},{name},{solve_us:.3},{},{:.9e}", i + 1, cmd.iterations, cmd.cost)?;
+        let st = &mut self.stats[i];
+        st.solves += 1;
+        st.solve_us.push(solve_us);
+        if !status.is_some_and(|s| s.is_solution() || s == MpcStatus::Baseline) {
+            st.fallbacks += 1;
+        }
+        Ok(())
+    }
+
+    pub fn flush(&mut self) -> std::io::Result<()> {
+        self.ts.flush()?;
+        self.mpc.flush()
+    }
+}

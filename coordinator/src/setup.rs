@@ -1,0 +1,109 @@
+//! Everything that happens before a process is started: validation and the output directory.
+
+use std::path::{Path, PathBuf};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use swarm_core::model::FollowerModel;
+use swarm_core::Scenario;
+use swarm_msgs::check_capacity;
+
+use crate::cli::Cli;
+use crate::CoordError;
+
+/// A validated run, ready to start.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    pub scenario: Scenario,
+    pub out_dir: PathBuf,
+    pub scenario_path: PathBuf,
+    pub prefix: String,
+    pub bin_dir: PathBuf,
+}
+
+/// Parses and validates the scenario (core validation + wire capacities + --agents), checks the
+/// binaries and the prefix. Touches nothing on disk.
+pub fn validate(cli: &Cli) -> Result<(Scenario, String, PathBuf), CoordError> {
+    let text = std::fs::read_to_string(&cli.graph).map_err(|e| CoordError::BadInput(format!("cannot read --graph {}: {e}", cli.graph.display())))?;
+    let overrides = cli.overrides().map_err(CoordError::BadInput)?;
+    let scenario = Scenario::from_toml_str(&text, &overrides).map_err(|e| CoordError::BadInput(format!("{}: {e}", cli.graph.display())))?;
+    if cli.agents != scenario.n_agents() {
+        return Err(CoordError::BadInput(format!(
+            "--agents {} does not match the graph of {}, which has {} agents (graph.pinning and [[agents]])",
+            cli.agents,
+            cli.graph.display(),
+            scenario.n_agents()
+        )));
+    }
+    check_wire_capacity(&scenario)?;
+    let prefix = cli.prefix.clone().unwrap_or_else(|| format!("sw{}_", std::process::id()));
+    if prefix.len() > 32 || !prefix.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+        return Err(CoordError::BadInput(format!("--prefix `{prefix}`: use at most 32 characters [A-Za-z0-9_-]")));
+    }
+    swarm_msgs::run_config(&prefix).map_err(|e| CoordError::BadInput(format!("--prefix `{prefix}`: {e}")))?;
+    let bin_dir = match &cli.bin_dir {
+        Some(d) => d.clone(),
+        None => crate::children::default_bin_dir().map_err(|e| CoordError::BadInput(format!("cannot locate the executable: {e}")))?,
+    };
+    for bin in ["world", "agent"] {
+        if !bin_dir.join(bin).is_file() {
+            return Err(CoordError::BadInput(format!("--bin-dir {}: no `{bin}` binary there (build with cargo build --release)", bin_dir.display())));
+        }
+    }
+    Ok((scenario, prefix, bin_dir))
+}
+
+/// Checks the fixed capacities of the wire types (MAX_X, MAX_U, MAX_H) for every agent.
+pub fn check_wire_capacity(scenario: &Scenario) -> Result<(), CoordError> {
+    let steps = (scenario.controller.horizon / scenario.timing.mpc_dt).round() as usize;
+    for (i, a) in scenario.agents.iter().enumerate() {
+        let model = FollowerModel::new(a.model);
+        check_capacity(i + 1, model.nx().max(a.x0.len()), model.nu().max(a.u_min.len()), steps).map_err(|e| CoordError::BadInput(e.to_string()))?;
+    }
+    check_capacity(1, scenario.leader.xi0.len(), 0, steps).map_err(|e| {
+        CoordError::BadInput(format!("invalid scenario field `leader.xi0`: {} (the wire carries at most {} states)", e.value, swarm_msgs::MAX_X))
+    })?;
+    Ok(())
+}
+
+/// Validates, then creates the output directory and writes `scenario.resolved.toml`.
+pub fn prepare(cli: &Cli) -> Result<Prepared, CoordError> {
+    let (scenario, prefix, bin_dir) = validate(cli)?;
+    let out_dir = match &cli.out {
+        Some(d) => d.clone(),
+        None => Path::new("runs").join(format!("{}-{}", scenario.name, utc_stamp(SystemTime::now()))),
+    };
+    std::fs::create_dir_all(&out_dir).map_err(|e| CoordError::io(&out_dir, e))?;
+    let scenario_path = out_dir.join("scenario.resolved.toml");
+    std::fs::write(&scenario_path, scenario.to_toml()).map_err(|e| CoordError::io(&scenario_path, e))?;
+    let scenario_path = scenario_path.canonicalize().map_err(|e| CoordError::io(&scenario_path, e))?;
+    Ok(Prepared { scenario, out_dir, scenario_path, prefix, bin_dir })
+}
+
+/// `20250101T120000Z` (UTC, no dependency on a date crate).
+pub fn utc_stamp(t: SystemTime) -> String {
+    let secs = t.duration_since(UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0) as i64;
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // Civil-from-days (H. Hinnant).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!("{y:04}{m:02}{d:02}T{:02}{:02}{:02}Z", rem / 3600, rem % 3600 / 60, rem % 60)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Duration;
+
+    #[test]
+    fn utc_stamps() {
+        assert_eq!(utc_stamp(UNIX_EPOCH), "19700101T000000Z");
+        assert_eq!(utc_stamp(UNIX_EPOCH + Duration::from_secs(1_709_210_096)), "20240229T123456Z");
+    }
+}

@@ -1,0 +1,107 @@
+//! `summary.json` and the table on stdout.
+
+use serde_json::{json, Value};
+use swarm_core::metrics::percentile;
+use swarm_core::Scenario;
+
+use crate::collect::{AgentStats, Collector, Errors};
+use crate::session::Counters;
+
+/// Timing of a finished run.
+#[derive(Debug, Clone, Copy)]
+pub struct Timing {
+    /// Wall time from spawning the children to their exit, s.
+    pub wall: f64,
+    /// Simulated time t_K, s.
+    pub simulated: f64,
+}
+
+fn errors(e: &Errors) -> Value {
+    json!({ "form_err": e.form_err, "xi_err": e.xi_err, "S_err": e.s_err, "delta_err": e.delta_err })
+}
+
+fn spread(v: &[f64]) -> Value {
+    json!({ "p50": percentile(v, 50.0), "p99": percentile(v, 99.0), "max": v.iter().copied().fold(f64::NAN, f64::max) })
+}
+
+fn agent(i: usize, s: &AgentStats) -> Value {
+    json!({
+        "agent": i + 1,
+        "final": errors(&s.last),
+        "initial": errors(&s.initial),
+        "worst": errors(&s.worst),
+        "max_u_violation": s.max_u_violation,
+        "mpc_solves": s.solves,
+        "fallbacks": s.fallbacks,
+        "solve_us": spread(&s.solve_us),
+        "msgs_sent": s.msgs_sent,
+        "msgs_received": s.msgs_received,
+    })
+}
+
+/// The whole summary document.
+pub fn summary(scenario: &Scenario, prefix: &str, c: &Collector, counters: &Counters, t: Timing) -> Value {
+    let all_solves: Vec<f64> = c.stats.iter().flat_map(|s| s.solve_us.iter().copied()).collect();
+    let walls: Vec<f64> = c.tick_wall_us.iter().copied().skip(1).collect();
+    json!({
+        "scenario": scenario.name,
+        "seed": scenario.seed,
+        "agents": scenario.n_agents(),
+        "prefix": prefix,
+        "ticks": scenario.ticks() + 1,
+        "simulated_time": t.simulated,
+        "wall_time": t.wall,
+        "real_time_factor": t.simulated / t.wall.max(1e-9),
+        "lockstep": {
+            "tick_wall_us_p50": percentile(&walls, 50.0),
+            "tick_wall_us_p99": percentile(&walls, 99.0),
+            "tick_wall_us_max": walls.iter().copied().fold(f64::NAN, f64::max),
+            "ticks_measured": walls.len(),
+        },
+        "per_agent": c.stats.iter().enumerate().map(|(i, s)| agent(i, s)).collect::<Vec<_>>(),
+        "max_u_violation": c.stats.iter().map(|s| s.max_u_violation).fold(0.0, f64::max),
+        "mpc": {
+            "solves": c.stats.iter().map(|s| s.solves).sum::<u64>(),
+            "fallbacks": c.stats.iter().map(|s| s.fallbacks).sum::<u64>(),
+            "solve_us": spread(&all_solves),
+        },
+        "messages": {
+            "agents_sent": c.stats.iter().map(|s| s.msgs_sent).sum::<u64>(),
+            "agents_received": c.stats.iter().map(|s| s.msgs_received).sum::<u64>(),
+            "world_sent": counters.world_sent,
+            "world_received": counters.world_received,
+            "coordinator_sent": counters.sent,
+            "coordinator_received": counters.received,
+            "lost_rows": c.lost,
+        },
+        "cost": { "J": c.cost.total, "J_settled": c.cost.settled, "settled_from": c.cost.settled_from },
+        "scenario_resolved": serde_json::to_value(scenario).unwrap_or(Value::Null),
+    })
+}
+
+/// The short table printed on stdout.
+pub fn table(c: &Collector, t: Timing) -> String {
+    let mut out = String::from("agent  final form_err  worst form_err  final xi_err  fallbacks  p99 solve µs\n");
+    for (i, s) in c.stats.iter().enumerate() {
+        out.push_str(&format!(
+            "{:>5}  {:>14.4e}  {:>14.4e}  {:>12.4e}  {:>9}  {:>12.0}\n",
+            i + 1,
+            s.last.form_err,
+            s.worst.form_err,
+            s.last.xi_err,
+            s.fallbacks,
+            percentile(&s.solve_us, 99.0)
+        ));
+    }
+    let walls: Vec<f64> = c.tick_wall_us.iter().copied().skip(1).collect();
+    out.push_str(&format!("J = {:.6e}   (from t = {} s: {:.6e})\n", c.cost.total, c.cost.settled_from, c.cost.settled));
+    out.push_str(&format!(
+        "simulated {:.2} s in {:.3} s wall (real-time factor {:.1}); lockstep tick p50 {:.0} µs, p99 {:.0} µs\n",
+        t.simulated,
+        t.wall,
+        t.simulated / t.wall.max(1e-9),
+        percentile(&walls, 50.0),
+        percentile(&walls, 99.0)
+    ));
+    out
+}
