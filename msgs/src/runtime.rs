@@ -33,6 +33,9 @@ impl RuntimeError {
 pub fn run_config(prefix: &str) -> Result<Config, RuntimeError> {
     let mut cfg = Config::default();
     cfg.global.prefix = FileName::new(prefix.as_bytes()).map_err(|e| RuntimeError::ipc(format!("prefix `{prefix}`"), e))?;
+    // A node that cleans up dead siblings while they are mid-teardown falls back to the global
+    // config (and warns "No config file was loaded"); the coordinator cleans up dead nodes itself.
+    cfg.global.node.cleanup_dead_nodes_on_destruction = false;
     Ok(cfg)
 }
 

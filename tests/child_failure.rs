@@ -1,0 +1,53 @@
+//! A crashed agent is noticed within about a second: the coordinator stops everyone, names the
+//! agent, exits non-zero and leaves nothing in shared memory.
+
+#[path = "support.rs"]
+mod support;
+
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+
+use support::*;
+
+fn pids(dir: &std::path::Path, limit: Duration) -> serde_json::Value {
+    let start = Instant::now();
+    loop {
+        if let Ok(text) = std::fs::read_to_string(dir.join("pids.json")) {
+            if let Ok(v) = serde_json::from_str(&text) {
+                return v;
+            }
+        }
+        assert!(start.elapsed() < limit, "pids.json never appeared");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+fn alive(pid: u64) -> bool {
+    // A zombie is not alive: it only waits to be reaped.
+    std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|s| !s.split(") ").nth(1).is_some_and(|r| r.starts_with('Z')))
+}
+
+#[test]
+fn killed_agent_is_named_and_everything_stops() {
+    let (out, prefix) = unique("kill");
+    let out_s = out.to_string_lossy().into_owned();
+    let mut cmd = coordinator(&["--agents", "5", "--graph", "configs/ch6.toml", "--duration", "600", "--quiet", "--out", &out_s, "--prefix", &prefix]);
+    let child = cmd.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
+    let pids = pids(&out, Duration::from_secs(30));
+    std::thread::sleep(Duration::from_millis(500));
+    let victim = pids["agents"]["3"].as_u64().expect("pid of agent 3");
+    let status = std::process::Command::new("kill").args(["-9", &victim.to_string()]).status().expect("kill");
+    assert!(status.success());
+    let killed_at = Instant::now();
+    let output = wait_output(child, Duration::from_secs(60));
+    let took = killed_at.elapsed();
+    let stderr = text(&output.stderr);
+    assert!(!output.status.success(), "coordinator must fail: {stderr}");
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(took < Duration::from_secs(5), "noticed only after {took:?}");
+    assert!(stderr.contains("agent 3"), "stderr does not name agent 3: {stderr}");
+    let mut others: Vec<u64> = pids["agents"].as_object().expect("agents").values().filter_map(|v| v.as_u64()).collect();
+    others.extend(pids["world"].as_u64());
+    assert!(others.iter().all(|&p| !alive(p)), "a child survived");
+    assert!(leftovers(&prefix).is_empty(), "leftovers: {:?}", leftovers(&prefix));
+}

@@ -1,0 +1,92 @@
+//! Helpers shared by the end-to-end tests (included with `#[path = "support.rs"] mod support;`).
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+static COUNTER: AtomicUsize = AtomicUsize::new(0);
+
+/// Builds the coordinator, world and agent binaries (release) once per test binary and returns
+/// their directory. `cargo test` builds only the test harness of other packages' binaries.
+pub fn bin_dir() -> PathBuf {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let status = Command::new(env!("CARGO"))
+            .args(["build", "--release", "--bins", "-p", "coordinator", "-p", "world", "-p", "agent"])
+            .current_dir(root)
+            .status()
+            .expect("run cargo build");
+        assert!(status.success(), "cargo build of the process binaries failed");
+        // <target>/<profile>/deps/<test exe> → <target>/release
+        let exe = std::env::current_exe().expect("test exe");
+        let target = exe.parent().and_then(Path::parent).and_then(Path::parent).expect("target dir");
+        target.join("release")
+    })
+    .clone()
+}
+
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A fresh output directory (not created) and a short, unique iceoryx2 prefix.
+pub fn unique(tag: &str) -> (PathBuf, String) {
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let pid = std::process::id();
+    let dir = std::env::temp_dir().join("uav-swarm-tests").join(format!("{tag}-{pid}-{n}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    (dir, format!("t{tag}{pid}x{n}_"))
+}
+
+pub fn coordinator(args: &[&str]) -> Command {
+    let dir = bin_dir();
+    let mut cmd = Command::new(dir.join("coordinator"));
+    cmd.args(args).current_dir(root()).stdin(Stdio::null());
+    cmd
+}
+
+/// Runs to completion, killing the coordinator if it takes longer than `limit`.
+pub fn run(mut cmd: Command, limit: Duration) -> Output {
+    let child = cmd.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn coordinator");
+    wait_output(child, limit)
+}
+
+pub fn wait_output(mut child: Child, limit: Duration) -> Output {
+    let start = Instant::now();
+    while child.try_wait().expect("try_wait").is_none() {
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().expect("output")
+}
+
+pub fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// Every shared-memory or /tmp/iceoryx2 entry of the prefix.
+pub fn leftovers(prefix: &str) -> Vec<PathBuf> {
+    swarm_msgs::leftovers(prefix)
+}
+
+/// `timeseries.csv` as (agent, column → value) rows.
+pub fn timeseries(dir: &Path) -> Vec<(usize, std::collections::HashMap<String, f64>)> {
+    let mut reader = csv::Reader::from_path(dir.join("timeseries.csv")).expect("timeseries.csv");
+    let headers = reader.headers().expect("headers").clone();
+    reader
+        .records()
+        .map(|r| {
+            let r = r.expect("record");
+            let agent: usize = r[1].parse().expect("agent");
+            let row = headers.iter().zip(r.iter()).filter_map(|(h, v)| v.parse::<f64>().ok().map(|v| (h.to_string(), v))).collect();
+            (agent, row)
+        })
+        .collect()
+}
