@@ -1,0 +1,162 @@
+//! A run directory read into memory: the resolved scenario, per-agent traces from
+//! `timeseries.csv`, MPC records from `mpc.csv`, link weights and the optional `summary.json`.
+
+use std::path::{Path, PathBuf};
+
+use swarm_core::Scenario;
+
+use crate::error::ReportError;
+use crate::links::LinkTrace;
+use crate::table::CsvTable;
+
+/// One agent's rows of `timeseries.csv`, sorted by time.
+#[derive(Debug, Clone, Default)]
+pub struct AgentTrace {
+    pub t: Vec<f64>,
+    pub form_err: Vec<f64>,
+    pub xi_err: Vec<f64>,
+    pub s_err: Vec<f64>,
+    pub delta_err: Vec<f64>,
+    pub u_violation: Vec<f64>,
+    /// State components, `x[c][k]` is component c at row k.
+    pub x: Vec<Vec<f64>>,
+    /// Applied input components, `u[c][k]`.
+    pub u: Vec<Vec<f64>>,
+}
+
+/// One agent's rows of `mpc.csv`.
+#[derive(Debug, Clone, Default)]
+pub struct MpcTrace {
+    pub t: Vec<f64>,
+    pub status: Vec<String>,
+    /// Wall-clock solve time, µs (NaN when the run did not record it).
+    pub solve_us: Vec<f64>,
+    pub iterations: Vec<f64>,
+    pub cost: Vec<f64>,
+}
+
+/// Everything the figures and tables need from one run directory.
+#[derive(Debug, Clone)]
+pub struct Run {
+    pub dir: PathBuf,
+    /// Short name of the run in legends and tables (the directory name).
+    pub label: String,
+    pub scenario: Scenario,
+    /// Agent i is `agents[i - 1]`.
+    pub agents: Vec<AgentTrace>,
+    pub mpc: Vec<MpcTrace>,
+    pub links: LinkTrace,
+    pub summary: Option<serde_json::Value>,
+}
+
+impl Run {
+    /// Reads `dir`. `timeseries.csv` and the scenario are required; `mpc.csv`, `links.csv` and
+    /// `summary.json` are optional (link weights are then recomputed from the scenario).
+    pub fn load(dir: &Path) -> Result<Run, ReportError> {
+        let summary = read_summary(dir)?;
+        let scenario = read_scenario(dir, summary.as_ref())?;
+        let agents = read_timeseries(&dir.join("timeseries.csv"), &scenario)?;
+        let mpc_path = dir.join("mpc.csv");
+        let mpc = if mpc_path.exists() { read_mpc(&mpc_path, scenario.n_agents())? } else { vec![MpcTrace::default(); scenario.n_agents()] };
+        let links_path = dir.join("links.csv");
+        let links = if links_path.exists() {
+            LinkTrace::read(&links_path)?
+        } else {
+            LinkTrace::from_scenario(&scenario, &agents[0].t)
+        };
+        let label = dir.file_name().map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned());
+        Ok(Run { dir: dir.to_path_buf(), label, scenario, agents, mpc, links, summary })
+    }
+
+    pub fn n_agents(&self) -> usize {
+        self.agents.len()
+    }
+}
+
+fn read_text(path: &Path) -> Result<String, ReportError> {
+    std::fs::read_to_string(path).map_err(|e| ReportError::read(path, e))
+}
+
+fn read_summary(dir: &Path) -> Result<Option<serde_json::Value>, ReportError> {
+    let path = dir.join("summary.json");
+    if !path.exists() {
+        return Ok(None);
+    }
+    let text = read_text(&path)?;
+    serde_json::from_str(&text).map(Some).map_err(|source| ReportError::Json { path, source })
+}
+
+/// `scenario.resolved.toml`, else the scenario embedded in `summary.json` (a TOML string or a table).
+fn read_scenario(dir: &Path, summary: Option<&serde_json::Value>) -> Result<Scenario, ReportError> {
+    let path = dir.join("scenario.resolved.toml");
+    if path.exists() {
+        let text = read_text(&path)?;
+        return Scenario::from_toml_str(&text, &[]).map_err(|source| ReportError::Scenario { path, source });
+    }
+    let embedded = summary.and_then(|s| s.get("scenario").or_else(|| s.get("resolved_scenario")));
+    let json_path = dir.join("summary.json");
+    match embedded {
+        Some(serde_json::Value::String(text)) => Scenario::from_toml_str(text, &[]).map_err(|source| ReportError::Scenario { path: json_path, source }),
+        Some(value @ serde_json::Value::Object(_)) => {
+            serde_json::from_value(value.clone()).map_err(|source| ReportError::Json { path: json_path, source })
+        }
+        _ => Err(ReportError::read(path, std::io::Error::new(std::io::ErrorKind::NotFound, "no resolved scenario in the run directory"))),
+    }
+}
+
+fn read_timeseries(path: &Path, s: &Scenario) -> Result<Vec<AgentTrace>, ReportError> {
+    let table = CsvTable::read(path)?;
+    let agent = table.indices("agent")?;
+    let t = table.numbers("t")?;
+    let column = |name: &str| table.numbers(name);
+    let (form, xi, se, de, uv) = (column("form_err")?, column("xi_err")?, column("S_err")?, column("delta_err")?, column("u_violation")?);
+    let nx = count_columns(&table, "x");
+    let nu = count_columns(&table, "u");
+    let xs = (0..nx).map(|c| column(&format!("x{c}"))).collect::<Result<Vec<_>, _>>()?;
+    let us = (0..nu).map(|c| column(&format!("u{c}"))).collect::<Result<Vec<_>, _>>()?;
+    let m = s.n_agents();
+    let mut traces = vec![AgentTrace { x: vec![Vec::new(); nx], u: vec![Vec::new(); nu], ..AgentTrace::default() }; m];
+    for (row, &i) in agent.iter().enumerate() {
+        let Some(tr) = (i >= 1).then(|| traces.get_mut(i - 1)).flatten() else {
+            return Err(ReportError::Inconsistent { path: path.to_path_buf(), reason: format!("agent {i} on line {} but the scenario has {m} agents", row + 2) });
+        };
+        tr.t.push(t[row]);
+        tr.form_err.push(form[row]);
+        tr.xi_err.push(xi[row]);
+        tr.s_err.push(se[row]);
+        tr.delta_err.push(de[row]);
+        tr.u_violation.push(uv[row]);
+        xs.iter().zip(tr.x.iter_mut()).for_each(|(col, dst)| dst.push(col[row]));
+        us.iter().zip(tr.u.iter_mut()).for_each(|(col, dst)| dst.push(col[row]));
+    }
+    if let Some(i) = traces.iter().position(|tr| tr.t.is_empty()) {
+        return Err(ReportError::Inconsistent { path: path.to_path_buf(), reason: format!("no rows for agent {}", i + 1) });
+    }
+    Ok(traces)
+}
+
+/// Number of consecutive columns `{prefix}0`, `{prefix}1`, ...
+fn count_columns(table: &CsvTable, prefix: &str) -> usize {
+    (0..).take_while(|c| table.has(&format!("{prefix}{c}"))).count()
+}
+
+fn read_mpc(path: &Path, m: usize) -> Result<Vec<MpcTrace>, ReportError> {
+    let table = CsvTable::read(path)?;
+    let agent = table.indices("agent")?;
+    let t = table.numbers("t")?;
+    let status = table.strings("status")?;
+    let optional = |name: &str| if table.has(name) { table.numbers(name) } else { Ok(vec![f64::NAN; table.len()]) };
+    let (solve_us, iterations, cost) = (optional("solve_us")?, optional("iterations")?, optional("cost")?);
+    let mut traces = vec![MpcTrace::default(); m];
+    for (row, &i) in agent.iter().enumerate() {
+        let Some(tr) = (i >= 1).then(|| traces.get_mut(i - 1)).flatten() else {
+            return Err(ReportError::Inconsistent { path: path.to_path_buf(), reason: format!("agent {i} on line {} but the scenario has {m} agents", row + 2) });
+        };
+        tr.t.push(t[row]);
+        tr.status.push(status[row].clone());
+        tr.solve_us.push(solve_us[row]);
+        tr.iterations.push(iterations[row]);
+        tr.cost.push(cost[row]);
+    }
+    Ok(traces)
+}
