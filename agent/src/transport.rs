@@ -119,41 +119,43 @@ impl Transport {
     pub fn serve(&mut self, mut on_tick: impl FnMut(&TickInput<'_>) -> TickOutput) -> Result<u64, AgentProcessError> {
         let tick_listener = ipc!("world/tick listener", self.topo.world_tick_event(&self.node)?.listener_builder().create())?;
         let tick_sub = ipc!("world/tick subscriber", self.topo.world_tick(&self.node)?.subscriber_builder().buffer_size(4).create())?;
-        let waitset = ipc!("waitset", WaitSetBuilder::new().create::<Ipc>())?;
-        let g_tick = ipc!("waitset attach", waitset.attach_notification(&tick_listener))?;
         let links_listener = self.links_listener.take().ok_or_else(|| RuntimeError::ipc("links listener", "serve called twice"))?;
-        let g_links = ipc!("waitset attach", waitset.attach_notification(&links_listener))?;
-        let _g_idle = ipc!("waitset attach", waitset.attach_interval(IDLE_CHECK))?;
+        // Two WaitSets: normally only the world tick wakes the agent; the link-weight event is
+        // attached only while a tick waits for its weights (the coordinator publishes them in
+        // batches, mostly long before they are needed).
+        let tick_only = ipc!("waitset", WaitSetBuilder::new().create::<Ipc>())?;
+        let on_both = ipc!("waitset", WaitSetBuilder::new().create::<Ipc>())?;
+        let _g1 = ipc!("waitset attach", tick_only.attach_notification(&tick_listener))?;
+        let _g2 = ipc!("waitset attach", tick_only.attach_interval(IDLE_CHECK))?;
+        let _g3 = ipc!("waitset attach", on_both.attach_notification(&tick_listener))?;
+        let _g4 = ipc!("waitset attach", on_both.attach_notification(&links_listener))?;
+        let _g5 = ipc!("waitset attach", on_both.attach_interval(IDLE_CHECK))?;
         let mut served = 0;
         loop {
+            // Consume notifications before draining, so none for unseen data is lost.
+            ipc!("world/tick listener", tick_listener.try_wait(|_| {}))?;
+            ipc!("links listener", links_listener.try_wait(|_| {}))?;
             self.drain_ticks(&tick_sub)?;
             self.drain_weights()?;
-            if let Some((header, x)) = self.pending.front() {
-                if header.shutdown != 0 {
-                    return Ok(served);
-                }
-                if let Some(weights) = self.weights.get(&header.tick) {
-                    let (header, x, weights) = (*header, x.clone(), weights.clone());
-                    self.pending.pop_front();
-                    let neighbours = self.neighbour_estimates(header.tick)?;
-                    let output = on_tick(&TickInput { header: &header, x: &x, weights: &weights, neighbours: &neighbours });
-                    self.publish_outputs(output)?;
-                    self.weights.retain(|&t, _| t > header.tick);
-                    served += 1;
-                    continue;
-                }
-            }
-            let r = ipc!(
-                "waitset",
-                waitset.wait_and_process_once(|id| {
-                    if id.has_event_from(&g_tick) {
-                        let _ = tick_listener.try_wait(|_| {});
-                    } else if id.has_event_from(&g_links) {
-                        let _ = links_listener.try_wait(|_| {});
+            let waiting_for_weights = match self.pending.front() {
+                Some((header, _)) if header.shutdown != 0 => return Ok(served),
+                Some((header, x)) => match self.weights.get(&header.tick) {
+                    Some(weights) => {
+                        let (header, x, weights) = (*header, x.clone(), weights.clone());
+                        self.pending.pop_front();
+                        let neighbours = self.neighbour_estimates(header.tick)?;
+                        let output = on_tick(&TickInput { header: &header, x: &x, weights: &weights, neighbours: &neighbours });
+                        self.publish_outputs(output)?;
+                        self.weights.retain(|&t, _| t > header.tick);
+                        served += 1;
+                        continue;
                     }
-                    CallbackProgression::Continue
-                })
-            )?;
+                    None => true,
+                },
+                None => false,
+            };
+            let waitset = if waiting_for_weights { &on_both } else { &tick_only };
+            let r = ipc!("waitset", waitset.wait_and_process_once(|_| CallbackProgression::Continue))?;
             if matches!(r, WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest) {
                 return Err(RuntimeError::Interrupted.into());
             }

@@ -65,7 +65,7 @@ pub struct Session {
     scenario: Scenario,
     schedule: LinkSchedule,
     tick_sub: Option<Subscriber<Ipc, [Measurement], TickHeader>>,
-    tick_listener: Option<Listener<Ipc>>,
+    progress_listener: Option<Listener<Ipc>>,
     estimates: Vec<Subscriber<Ipc, Estimate, ()>>,
     commands: Vec<Subscriber<Ipc, Command, ()>>,
     links: Publisher<Ipc, [f64], LinkHeader>,
@@ -93,7 +93,8 @@ impl Session {
         let _ = node.wait(Duration::ZERO);
         let buf = topo.buffer();
         let tick_sub = ipc("world/tick subscriber", topo.world_tick(&node)?.subscriber_builder().buffer_size(buf).create())?;
-        let tick_listener = ipc("world/tick listener", topo.world_tick_event(&node)?.listener_builder().create())?;
+        topo.world_tick_event(&node)?;
+        let progress_listener = ipc("world/progress listener", topo.world_progress_event(&node)?.listener_builder().create())?;
         topo.command_event(&node)?;
         let (mut estimates, mut commands, mut command_svcs) = (Vec::new(), Vec::new(), Vec::new());
         for i in 1..=m {
@@ -115,7 +116,7 @@ impl Session {
             scenario: scenario.clone(),
             schedule: LinkSchedule::new(scenario),
             tick_sub: Some(tick_sub),
-            tick_listener: Some(tick_listener),
+            progress_listener: Some(progress_listener),
             estimates,
             commands,
             links,
@@ -230,7 +231,7 @@ impl Session {
     pub fn run(&mut self, children: &mut Children, collector: &mut Collector, bar: Option<&ProgressBar>) -> Result<(), CoordError> {
         self.await_agents(children)?;
         self.publish_weights(LOOKAHEAD as u64)?;
-        let listener = self.tick_listener.take().ok_or_else(|| RuntimeError::ipc("world/tick listener", "run called twice"))?;
+        let listener = self.progress_listener.take().ok_or_else(|| RuntimeError::ipc("world/progress listener", "run called twice"))?;
         let waitset = ipc("waitset", WaitSetBuilder::new().create::<Ipc>())?;
         let g_tick = ipc("waitset attach", waitset.attach_notification(&listener))?;
         let _g_supervise = ipc("waitset attach", waitset.attach_interval(SUPERVISION))?;

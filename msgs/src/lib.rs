@@ -22,7 +22,7 @@ pub use agent_to_agent::{AssumedPlan, Estimate};
 pub use agent_to_world::Command;
 pub use coordinator_to_agent::LinkHeader;
 pub use runtime::{cleanup_prefix, create_node, leftovers, run_config, wait_until, RuntimeError};
-pub use topology::{Topology, LOOKAHEAD};
+pub use topology::{Topology, LOOKAHEAD, PROGRESS_EVERY};
 pub use world_to_agent::{Measurement, TickHeader};
 
 use thiserror::Error;

@@ -6,7 +6,8 @@
 //! | service | pattern | writers → readers |
 //! |---|---|---|
 //! | `world/tick` | pub/sub `[Measurement]` + [`TickHeader`] | world → M agents + coordinator |
-//! | `world/tick` | event | world → M agents + coordinator |
+//! | `world/tick` | event | world → M agents |
+//! | `world/progress` | event | world → coordinator, every [`PROGRESS_EVERY`] ticks and at shutdown |
 //! | `agent/{i}/estimate` | pub/sub [`Estimate`] | agent i → out-neighbours + coordinator |
 //! | `agent/{i}/plan` | pub/sub [`AssumedPlan`] | agent i → out-neighbours + coordinator |
 //! | `agent/{i}/command` | pub/sub [`Command`] | agent i → world + coordinator |
@@ -34,6 +35,9 @@ pub type Event<S> = event::PortFactory<S>;
 
 /// Default lookahead L of the link-weight schedule, ticks.
 pub const LOOKAHEAD: usize = 16;
+/// The world wakes the coordinator every this many ticks (must be well below [`LOOKAHEAD`]):
+/// the coordinator's work is batched and stays off the lockstep's critical path.
+pub const PROGRESS_EVERY: u64 = 4;
 /// Samples a subscriber may hold at once (a "keep the newest" drain holds two for an instant).
 const BORROWED: usize = 2;
 /// Attempts of `open_or_create` on transient errors (concurrent start-up), 20 ms apart.
@@ -103,9 +107,14 @@ impl Topology {
         })
     }
 
-    /// `world/tick` event.
+    /// `world/tick` event (wakes the agents).
     pub fn world_tick_event<S: Service>(&self, node: &Node<S>) -> Result<Event<S>, RuntimeError> {
-        self.event(node, "world/tick", 1, self.m + 1)
+        self.event(node, "world/tick", 1, self.m)
+    }
+
+    /// `world/progress` event (wakes the coordinator every [`PROGRESS_EVERY`] ticks).
+    pub fn world_progress_event<S: Service>(&self, node: &Node<S>) -> Result<Event<S>, RuntimeError> {
+        self.event(node, "world/progress", 1, 1)
     }
 
     /// `agent/{i}/estimate` pub/sub.
@@ -236,6 +245,7 @@ mod tests {
         for node in [&a, &b] {
             t.world_tick(node).expect("world/tick");
             t.world_tick_event(node).expect("world/tick event");
+            t.world_progress_event(node).expect("world/progress event");
             t.command_event(node).expect("agents/command");
             t.links(node).expect("links");
             t.links_event(node).expect("links event");

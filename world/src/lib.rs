@@ -18,7 +18,7 @@ use swarm_core::graph::Graph;
 use swarm_core::leader::Leader;
 use swarm_core::plant::Plant;
 use swarm_core::{Scenario, ScenarioError};
-use swarm_msgs::{create_node, pack, run_config, wait_until, Command, Measurement, RuntimeError, TickHeader, Topology, LOOKAHEAD, MAX_U};
+use swarm_msgs::{create_node, pack, run_config, wait_until, Command, Measurement, RuntimeError, TickHeader, Topology, LOOKAHEAD, MAX_U, PROGRESS_EVERY};
 use thiserror::Error;
 use tracing::{debug, info};
 
@@ -77,6 +77,7 @@ pub fn load_scenario(path: &PathBuf) -> Result<Scenario, WorldError> {
 struct Ports<S: Service = ipc::Service> {
     tick: Publisher<S, [Measurement], TickHeader>,
     tick_notifier: Notifier<S>,
+    progress_notifier: Notifier<S>,
     commands: Vec<Subscriber<S, Command, ()>>,
     command_listener: Listener<S>,
 }
@@ -86,6 +87,7 @@ fn open_ports<S: Service>(node: &Node<S>, topo: &Topology) -> Result<Ports<S>, R
     let tick = tick_svc.publisher_builder().initial_max_slice_len(topo.m).create().map_err(|e| RuntimeError::ipc("world/tick publisher", e))?;
     let tick_event = topo.world_tick_event(node)?;
     let tick_notifier = tick_event.notifier_builder().create().map_err(|e| RuntimeError::ipc("world/tick notifier", e))?;
+    let progress_notifier = topo.world_progress_event(node)?.notifier_builder().create().map_err(|e| RuntimeError::ipc("world/progress notifier", e))?;
     let mut commands = Vec::with_capacity(topo.m);
     for i in 1..=topo.m {
         let svc = topo.command(node, i)?;
@@ -94,9 +96,9 @@ fn open_ports<S: Service>(node: &Node<S>, topo: &Topology) -> Result<Ports<S>, R
     let command_listener = topo.command_event(node)?.listener_builder().create().map_err(|e| RuntimeError::ipc("agents/command listener", e))?;
     // Ready when every agent (and the coordinator) listens: agents subscribe to world/tick last.
     wait_until(node, "all agents to subscribe to world/tick", STARTUP_TIMEOUT, || {
-        tick_svc.dynamic_config().number_of_subscribers() > topo.m && tick_event.dynamic_config().number_of_listeners() > topo.m
+        tick_svc.dynamic_config().number_of_subscribers() > topo.m && tick_event.dynamic_config().number_of_listeners() >= topo.m
     })?;
-    Ok(Ports { tick, tick_notifier, commands, command_listener })
+    Ok(Ports { tick, tick_notifier, progress_notifier, commands, command_listener })
 }
 
 /// The world's loop state.
@@ -131,6 +133,9 @@ impl World {
         sample.send().map_err(|e| RuntimeError::ipc("world/tick send", e))?;
         self.sent += 1;
         ports.tick_notifier.notify().map_err(|e| RuntimeError::ipc("world/tick notify", e))?;
+        if shutdown || k % PROGRESS_EVERY == 0 {
+            ports.progress_notifier.notify().map_err(|e| RuntimeError::ipc("world/progress notify", e))?;
+        }
         Ok(())
     }
 
