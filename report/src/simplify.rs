@@ -61,8 +61,9 @@ mod tests {
     }
 
     #[test]
-    fn a_back_and_forth_path_is_kept() {
-        let path = [(0.0, 0.0), (10.0, 0.0), (0.0, 0.0), (10.0, 0.0)];
-        assert_eq!(keep_indices(&path, 0.5).len(), 4);
+    fn an_overshoot_beyond_the_segment_end_is_kept() {
+        // Retracing inside the segment draws the same pixels; going past its end does not.
+        let path = [(0.0, 0.0), (20.0, 0.0), (10.0, 0.0)];
+        assert_eq!(keep_indices(&path, 0.5), vec![0, 1, 2]);
     }
 }
