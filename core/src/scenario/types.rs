@@ -238,7 +238,7 @@ pub struct ObserverSpec {
     /// Δ̂_i(0) for every agent, length rn. Default zeros.
     #[serde(default)]
     pub delta_hat0: Option<Vec<f64>>,
-    /// RK4 sub-steps per communication tick. Default 10.
+    /// RK4 sub-steps per communication tick. Default 2 (h = 5 ms at 10 ms ticks).
     #[serde(default = "d_substeps")]
     pub substeps: u32,
     /// Treatment of neighbours' values between ticks. Default `model`.
@@ -247,7 +247,7 @@ pub struct ObserverSpec {
 }
 
 fn d_substeps() -> u32 {
-    10
+    2
 }
 
 /// Which law computes the applied input.
