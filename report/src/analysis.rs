@@ -25,13 +25,16 @@ impl Analysed {
         self.run.scenario.agents.iter().all(|a| matches!(a.model, ModelSpec::Uav { .. }))
     }
 
-    /// Axis names of the output y = x₁ (positions for the UAV), with units.
+    /// Axis names of the tracked components, with units: positions for the UAV, the whole state
+    /// for a scalar-output system.
     pub fn output_labels(&self) -> Vec<String> {
         if self.is_uav() {
             vec!["ζx [m]".into(), "ζy [m]".into(), "ζz [m]".into()]
         } else {
-            let n = crate::reference::output_dim(&self.run.scenario, 1);
-            (1..=n).map(|c| if n == 1 { "y = x₁".to_string() } else { format!("y{c}") }).collect()
+            // Scalar output: show the whole chain x₁ = y, x₂ = ẏ, x₃ = ÿ (all tracked by ξ₀ + Δᵢ).
+            let names = ["x₁ = y", "x₂ = ẏ", "x₃ = ÿ"];
+            let nx = self.run.agents[0].x.len();
+            (0..nx).map(|c| names.get(c).map_or_else(|| format!("x{}", c + 1), |n| n.to_string())).collect()
         }
     }
 

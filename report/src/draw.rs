@@ -167,6 +167,8 @@ fn equalise(x: &mut (f64, f64), y: &mut (f64, f64), w_px: f64, h_px: f64) {
 }
 
 fn format_tick(v: f64) -> String {
+    // A tick at zero often arrives as ±1e-16 from the range arithmetic.
+    let v = if v.abs() < 1e-12 { 0.0 } else { v };
     let a = v.abs();
     if a != 0.0 && !(1e-3..1e5).contains(&a) {
         format!("{v:.1e}")
@@ -240,6 +242,7 @@ mod tests {
         assert_eq!(format_tick(0.5), "0.5");
         assert_eq!(format_tick(10.0), "10");
         assert_eq!(format_tick(-0.0), "0");
+        assert_eq!(format_tick(-1.1e-16), "0");
         assert_eq!(format_tick(2.5e-5), "2.5e-5");
     }
 

@@ -93,7 +93,7 @@ fn read_scenario(dir: &Path, summary: Option<&serde_json::Value>) -> Result<Scen
         let text = read_text(&path)?;
         return Scenario::from_toml_str(&text, &[]).map_err(|source| ReportError::Scenario { path, source });
     }
-    let embedded = summary.and_then(|s| s.get("scenario").or_else(|| s.get("resolved_scenario")));
+    let embedded = summary.and_then(|s| ["scenario_resolved", "resolved_scenario", "scenario"].iter().find_map(|k| s.get(*k).filter(|v| v.is_object() || v.as_str().is_some_and(|t| t.contains('\n')))));
     let json_path = dir.join("summary.json");
     match embedded {
         Some(serde_json::Value::String(text)) => Scenario::from_toml_str(text, &[]).map_err(|source| ReportError::Scenario { path: json_path, source }),

@@ -106,7 +106,8 @@ fn flatten(prefix: &str, v: &serde_json::Value, depth: usize, rows: &mut Vec<Vec
     }
     let key = |k: &str| if prefix.is_empty() { k.to_string() } else { format!("{prefix}.{k}") };
     match v {
-        serde_json::Value::Object(map) => map.iter().for_each(|(k, v)| flatten(&key(k), v, depth + 1, rows)),
+        // The embedded resolved scenario is shown by the page's own tables, not flattened.
+        serde_json::Value::Object(map) => map.iter().filter(|(k, v)| !(k.contains("scenario") && v.is_object())).for_each(|(k, v)| flatten(&key(k), v, depth + 1, rows)),
         serde_json::Value::Array(items) if items.iter().all(|i| !i.is_object() && !i.is_array()) && items.len() <= 12 => {
             rows.push(vec![prefix.to_string(), items.iter().map(scalar).collect::<Vec<_>>().join(", ")]);
         }
@@ -177,7 +178,7 @@ mod tests {
 
     #[test]
     fn summary_json_flattens_to_dotted_keys() {
-        let v = serde_json::json!({"a": 1, "b": {"c": 2.5, "d": [1, 2]}, "scenario": "x\ny", "per_agent": [{"e": 3}]});
+        let v = serde_json::json!({"a": 1, "b": {"c": 2.5, "d": [1, 2]}, "scenario": "x\ny", "scenario_resolved": {"f": 1}, "per_agent": [{"e": 3}]});
         let mut rows = Vec::new();
         flatten("", &v, 0, &mut rows);
         let keys: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();

@@ -14,11 +14,11 @@ pub fn outputs(runs: &[Analysed]) -> Figure {
         .iter()
         .enumerate()
         .map(|(c, label)| {
-            let mut p = Panel::new(format!("{label}: output and desired"), TIME, label.clone());
+            let mut p = Panel::new(format!("{label}: follower and desired"), TIME, label.clone());
             for (k, a) in runs.iter().enumerate() {
                 for (idx, tr) in a.run.agents.iter().enumerate() {
                     let i = idx + 1;
-                    if c >= output_dim(&a.run.scenario, i) || c >= tr.x.len() {
+                    if c >= tr.x.len() {
                         continue;
                     }
                     if k == 0 {
