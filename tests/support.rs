@@ -16,7 +16,9 @@ pub fn bin_dir() -> PathBuf {
     DIR.get_or_init(|| {
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
         let status = Command::new(env!("CARGO"))
-            .args(["build", "--release", "--bins", "-p", "coordinator", "-p", "world", "-p", "agent"])
+            // --workspace: the same feature set as `cargo build --release --workspace`, so the
+            // artifacts are shared instead of rebuilt.
+            .args(["build", "--release", "--workspace", "--bins"])
             .current_dir(root)
             .status()
             .expect("run cargo build");

@@ -132,9 +132,6 @@ impl Transport {
         let _g5 = ipc!("waitset attach", on_both.attach_interval(IDLE_CHECK))?;
         let mut served = 0;
         loop {
-            // Consume notifications before draining, so none for unseen data is lost.
-            ipc!("world/tick listener", tick_listener.try_wait(|_| {}))?;
-            ipc!("links listener", links_listener.try_wait(|_| {}))?;
             self.drain_ticks(&tick_sub)?;
             self.drain_weights()?;
             let waiting_for_weights = match self.pending.front() {
@@ -162,6 +159,10 @@ impl Transport {
             if std::os::unix::process::parent_id() != self.parent {
                 return Err(AgentProcessError::Orphaned);
             }
+            // Consume the wake-ups before draining again: a notification for data published
+            // after this point stays pending and wakes the next wait at once, so none is lost.
+            ipc!("world/tick listener", tick_listener.try_wait(|_| {}))?;
+            ipc!("links listener", links_listener.try_wait(|_| {}))?;
         }
     }
 

@@ -298,6 +298,9 @@ impl Session {
             return CoordError::Interrupted;
         }
         let mut msg = format!("{} {} before the run ended", p.label(), describe(status));
+        if status.code() == Some(2) {
+            msg.push_str(" (it rejected the resolved scenario or its arguments: are the world/agent binaries stale? rebuild with `cargo build --release --workspace`)");
+        }
         if p.role == Role::World && status.code() == Some(3) {
             let names: Vec<String> = self.missing_commands().iter().map(|i| format!("agent {i}")).collect();
             msg.push_str(&format!(" (tick deadline missed; no command from {})", names.join(", ")));

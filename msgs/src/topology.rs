@@ -40,6 +40,8 @@ pub const LOOKAHEAD: usize = 16;
 pub const PROGRESS_EVERY: u64 = 4;
 /// Samples a subscriber may hold at once (a "keep the newest" drain holds two for an instant).
 const BORROWED: usize = 2;
+/// Largest event id of every event service.
+const EVENT_ID_MAX: usize = 1;
 /// Attempts of `open_or_create` on transient errors (concurrent start-up), 20 ms apart.
 const OPEN_ATTEMPTS: u32 = 50;
 
@@ -189,6 +191,9 @@ impl Topology {
                 .max_notifiers(notifiers)
                 .max_listeners(listeners)
                 .max_nodes(self.max_nodes())
+                // Only event id 0 is used; a small id range keeps every try_wait cheap (the
+                // listener scans a bitset of event_id_max_value + 1 entries).
+                .event_id_max_value(EVENT_ID_MAX)
                 .open_or_create()
         })
     }
