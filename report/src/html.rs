@@ -67,9 +67,9 @@ pub fn table(t: &Table, class: &str) -> String {
 fn figures_section(figures: &[FigureFiles]) -> String {
     let mut out = String::from("<section id=\"figures\"><h2>Figures</h2>\n");
     for f in figures {
-        let _ = write!(
+        let _ = writeln!(
             out,
-            "<figure id=\"fig-{stem}\">{svg}<figcaption>{caption} <a href=\"{stem}.png\">PNG</a> · <a href=\"{stem}.svg\">SVG</a></figcaption></figure>\n",
+            "<figure id=\"fig-{stem}\">{svg}<figcaption>{caption} <a href=\"{stem}.png\">PNG</a> · <a href=\"{stem}.svg\">SVG</a></figcaption></figure>",
             stem = escape(&f.stem),
             svg = strip_xml_declaration(&f.svg_text),
             caption = escape(&f.caption),
