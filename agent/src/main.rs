@@ -34,7 +34,10 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("agent {}: {e}", cli.id);
+            // Stopped by the coordinator (or Ctrl-C): not worth a line on stderr.
+            if e.exit_code() != 130 {
+                eprintln!("agent {}: {e}", cli.id);
+            }
             ExitCode::from(e.exit_code() as u8)
         }
     }

@@ -28,6 +28,14 @@ const STARTUP_TIMEOUT: Duration = Duration::from_secs(30);
 /// Wake-up period of the orphan check while idle.
 const IDLE_CHECK: Duration = Duration::from_secs(1);
 
+/// What the serve loop does next.
+enum Next {
+    Served,
+    Shutdown,
+    NeedWeights,
+    NeedTick,
+}
+
 /// All ports of one agent.
 pub struct Transport {
     id: usize,
@@ -134,22 +142,14 @@ impl Transport {
         loop {
             self.drain_ticks(&tick_sub)?;
             self.drain_weights()?;
-            let waiting_for_weights = match self.pending.front() {
-                Some((header, _)) if header.shutdown != 0 => return Ok(served),
-                Some((header, x)) => match self.weights.get(&header.tick) {
-                    Some(weights) => {
-                        let (header, x, weights) = (*header, x.clone(), weights.clone());
-                        self.pending.pop_front();
-                        let neighbours = self.neighbour_estimates(header.tick)?;
-                        let output = on_tick(&TickInput { header: &header, x: &x, weights: &weights, neighbours: &neighbours });
-                        self.publish_outputs(output)?;
-                        self.weights.retain(|&t, _| t > header.tick);
-                        served += 1;
-                        continue;
-                    }
-                    None => true,
-                },
-                None => false,
+            let waiting_for_weights = match self.serve_pending(&mut on_tick)? {
+                Next::Served => {
+                    served += 1;
+                    continue;
+                }
+                Next::Shutdown => return Ok(served),
+                Next::NeedWeights => true,
+                Next::NeedTick => false,
             };
             let waitset = if waiting_for_weights { &on_both } else { &tick_only };
             let r = ipc!("waitset", waitset.wait_and_process_once(|_| CallbackProgression::Continue))?;
@@ -164,6 +164,22 @@ impl Transport {
             ipc!("world/tick listener", tick_listener.try_wait(|_| {}))?;
             ipc!("links listener", links_listener.try_wait(|_| {}))?;
         }
+    }
+
+    /// Serves the oldest pending tick if its weights are in.
+    fn serve_pending(&mut self, on_tick: &mut impl FnMut(&TickInput<'_>) -> TickOutput) -> Result<Next, RuntimeError> {
+        let Some((header, x)) = self.pending.front() else { return Ok(Next::NeedTick) };
+        if header.shutdown != 0 {
+            return Ok(Next::Shutdown);
+        }
+        let Some(weights) = self.weights.remove(&header.tick) else { return Ok(Next::NeedWeights) };
+        let (header, x) = (*header, x.clone());
+        self.pending.pop_front();
+        let neighbours = self.neighbour_estimates(header.tick)?;
+        let output = on_tick(&TickInput { header: &header, x: &x, weights: &weights, neighbours: &neighbours });
+        self.publish_outputs(output)?;
+        self.weights.retain(|&t, _| t > header.tick);
+        Ok(Next::Served)
     }
 
     fn drain_ticks(&mut self, sub: &Subscriber<Ipc, [Measurement], TickHeader>) -> Result<(), RuntimeError> {

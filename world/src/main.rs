@@ -32,7 +32,10 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("world: {e}");
+            // Stopped by the coordinator (or Ctrl-C): not worth a line on stderr.
+            if e.exit_code() != 130 {
+                eprintln!("world: {e}");
+            }
             ExitCode::from(e.exit_code() as u8)
         }
     }
