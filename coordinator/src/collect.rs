@@ -164,7 +164,7 @@ impl Collector {
         (0..self.max_nx).for_each(|j| line.push_str(&m.x.get(j).filter(|_| j < a.nx).map_or(",".into(), |v| format!(",{v:.9e}"))));
         (0..self.max_nu).for_each(|j| line.push_str(&u.get(j).map_or(",".into(), |v| format!(",{v:.9e}"))));
         writeln!(self.ts, "{line}")?;
-        if h.tick % self.ticks_per_mpc == 0 {
+        if h.tick.checked_rem(self.ticks_per_mpc) == Some(0) {
             let s = a.surface.s(&x, xi0, &a.displacement);
             self.cost.add(h.t, stage_cost(&s, &self.q, u, &self.r), self.mpc_dt);
         }

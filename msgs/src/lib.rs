@@ -85,9 +85,9 @@ mod tests {
     #[test]
     fn capacity_errors_name_the_field() {
         assert!(check_capacity(1, 6, 4, 4).is_ok());
-        assert_eq!(check_capacity(2, 13, 1, 4).unwrap_err().field, "agents[1].x0");
-        assert_eq!(check_capacity(1, 3, 5, 4).unwrap_err().field, "agents[0].u_min");
-        assert_eq!(check_capacity(1, 3, 1, 16).unwrap_err().field, "controller.horizon");
+        assert_eq!(check_capacity(2, 13, 1, 4).err().map(|e| e.field).as_deref(), Some("agents[1].x0"));
+        assert_eq!(check_capacity(1, 3, 5, 4).err().map(|e| e.field).as_deref(), Some("agents[0].u_min"));
+        assert_eq!(check_capacity(1, 3, 1, 16).err().map(|e| e.field).as_deref(), Some("controller.horizon"));
         assert!(check_capacity(1, 3, 1, 15).is_ok());
     }
 

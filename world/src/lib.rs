@@ -133,7 +133,7 @@ impl World {
         sample.send().map_err(|e| RuntimeError::ipc("world/tick send", e))?;
         self.sent += 1;
         ports.tick_notifier.notify().map_err(|e| RuntimeError::ipc("world/tick notify", e))?;
-        if shutdown || k % PROGRESS_EVERY == 0 {
+        if shutdown || k.checked_rem(PROGRESS_EVERY) == Some(0) {
             ports.progress_notifier.notify().map_err(|e| RuntimeError::ipc("world/progress notify", e))?;
         }
         Ok(())
