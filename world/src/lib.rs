@@ -139,27 +139,32 @@ impl World {
         Ok(())
     }
 
-    /// Blocks until every agent's command of tick k arrived (or the deadline passed).
-    fn collect(&mut self, ports: &Ports, waitset: &WaitSet<ipc::Service>, guard: &WaitSetGuard<ipc::Service>, k: u64) -> Result<Vec<[f64; MAX_U]>, WorldError> {
+    /// Blocks until every agent's command of tick k arrived (or the deadline passed); each agent
+    /// is integrated over [t_k, t_{k+1}) as soon as its command is in (when `advance`), which
+    /// overlaps the world's work with the agents still computing.
+    fn collect(&mut self, ports: &Ports, waitset: &WaitSet<ipc::Service>, guard: &WaitSetGuard<ipc::Service>, k: u64, advance: bool) -> Result<(), WorldError> {
         let m = ports.commands.len();
-        let mut got: Vec<Option<[f64; MAX_U]>> = vec![None; m];
+        let mut got = vec![false; m];
         let secs = self.scenario.timing.tick_deadline;
         let deadline = Instant::now() + Duration::from_secs_f64(secs);
         loop {
             for (i, sub) in ports.commands.iter().enumerate() {
                 while let Some(s) = sub.receive().map_err(|e| RuntimeError::ipc("command receive", e))? {
                     self.received += 1;
-                    if s.tick == k {
-                        got[i] = Some(s.u);
+                    if s.tick == k && !got[i] {
+                        got[i] = true;
+                        if advance {
+                            self.advance(i, &s.u);
+                        }
                     }
                 }
             }
-            if got.iter().all(Option::is_some) {
-                return Ok(got.into_iter().flatten().collect());
+            if got.iter().all(|g| *g) {
+                return Ok(());
             }
             let now = Instant::now();
             if now >= deadline {
-                let missing = got.iter().enumerate().filter(|(_, g)| g.is_none()).map(|(i, _)| i + 1).collect();
+                let missing = got.iter().enumerate().filter(|(_, g)| !**g).map(|(i, _)| i + 1).collect();
                 return Err(WorldError::Deadline { tick: k, secs, missing });
             }
             let r = waitset
@@ -179,12 +184,10 @@ impl World {
         }
     }
 
-    fn advance(&mut self, inputs: &[[f64; MAX_U]]) {
-        for (i, u) in inputs.iter().enumerate() {
-            let nu = self.plant.models[i].nu();
-            self.plant.advance_agent(i, &u[..nu]);
-            self.u_prev[i] = *u;
-        }
+    fn advance(&mut self, i: usize, u: &[f64; MAX_U]) {
+        let nu = self.plant.models[i].nu();
+        self.plant.advance_agent(i, &u[..nu]);
+        self.u_prev[i] = *u;
     }
 }
 
@@ -213,10 +216,7 @@ pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
     for k in 0..=last {
         let start = Instant::now();
         world.publish(&ports, k, false)?;
-        let inputs = world.collect(&ports, &waitset, &guard, k)?;
-        if k < last {
-            world.advance(&inputs);
-        }
+        world.collect(&ports, &waitset, &guard, k, k < last)?;
         world.wall_ns_prev = start.elapsed().as_nanos() as u64;
     }
     world.publish(&ports, last + 1, true)?;
