@@ -187,3 +187,38 @@ pub fn run(args: &AgentArgs) -> Result<u64, AgentProcessError> {
     let comm_dt = scenario.timing.comm_dt;
     transport.serve(|input| step(&mut core, &edges, comm_dt, input))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ch6() -> Scenario {
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/ch6.toml")).expect("configs/ch6.toml");
+        Scenario::from_toml_str(&text, &[]).expect("valid ch6")
+    }
+
+    #[test]
+    fn in_edges_index_the_wire_weight_vector() {
+        let s = ch6();
+        let g = Graph::from_spec(&s.graph);
+        // edges(): (0,1) (1,2) (1,3) (2,4) (3,4) (3,5) (4,5)
+        let e1 = InEdges::new(&g, 1);
+        assert_eq!((e1.neighbours.clone(), e1.pin), (vec![], Some(0)));
+        let e5 = InEdges::new(&g, 5);
+        assert_eq!((e5.neighbours.clone(), e5.pin), (vec![(3, 5), (4, 6)], None));
+    }
+
+    #[test]
+    fn estimates_go_on_the_wire_row_major() {
+        let s = ch6();
+        let mut core = AgentCore::new(&s, 2).expect("agent 2");
+        let nx = core.model.nx();
+        core.observer.state.s[(0, 1)] = 7.0;
+        core.observer.state.s[(1, 0)] = -3.0;
+        let est = estimate_message(&core, 4, 0.04);
+        assert_eq!((est.tick, est.agent, est.nx as usize), (4, 2, nx));
+        assert_eq!(est.s()[1], 7.0);
+        assert_eq!(est.s()[nx], -3.0);
+        assert_eq!(est.xi().len(), nx);
+    }
+}
