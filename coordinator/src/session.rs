@@ -247,7 +247,15 @@ impl Session {
             }
             if last_poll.elapsed() >= SUPERVISION {
                 last_poll = Instant::now();
-                if let Some(i) = children.poll() {
+                while let Some(i) = children.poll() {
+                    // After the shutdown header, children exit 0 while the coordinator may still
+                    // be catching up on rows: that is the normal end, not a failure.
+                    if children.procs[i].status.is_some_and(|s| s.success()) {
+                        self.drain()?;
+                        if self.saw_shutdown() {
+                            continue;
+                        }
+                    }
                     return Err(self.child_failed(children, i));
                 }
             }
@@ -268,6 +276,10 @@ impl Session {
                 return Err(CoordError::Interrupted);
             }
         }
+    }
+
+    fn saw_shutdown(&self) -> bool {
+        self.store.latest_tick.is_some_and(|t| t > self.last)
     }
 
     /// Agents whose command of the pending tick is missing.
