@@ -51,3 +51,26 @@ fn killed_agent_is_named_and_everything_stops() {
     assert!(others.iter().all(|&p| !alive(p)), "a child survived");
     assert!(leftovers(&prefix).is_empty(), "leftovers: {:?}", leftovers(&prefix));
 }
+
+#[test]
+fn stopped_agent_is_named_as_the_one_missing_its_command() {
+    let (out, prefix) = unique("hang");
+    let out_s = out.to_string_lossy().into_owned();
+    let mut cmd = coordinator(&["--agents", "5", "--graph", "configs/ch6.toml", "--duration", "600", "--quiet", "--out", &out_s, "--prefix", &prefix]);
+    let child = cmd.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
+    let pids = pids(&out, Duration::from_secs(30));
+    std::thread::sleep(Duration::from_millis(500));
+    let victim = pids["agents"]["2"].as_u64().expect("pid of agent 2");
+    let status = std::process::Command::new("kill").args(["-STOP", &victim.to_string()]).status().expect("kill");
+    assert!(status.success());
+    let stopped_at = Instant::now();
+    let output = wait_output(child, Duration::from_secs(60));
+    let took = stopped_at.elapsed();
+    let stderr = text(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    // tick_deadline (1 s) + stop grace (1 s) + supervision; generous for loaded machines.
+    assert!(took < Duration::from_secs(10), "noticed only after {took:?}");
+    assert!(stderr.contains("agent 2"), "stderr does not name agent 2: {stderr}");
+    assert!(!alive(victim), "the stopped agent survived");
+    assert!(leftovers(&prefix).is_empty(), "leftovers: {:?}", leftovers(&prefix));
+}
