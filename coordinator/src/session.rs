@@ -81,6 +81,21 @@ pub struct Session {
     node: Node<Ipc>,
 }
 
+/// The coordinator's subscriptions to every agent: estimates, commands (and the command services,
+/// whose publisher counts tell which agent connected).
+type AgentPorts = (Vec<Subscriber<Ipc, Estimate, ()>>, Vec<Subscriber<Ipc, Command, ()>>, Vec<PubSub<Ipc, Command>>);
+
+fn agent_subscribers(node: &Node<Ipc>, topo: &Topology) -> Result<AgentPorts, RuntimeError> {
+    let (mut estimates, mut commands, mut command_svcs) = (Vec::new(), Vec::new(), Vec::new());
+    for i in 1..=topo.m {
+        estimates.push(ipc("estimate subscriber", topo.estimate(node, i)?.subscriber_builder().buffer_size(topo.buffer()).create())?);
+        let svc = topo.command(node, i)?;
+        commands.push(ipc("command subscriber", svc.subscriber_builder().buffer_size(topo.buffer()).create())?);
+        command_svcs.push(svc);
+    }
+    Ok((estimates, commands, command_svcs))
+}
+
 impl Session {
     /// Creates every service of the run and the coordinator's ports, before any child exists.
     pub fn open(scenario: &Scenario, prefix: &str) -> Result<Self, RuntimeError> {
@@ -91,19 +106,9 @@ impl Session {
         let node = create_node::<Ipc>(&cfg, "coordinator")?;
         // Install the SIGINT/SIGTERM handler now (iceoryx2 does it on the first wait).
         let _ = node.wait(Duration::ZERO);
-        let buf = topo.buffer();
-        let tick_sub = ipc("world/tick subscriber", topo.world_tick(&node)?.subscriber_builder().buffer_size(buf).create())?;
-        topo.world_tick_event(&node)?;
+        let tick_sub = ipc("world/tick subscriber", topo.world_tick(&node)?.subscriber_builder().buffer_size(topo.buffer()).create())?;
         let progress_listener = ipc("world/progress listener", topo.world_progress_event(&node)?.listener_builder().create())?;
-        topo.command_event(&node)?;
-        let (mut estimates, mut commands, mut command_svcs) = (Vec::new(), Vec::new(), Vec::new());
-        for i in 1..=m {
-            estimates.push(ipc("estimate subscriber", topo.estimate(&node, i)?.subscriber_builder().buffer_size(buf).create())?);
-            let svc = topo.command(&node, i)?;
-            commands.push(ipc("command subscriber", svc.subscriber_builder().buffer_size(buf).create())?);
-            command_svcs.push(svc);
-            topo.plan(&node, i)?;
-        }
+        let (estimates, commands, command_svcs) = agent_subscribers(&node, &topo)?;
         let links_svc = topo.links(&node)?;
         let links = ipc("links publisher", links_svc.publisher_builder().initial_max_slice_len(topo.n_edges.max(1)).create())?;
         let links_event = topo.links_event(&node)?;
