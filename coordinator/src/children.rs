@@ -46,6 +46,30 @@ pub struct Children {
     pub procs: Vec<Proc>,
 }
 
+/// How children are started.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Launcher {
+    /// This executable, with the hidden subcommands `world` and `agent` (always in step with the
+    /// coordinator: `cargo run --bin coordinator` rebuilds everything a run needs).
+    SelfExe(PathBuf),
+    /// Separate `world` and `agent` binaries in this directory.
+    BinDir(PathBuf),
+}
+
+impl Launcher {
+    /// The command line of the world (`"world"`) or an agent (`"agent"`).
+    pub fn command(&self, role: &str) -> (std::process::Command, String) {
+        match self {
+            Launcher::SelfExe(exe) => {
+                let mut cmd = std::process::Command::new(exe);
+                cmd.arg(role);
+                (cmd, format!("{} {role}", exe.display()))
+            }
+            Launcher::BinDir(dir) => (std::process::Command::new(dir.join(role)), dir.join(role).display().to_string()),
+        }
+    }
+}
+
 /// Where the `world` and `agent` binaries live: next to the running executable, or its parent if
 /// that directory is `deps` (test and bench executables).
 pub fn default_bin_dir() -> std::io::Result<PathBuf> {
@@ -91,23 +115,24 @@ fn send_signal(pid: u32, sig: i32) {
 
 impl Children {
     /// Spawns the world and M agents with the resolved scenario and the run's prefix.
-    pub fn spawn(bin_dir: &Path, scenario: &Path, prefix: &str, m: usize) -> std::io::Result<Self> {
+    pub fn spawn(launcher: &Launcher, scenario: &Path, prefix: &str, m: usize) -> std::io::Result<Self> {
         let mut children = Children::default();
-        let base = |bin: &str| {
-            let mut cmd = std::process::Command::new(bin_dir.join(bin));
+        let base = |role: &str| {
+            let (mut cmd, shown) = launcher.command(role);
             cmd.arg("--scenario").arg(scenario).arg("--prefix").arg(prefix);
             cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::inherit());
-            cmd
+            (cmd, shown)
         };
-        let world = base("world").spawn().map_err(|e| std::io::Error::new(e.kind(), format!("cannot start {}: {e}", bin_dir.join("world").display())));
+        let (mut world, shown) = base("world");
+        let world = world.spawn().map_err(|e| std::io::Error::new(e.kind(), format!("cannot start {shown}: {e}")));
         children.procs.push(Proc { role: Role::World, child: world?, status: None });
         for i in 1..=m {
-            let agent = base("agent").arg("--id").arg(i.to_string()).spawn();
-            match agent {
+            let (mut cmd, shown) = base("agent");
+            match cmd.arg("--id").arg(i.to_string()).spawn() {
                 Ok(child) => children.procs.push(Proc { role: Role::Agent(i), child, status: None }),
                 Err(e) => {
                     children.stop(Duration::from_millis(200));
-                    return Err(std::io::Error::new(e.kind(), format!("cannot start {}: {e}", bin_dir.join("agent").display())));
+                    return Err(std::io::Error::new(e.kind(), format!("cannot start {shown}: {e}")));
                 }
             }
         }

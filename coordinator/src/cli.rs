@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use clap::Parser;
+use clap::{Args, Parser, Subcommand};
 
 /// Runs one fault-tolerant distributed-MPC swarm experiment: one OS process per agent plus a
 /// world process, talking over iceoryx2 shared memory in lockstep.
@@ -14,14 +14,67 @@ use clap::Parser;
 /// Exit codes: 0 run completed, 1 run failed (a process died, hung or missed a deadline),
 /// 2 bad input (nothing was started), 130 interrupted (Ctrl-C / SIGTERM).
 #[derive(Debug, Clone, Parser)]
-#[command(name = "coordinator", version, verbatim_doc_comment)]
+#[command(name = "coordinator", version, verbatim_doc_comment, subcommand_negates_reqs = true, args_conflicts_with_subcommands = true)]
 pub struct Cli {
-    /// Number of followers; must equal the number of agents of the graph in --graph.
-    #[arg(long)]
-    pub agents: usize,
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+/// Everything besides running a scenario.
+#[derive(Debug, Clone, Subcommand)]
+pub enum Command {
+    /// Render the figures and a self-contained report.html of a run directory.
+    Report {
+        /// A run directory written by the coordinator.
+        run_dir: PathBuf,
+        /// Output directory (default RUN_DIR/report).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+    },
+    /// Overlay several runs (e.g. LMPC against the fallback law) with a table of differences.
+    Compare {
+        /// Run directories; differences are taken against the first.
+        #[arg(required = true, num_args = 2..)]
+        runs: Vec<PathBuf>,
+        /// Output directory for compare.html and the figures.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
+    /// The world process (started by the coordinator itself).
+    #[command(hide = true)]
+    World {
+        #[arg(long)]
+        scenario: PathBuf,
+        #[arg(long)]
+        prefix: String,
+    },
+    /// An agent process (started by the coordinator itself).
+    #[command(hide = true)]
+    Agent {
+        #[arg(long)]
+        scenario: PathBuf,
+        #[arg(long)]
+        prefix: String,
+        #[arg(long)]
+        id: usize,
+    },
+}
+
+/// Running one scenario.
+#[derive(Debug, Clone, Args)]
+pub struct RunArgs {
+    /// Number of followers; must equal the number of agents of the graph in --graph
+    /// (a generated graph, `[generate]`, takes any number).
+    #[arg(long, required = true)]
+    pub agents: Option<usize>,
     /// Scenario file (TOML), e.g. configs/ch6.toml.
-    #[arg(long, value_name = "FILE")]
-    pub graph: PathBuf,
+    #[arg(long, value_name = "FILE", required = true)]
+    pub graph: Option<PathBuf>,
+    /// Render report.html and the figures into OUT/report when the run ends.
+    #[arg(long)]
+    pub report: bool,
     /// Override one scenario field, e.g. --set observer.c_xi=2.0 (repeatable, applied in order).
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
@@ -37,7 +90,8 @@ pub struct Cli {
     /// No progress bar and no table on stdout.
     #[arg(long)]
     pub quiet: bool,
-    /// Directory holding the `world` and `agent` binaries (default: next to this executable).
+    /// Directory holding separate `world` and `agent` binaries (default: this executable runs
+    /// them as hidden subcommands).
     #[arg(long, value_name = "DIR")]
     pub bin_dir: Option<PathBuf>,
     /// iceoryx2 prefix of this run's shared memory (default sw<pid>_; keep it short).
@@ -45,7 +99,7 @@ pub struct Cli {
     pub prefix: Option<String>,
 }
 
-impl Cli {
+impl RunArgs {
     /// Every override in application order: --set ..., then --seed, then --duration.
     pub fn overrides(&self) -> Result<Vec<(String, String)>, String> {
         let mut out = Vec::new();
@@ -73,9 +127,11 @@ mod tests {
     #[test]
     fn seed_and_duration_are_sugar_for_set() {
         let cli = Cli::parse_from(["coordinator", "--agents", "5", "--graph", "g.toml", "--set", "observer.c_xi = 2", "--seed", "9", "--duration", "3"]);
-        let o = cli.overrides().expect("overrides");
+        let o = cli.run.overrides().expect("overrides");
         assert_eq!(o, vec![("observer.c_xi".into(), "2".into()), ("seed".into(), "9".into()), ("duration".into(), "3.0".into())]);
         let bad = Cli::parse_from(["coordinator", "--agents", "5", "--graph", "g.toml", "--set", "novalue"]);
-        assert!(bad.overrides().is_err());
+        assert!(bad.run.overrides().is_err());
+        let rep = Cli::parse_from(["coordinator", "report", "runs/x"]);
+        assert!(matches!(rep.command, Some(Command::Report { .. })));
     }
 }

@@ -19,7 +19,7 @@ use swarm_msgs::RuntimeError;
 use thiserror::Error;
 
 use children::Children;
-use cli::Cli;
+use cli::RunArgs;
 use collect::Collector;
 use session::Session;
 use setup::Prepared;
@@ -87,7 +87,7 @@ fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), CoordError> 
 /// Runs the lockstep with the children started; stops them on any failure.
 fn supervise(p: &Prepared, session: &mut Session, collector: &mut Collector, quiet: bool) -> Result<(Children, f64), CoordError> {
     let start = Instant::now();
-    let mut children = Children::spawn(&p.bin_dir, &p.scenario_path, &p.prefix, p.scenario.n_agents()).map_err(|e| CoordError::Failed(e.to_string()))?;
+    let mut children = Children::spawn(&p.launcher, &p.scenario_path, &p.prefix, p.scenario.n_agents()).map_err(|e| CoordError::Failed(e.to_string()))?;
     write_json(&p.out_dir.join("pids.json"), &children.pids_json(&p.prefix))?;
     let bar = progress_bar(p.scenario.ticks() + 1, quiet);
     let result = session.run(&mut children, collector, bar.as_ref());
@@ -110,12 +110,16 @@ fn supervise(p: &Prepared, session: &mut Session, collector: &mut Collector, qui
 }
 
 /// The whole run: validate, prepare outputs, spawn, supervise, write, clean up.
-pub fn run(cli: &Cli) -> Result<RunOutcome, CoordError> {
+pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
     let p = setup::prepare(cli)?;
     let result = run_prepared(&p, cli.quiet);
     let removed = swarm_msgs::cleanup_prefix(&p.prefix);
     tracing::debug!(removed, prefix = %p.prefix, "removed leftovers");
-    result
+    let outcome = result?;
+    if cli.report {
+        report::render(&outcome.out_dir, &report::Options::default()).map_err(|e| CoordError::Failed(format!("the run completed but its report failed: {e}")))?;
+    }
+    Ok(outcome)
 }
 
 fn run_prepared(p: &Prepared, quiet: bool) -> Result<RunOutcome, CoordError> {

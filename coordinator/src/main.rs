@@ -1,20 +1,53 @@
-//! `coordinator --agents N --graph FILE [--set path=value]... [--seed S] [--duration D] [--out DIR] [--quiet]`
+//! `coordinator --agents N --graph FILE [...]` runs a scenario; `coordinator report RUN_DIR`,
+//! `coordinator compare RUN_A RUN_B ... --out DIR` render runs. The same executable is the world
+//! and every agent process (hidden subcommands `world` and `agent`), so one build serves a run.
 
 use std::process::ExitCode;
 
 use clap::Parser;
-use coordinator::cli::Cli;
+use coordinator::cli::{Cli, Command};
 use tracing_subscriber::EnvFilter;
+
+fn init_tracing() {
+    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("warn"));
+    tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
+}
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("warn"));
-    tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
-    let span = tracing::info_span!("coordinator");
-    let _enter = span.enter();
-    match coordinator::run(&cli) {
+    init_tracing();
+    match cli.command {
+        None => run(&cli),
+        Some(Command::Report { run_dir, out }) => render(&run_dir, out),
+        Some(Command::Compare { runs, out }) => match report::compare(&runs, &out) {
+            Ok(paths) => {
+                println!("compare: {}", paths.html.display());
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail("compare", &e),
+        },
+        Some(Command::World { scenario, prefix }) => {
+            let _span = tracing::info_span!("world").entered();
+            match world::run(&world::WorldArgs { scenario, prefix }) {
+                Ok(_) => ExitCode::SUCCESS,
+                Err(e) => child_exit("world", e.exit_code() as u8, &e),
+            }
+        }
+        Some(Command::Agent { scenario, prefix, id }) => {
+            let _span = tracing::info_span!("agent", id).entered();
+            match agent::run(&agent::AgentArgs { scenario, prefix, id }) {
+                Ok(_) => ExitCode::SUCCESS,
+                Err(e) => child_exit(&format!("agent {id}"), e.exit_code() as u8, &e),
+            }
+        }
+    }
+}
+
+fn run(cli: &Cli) -> ExitCode {
+    let _span = tracing::info_span!("coordinator").entered();
+    match coordinator::run(&cli.run) {
         Ok(outcome) => {
-            if !cli.quiet {
+            if !cli.run.quiet {
                 print!("{}", outcome.table);
                 println!("outputs: {}", outcome.out_dir.display());
             }
@@ -25,4 +58,28 @@ fn main() -> ExitCode {
             ExitCode::from(e.exit_code())
         }
     }
+}
+
+fn render(run_dir: &std::path::Path, out: Option<std::path::PathBuf>) -> ExitCode {
+    let options = report::Options { out_dir: out, ..report::Options::default() };
+    match report::render(run_dir, &options) {
+        Ok(paths) => {
+            println!("report: {}", paths.html.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail("report", &e),
+    }
+}
+
+fn fail(what: &str, e: &dyn std::fmt::Display) -> ExitCode {
+    eprintln!("coordinator {what}: {e}");
+    ExitCode::from(2)
+}
+
+/// A child stopped by the coordinator (or Ctrl-C) exits 130 quietly; anything else says why.
+fn child_exit(who: &str, code: u8, e: &dyn std::fmt::Display) -> ExitCode {
+    if code != 130 {
+        eprintln!("{who}: {e}");
+    }
+    ExitCode::from(code)
 }

@@ -7,7 +7,8 @@ use swarm_core::model::FollowerModel;
 use swarm_core::Scenario;
 use swarm_msgs::check_capacity;
 
-use crate::cli::Cli;
+use crate::children::Launcher;
+use crate::cli::RunArgs;
 use crate::CoordError;
 
 /// A validated run, ready to start.
@@ -17,20 +18,26 @@ pub struct Prepared {
     pub out_dir: PathBuf,
     pub scenario_path: PathBuf,
     pub prefix: String,
-    pub bin_dir: PathBuf,
+    pub launcher: Launcher,
 }
 
 /// Parses and validates the scenario (core validation + wire capacities + --agents), checks the
 /// binaries and the prefix. Touches nothing on disk.
-pub fn validate(cli: &Cli) -> Result<(Scenario, String, PathBuf), CoordError> {
-    let text = std::fs::read_to_string(&cli.graph).map_err(|e| CoordError::BadInput(format!("cannot read --graph {}: {e}", cli.graph.display())))?;
-    let overrides = cli.overrides().map_err(CoordError::BadInput)?;
-    let scenario = Scenario::from_toml_str(&text, &overrides).map_err(|e| CoordError::BadInput(format!("{}: {e}", cli.graph.display())))?;
-    if cli.agents != scenario.n_agents() {
+pub fn validate(cli: &RunArgs) -> Result<(Scenario, String, Launcher), CoordError> {
+    let graph = cli.graph.clone().ok_or_else(|| CoordError::BadInput("--graph FILE is required".into()))?;
+    let agents = cli.agents.ok_or_else(|| CoordError::BadInput("--agents N is required".into()))?;
+    let text = std::fs::read_to_string(&graph).map_err(|e| CoordError::BadInput(format!("cannot read --graph {}: {e}", graph.display())))?;
+    let mut overrides = cli.overrides().map_err(CoordError::BadInput)?;
+    // A generated graph takes --agents as its size (before any --set, which may still change it).
+    let generated = toml::from_str::<toml::Table>(&text).is_ok_and(|t| t.contains_key("generate"));
+    if generated {
+        overrides.insert(0, ("generate.agents".into(), agents.to_string()));
+    }
+    let scenario = Scenario::from_toml_str(&text, &overrides).map_err(|e| CoordError::BadInput(format!("{}: {e}", graph.display())))?;
+    if agents != scenario.n_agents() {
         return Err(CoordError::BadInput(format!(
-            "--agents {} does not match the graph of {}, which has {} agents (graph.pinning and [[agents]])",
-            cli.agents,
-            cli.graph.display(),
+            "--agents {agents} does not match the explicit graph of {}, which has {} agents (graph.pinning and [[agents]]); only a generated graph ([generate]) takes any number",
+            graph.display(),
             scenario.n_agents()
         )));
     }
@@ -40,16 +47,18 @@ pub fn validate(cli: &Cli) -> Result<(Scenario, String, PathBuf), CoordError> {
         return Err(CoordError::BadInput(format!("--prefix `{prefix}`: use at most 32 characters [A-Za-z0-9_-]")));
     }
     swarm_msgs::run_config(&prefix).map_err(|e| CoordError::BadInput(format!("--prefix `{prefix}`: {e}")))?;
-    let bin_dir = match &cli.bin_dir {
-        Some(d) => d.clone(),
-        None => crate::children::default_bin_dir().map_err(|e| CoordError::BadInput(format!("cannot locate the executable: {e}")))?,
-    };
-    for bin in ["world", "agent"] {
-        if !bin_dir.join(bin).is_file() {
-            return Err(CoordError::BadInput(format!("--bin-dir {}: no `{bin}` binary there (build with cargo build --release)", bin_dir.display())));
+    let launcher = match &cli.bin_dir {
+        Some(dir) => {
+            for bin in ["world", "agent"] {
+                if !dir.join(bin).is_file() {
+                    return Err(CoordError::BadInput(format!("--bin-dir {}: no `{bin}` binary there (build with cargo build --release)", dir.display())));
+                }
+            }
+            Launcher::BinDir(dir.clone())
         }
-    }
-    Ok((scenario, prefix, bin_dir))
+        None => Launcher::SelfExe(std::env::current_exe().map_err(|e| CoordError::BadInput(format!("cannot locate the executable: {e}")))?),
+    };
+    Ok((scenario, prefix, launcher))
 }
 
 /// Checks the fixed capacities of the wire types (MAX_X, MAX_U, MAX_H) for every agent.
@@ -66,8 +75,8 @@ pub fn check_wire_capacity(scenario: &Scenario) -> Result<(), CoordError> {
 }
 
 /// Validates, then creates the output directory and writes `scenario.resolved.toml`.
-pub fn prepare(cli: &Cli) -> Result<Prepared, CoordError> {
-    let (scenario, prefix, bin_dir) = validate(cli)?;
+pub fn prepare(cli: &RunArgs) -> Result<Prepared, CoordError> {
+    let (scenario, prefix, launcher) = validate(cli)?;
     let out_dir = match &cli.out {
         Some(d) => d.clone(),
         None => Path::new("runs").join(format!("{}-{}", scenario.name, utc_stamp(SystemTime::now()))),
@@ -76,7 +85,7 @@ pub fn prepare(cli: &Cli) -> Result<Prepared, CoordError> {
     let scenario_path = out_dir.join("scenario.resolved.toml");
     std::fs::write(&scenario_path, scenario.to_toml()).map_err(|e| CoordError::io(&scenario_path, e))?;
     let scenario_path = scenario_path.canonicalize().map_err(|e| CoordError::io(&scenario_path, e))?;
-    Ok(Prepared { scenario, out_dir, scenario_path, prefix, bin_dir })
+    Ok(Prepared { scenario, out_dir, scenario_path, prefix, launcher })
 }
 
 /// `20250101T120000Z` (UTC, no dependency on a date crate).
