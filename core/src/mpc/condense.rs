@@ -106,6 +106,7 @@ impl Condensed {
     }
 
     /// Builds the condensed program linearised along `nominal` (one virtual input per period).
+    #[allow(clippy::needless_range_loop)] // p indexes the leader grid and picks the period.
     pub fn build(&self, model: &FollowerModel, x0: &DVector<f64>, r: &Reference<'_>, nominal: &[DVector<f64>]) -> QpData {
         let (nx, n) = (model.nx(), model.n());
         let nv = n * self.horizon;
@@ -151,6 +152,7 @@ impl Condensed {
     }
 
     /// Cost (6.14a) of a plan under the nonlinear prediction (used for the feasible law's plan).
+    #[allow(clippy::needless_range_loop)] // p indexes the leader grid and picks the period.
     pub fn plan_cost(&self, model: &FollowerModel, surface: &SlidingSurface, plan: &[DVector<f64>], x0: &DVector<f64>, r: &Reference<'_>) -> f64 {
         let xi = self.leader_points(r);
         let mut x = x0.clone();

@@ -67,6 +67,11 @@ impl Scenario {
         (self.timing.mpc_dt / self.timing.comm_dt).round() as u64
     }
 
+    /// MPC horizon steps N = T/δ.
+    pub fn horizon_steps(&self) -> usize {
+        (self.controller.horizon / self.timing.mpc_dt).round() as usize
+    }
+
     /// World RK4 steps per communication tick.
     pub fn world_steps_per_tick(&self) -> u64 {
         (self.timing.comm_dt / self.timing.world_dt).round() as u64

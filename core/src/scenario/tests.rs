@@ -32,7 +32,7 @@ fn resolved_scenario_round_trips() {
 
 #[test]
 fn unknown_keys_fail_with_their_name() {
-    let err = Scenario::from_toml_str(&CH6.replace("c_xi = 1.2", "c_xii = 1.2"), &[]).unwrap_err();
+    let err = Scenario::from_toml_str(&CH6.replace("c_xi = 1.2", "c_xii = 1.2"), &[]).expect_err("must be rejected");
     assert!(err.to_string().contains("c_xii"), "{err}");
 }
 
@@ -51,7 +51,7 @@ fn errors_name_the_field() {
 #[test]
 fn graph_without_path_from_leader_is_rejected() {
     // Cut 1 → 3: agent 3 keeps no in-edge; 5 still hears 4 ← 2 ← 1.
-    let err = Scenario::from_toml_str(CH6, &set("graph.adjacency.2.0", "0.0")).unwrap_err();
+    let err = Scenario::from_toml_str(CH6, &set("graph.adjacency.2.0", "0.0")).expect_err("must be rejected");
     match err {
         ScenarioError::Invalid { field, value, .. } => assert_eq!((field.as_str(), value.as_str()), ("graph", "[3]")),
         other => panic!("{other:?}"),
@@ -60,6 +60,6 @@ fn graph_without_path_from_leader_is_rejected() {
 
 #[test]
 fn bad_override_paths_are_reported() {
-    let err = Scenario::from_toml_str(CH6, &set("agents.9.x0", "[0.0]")).unwrap_err();
+    let err = Scenario::from_toml_str(CH6, &set("agents.9.x0", "[0.0]")).expect_err("must be rejected");
     assert!(matches!(err, ScenarioError::Override(..)), "{err}");
 }
