@@ -55,6 +55,7 @@ fn settings(spec: &SolverSpec) -> Result<DefaultSettings<f64>, QpError> {
         .tol_gap_abs(spec.tol)
         .tol_gap_rel(spec.tol)
         .tol_feas(spec.tol)
+        .iterative_refinement_enable(spec.iterative_refinement)
         .build()
         .map_err(|e| QpError::Setup(format!("{e:?}")))
 }

@@ -306,6 +306,13 @@ pub struct SolverSpec {
     /// Time limit per solve, s. Default 0.05 (a quarter of δ = 0.2 s).
     #[serde(default = "d_tlim")]
     pub time_limit: f64,
+    /// clarabel's iterative refinement of the KKT solves. Default true.
+    #[serde(default = "d_true")]
+    pub iterative_refinement: bool,
+}
+
+fn d_true() -> bool {
+    true
 }
 
 fn d_tol() -> f64 {
@@ -320,7 +327,7 @@ fn d_tlim() -> f64 {
 
 impl Default for SolverSpec {
     fn default() -> Self {
-        SolverSpec { tol: d_tol(), max_iter: d_iter(), time_limit: d_tlim() }
+        SolverSpec { tol: d_tol(), max_iter: d_iter(), time_limit: d_tlim(), iterative_refinement: true }
     }
 }
 
