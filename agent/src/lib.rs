@@ -7,6 +7,8 @@
 //! publish the estimate valid at t_{k+1}; then publish the command of tick k and notify the world.
 //! Publishing the estimate before the command guarantees it exists before world tick k+1.
 
+mod guarded;
+pub mod links;
 mod transport;
 
 use std::path::PathBuf;
@@ -18,6 +20,7 @@ use swarm_core::{Scenario, ScenarioError};
 use swarm_msgs::{pack, AssumedPlan, Command, Estimate, RuntimeError, TickHeader, MAX_H, MAX_U, MAX_X};
 use thiserror::Error;
 
+pub use guarded::GuardedStep;
 pub use transport::Transport;
 
 /// Command line of an agent process.
@@ -27,6 +30,9 @@ pub struct AgentArgs {
     pub prefix: String,
     /// Agent id, from 1.
     pub id: usize,
+    /// A restarted agent: the first tick it serves (it seeds its estimates from its
+    /// in-neighbours' first samples and takes its vehicle over from the world).
+    pub rejoin: Option<u64>,
 }
 
 #[derive(Debug, Error)]
@@ -127,6 +133,7 @@ pub fn estimate_message(core: &AgentCore, tick: u64, t: f64) -> Estimate {
     }
     Estimate {
         tick,
+        seq: tick,
         t,
         c_s: st.c_s,
         c_delta: st.c_delta,
@@ -135,10 +142,12 @@ pub fn estimate_message(core: &AgentCore, tick: u64, t: f64) -> Estimate {
         xi: pack(st.xi.as_slice()),
         s,
         delta: pack(st.delta.as_slice()),
+        ..Estimate::default()
     }
+    .sealed()
 }
 
-fn command_message(core: &AgentCore, k: u64, out: &ControlOutput, solve_ns: u64) -> Command {
+pub(crate) fn command_message(core: &AgentCore, k: u64, out: &ControlOutput, solve_ns: u64) -> Command {
     let (mpc_ran, status, iterations, cost) = match out.mpc {
         Some(r) => (1, r.status as u8, r.iterations, r.cost),
         None => (0, 0, 0, 0.0),
@@ -155,11 +164,12 @@ fn command_message(core: &AgentCore, k: u64, out: &ControlOutput, solve_ns: u64)
         mpc_ran,
         iterations,
         status,
-        _pad: [0; 7],
+        seq: k,
+        ..Command::default()
     }
 }
 
-fn plan_message(id: usize, nx: usize, nu: usize, p: &swarm_core::agent::AssumedTrajectory) -> AssumedPlan {
+pub(crate) fn plan_message(id: usize, nx: usize, nu: usize, p: &swarm_core::agent::AssumedTrajectory) -> AssumedPlan {
     let mut plan = AssumedPlan { tick: p.t0_tick, agent: id as u32, horizon: p.u.len().min(MAX_H) as u32, nx: nx as u32, nu: nu as u32, ..AssumedPlan::default() };
     for (dst, src) in plan.x.iter_mut().zip(&p.x) {
         *dst = pack(src.as_slice());
@@ -183,9 +193,14 @@ pub fn run(args: &AgentArgs) -> Result<u64, AgentProcessError> {
     let graph = Graph::from_spec(&scenario.graph);
     let edges = InEdges::new(&graph, args.id);
     let mut transport = Transport::open(&scenario, &graph, args)?;
-    transport.publish_estimate(&estimate_message(&core, 0, 0.0))?;
-    let comm_dt = scenario.timing.comm_dt;
-    transport.serve(|input| step(&mut core, &edges, comm_dt, input))
+    let mut guarded = GuardedStep::new(&scenario, &graph, args.id, args.rejoin.is_some());
+    if args.rejoin.is_none() {
+        transport.publish_estimate(&estimate_message(&core, 0, 0.0))?;
+    }
+    transport.serve(args.rejoin.unwrap_or(0), |input, payload| {
+        let out = guarded.step(&mut core, &edges, input, payload);
+        (out, guarded.health(), guarded.isolated_ticks)
+    })
 }
 
 #[cfg(test)]

@@ -20,6 +20,9 @@ struct Cli {
     /// Agent id, from 1.
     #[arg(long)]
     id: usize,
+    /// Restarted agent: the first tick it serves (seeds its estimates from its in-neighbours).
+    #[arg(long, value_name = "TICK")]
+    rejoin: Option<u64>,
 }
 
 fn main() -> ExitCode {
@@ -28,7 +31,7 @@ fn main() -> ExitCode {
     tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
     let span = tracing::info_span!("agent", id = cli.id);
     let _enter = span.enter();
-    match agent::run(&agent::AgentArgs { scenario: cli.scenario, prefix: cli.prefix, id: cli.id }) {
+    match agent::run(&agent::AgentArgs { scenario: cli.scenario, prefix: cli.prefix, id: cli.id, rejoin: cli.rejoin }) {
         Ok(ticks) => {
             tracing::info!(ticks, "agent done");
             ExitCode::SUCCESS

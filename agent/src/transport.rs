@@ -1,8 +1,11 @@
 //! The agent's receiving and sending transport layer over iceoryx2.
 //!
 //! Faulty link weights are applied here: the coordinator's weight vector of tick k is read, the
-//! in-edges are picked out and handed to the observer with the samples. Every wait blocks in a
-//! WaitSet (world tick event, link-weight event, a 1 s interval for the orphan check).
+//! in-edges are picked out and handed to the observer with the samples; the link faults of
+//! `[[faults]]` and the integrity filter act in `links` on what this layer hands over. The world
+//! tick and the weight vector are checked here too (a rejected one is counted and skipped). Every
+//! wait blocks in a WaitSet (world tick event, link-weight event, a 1 s interval for the orphan
+//! check).
 
 use std::collections::{BTreeMap, VecDeque};
 use std::time::Duration;
@@ -16,7 +19,7 @@ use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
-use swarm_msgs::{create_node, run_config, wait_until, AssumedPlan, Command, Estimate, LinkHeader, Measurement, RuntimeError, TickHeader, Topology, LOOKAHEAD};
+use swarm_msgs::{create_node, run_config, wait_until, AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RuntimeError, TickHeader, Topology, LOOKAHEAD};
 use tracing::warn;
 
 use crate::{AgentArgs, AgentProcessError, TickInput, TickOutput};
@@ -27,6 +30,9 @@ type Ipc = ipc::Service;
 const STARTUP_TIMEOUT: Duration = Duration::from_secs(30);
 /// Wake-up period of the orphan check while idle.
 const IDLE_CHECK: Duration = Duration::from_secs(1);
+
+/// What one served tick returns: outputs, in-edge counters, isolated ticks so far.
+pub type Served = (TickOutput, Vec<EdgeHealth>, u64);
 
 /// What the serve loop does next.
 enum Next {
@@ -50,8 +56,16 @@ pub struct Transport {
     plan: Publisher<Ipc, AssumedPlan, ()>,
     command: Publisher<Ipc, Command, ()>,
     command_notifier: Notifier<Ipc>,
+    health: Publisher<Ipc, [EdgeHealth], HealthHeader>,
     weights: BTreeMap<u64, Vec<f64>>,
-    pending: VecDeque<(TickHeader, Vec<f64>)>,
+    /// World ticks: header, own state, and the whole slice when the agent is pinned (the
+    /// pinning edge's fault injection re-checks the tick's checksum).
+    pending: VecDeque<(TickHeader, Vec<f64>, Vec<Measurement>)>,
+    pinned: bool,
+    last_tick_seq: Option<u64>,
+    last_links_seq: Option<u64>,
+    /// World ticks and weight vectors rejected by the integrity check.
+    pub rejected: u64,
     sent: u64,
     received: u64,
     parent: u32,
@@ -88,6 +102,8 @@ impl Transport {
         let plan = ipc!("plan publisher", topo.plan(&node, id)?.publisher_builder().create())?;
         let command = ipc!("command publisher", topo.command(&node, id)?.publisher_builder().create())?;
         let command_notifier = ipc!("command notifier", topo.command_event(&node)?.notifier_builder().create())?;
+        let n_in = graph.edges().iter().filter(|e| e.to == id).count();
+        let health = ipc!("health publisher", topo.health(&node, id)?.publisher_builder().initial_max_slice_len(n_in.max(1)).create())?;
         let readers = graph.out_neighbours(id).len() + 1;
         wait_until(&node, "out-neighbours to subscribe to this agent's estimates", STARTUP_TIMEOUT, || {
             est_svc.dynamic_config().number_of_subscribers() >= readers
@@ -107,8 +123,13 @@ impl Transport {
             plan,
             command,
             command_notifier,
+            health,
             weights: BTreeMap::new(),
             pending: VecDeque::new(),
+            pinned: graph.pinning[id - 1] > 0.0,
+            last_tick_seq: None,
+            last_links_seq: None,
+            rejected: 0,
             sent: 0,
             received: 0,
             parent: std::os::unix::process::parent_id(),
@@ -117,14 +138,18 @@ impl Transport {
     }
 
     pub fn publish_estimate(&mut self, est: &Estimate) -> Result<(), RuntimeError> {
+        // A restarted out-neighbour subscribes late.
+        ipc!("estimate connections", self.estimate.update_connections())?;
         ipc!("estimate send", self.estimate.send_copy(*est))?;
         self.sent += 1;
         Ok(())
     }
 
     /// Subscribes to the world tick (the world starts once everyone did), then calls `on_tick`
-    /// for every tick until the shutdown header. Returns the number of ticks served.
-    pub fn serve(&mut self, mut on_tick: impl FnMut(&TickInput<'_>) -> TickOutput) -> Result<u64, AgentProcessError> {
+    /// for every tick from `first_tick` until the shutdown header (a rejoined agent skips the
+    /// ticks before its first). `on_tick` returns the outputs, the in-edge counters and the
+    /// isolated ticks so far. Returns the number of ticks served.
+    pub fn serve(&mut self, first_tick: u64, mut on_tick: impl FnMut(&TickInput<'_>, &[Measurement]) -> Served) -> Result<u64, AgentProcessError> {
         let tick_listener = ipc!("world/tick listener", self.topo.world_tick_event(&self.node)?.listener_builder().create())?;
         let tick_sub = ipc!("world/tick subscriber", self.topo.world_tick(&self.node)?.subscriber_builder().buffer_size(4).create())?;
         let links_listener = self.links_listener.take().ok_or_else(|| RuntimeError::ipc("links listener", "serve called twice"))?;
@@ -138,10 +163,18 @@ impl Transport {
         let _g3 = ipc!("waitset attach", on_both.attach_notification(&tick_listener))?;
         let _g4 = ipc!("waitset attach", on_both.attach_notification(&links_listener))?;
         let _g5 = ipc!("waitset attach", on_both.attach_interval(IDLE_CHECK))?;
+        if first_tick > 0 {
+            // Rejoin hello: the coordinator lists this agent in the roster once it listens.
+            self.publish_health(first_tick - 1, &[], 0)?;
+        }
         let mut served = 0;
         loop {
             self.drain_ticks(&tick_sub)?;
             self.drain_weights()?;
+            while self.pending.front().is_some_and(|(h, _, _)| h.tick < first_tick && h.shutdown == 0) {
+                self.pending.pop_front();
+            }
+            self.weights.retain(|&t, _| t >= first_tick);
             let waiting_for_weights = match self.serve_pending(&mut on_tick)? {
                 Next::Served => {
                     served += 1;
@@ -167,29 +200,46 @@ impl Transport {
     }
 
     /// Serves the oldest pending tick if its weights are in.
-    fn serve_pending(&mut self, on_tick: &mut impl FnMut(&TickInput<'_>) -> TickOutput) -> Result<Next, RuntimeError> {
-        let Some((header, x)) = self.pending.front() else { return Ok(Next::NeedTick) };
+    fn serve_pending(&mut self, on_tick: &mut impl FnMut(&TickInput<'_>, &[Measurement]) -> Served) -> Result<Next, RuntimeError> {
+        let Some((header, _, _)) = self.pending.front() else { return Ok(Next::NeedTick) };
         if header.shutdown != 0 {
             return Ok(Next::Shutdown);
         }
         let Some(weights) = self.weights.remove(&header.tick) else { return Ok(Next::NeedWeights) };
-        let (header, x) = (*header, x.clone());
-        self.pending.pop_front();
+        let Some((header, x, payload)) = self.pending.pop_front() else { return Ok(Next::NeedTick) };
         let neighbours = self.neighbour_estimates(header.tick)?;
-        let output = on_tick(&TickInput { header: &header, x: &x, weights: &weights, neighbours: &neighbours });
+        let (output, health, isolated_ticks) = on_tick(&TickInput { header: &header, x: &x, weights: &weights, neighbours: &neighbours }, &payload);
         self.publish_outputs(output)?;
+        self.publish_health(header.tick, &health, isolated_ticks)?;
         self.weights.retain(|&t, _| t > header.tick);
         Ok(Next::Served)
+    }
+
+    fn publish_health(&mut self, tick: u64, health: &[EdgeHealth], isolated_ticks: u64) -> Result<(), RuntimeError> {
+        let mut sample = ipc!("health loan", self.health.loan_slice_uninit(health.len()))?;
+        let mut header = HealthHeader { tick, seq: tick, isolated_ticks, agent: self.id as u32, n_edges: health.len() as u32, ..HealthHeader::default() };
+        header.seal(health);
+        *sample.user_header_mut() = header;
+        ipc!("health send", sample.write_from_slice(health).send())?;
+        self.sent += 1;
+        Ok(())
     }
 
     fn drain_ticks(&mut self, sub: &Subscriber<Ipc, [Measurement], TickHeader>) -> Result<(), RuntimeError> {
         while let Some(s) = ipc!("world/tick receive", sub.receive())? {
             self.received += 1;
             let header = *s.user_header();
+            if let Err(r) = header.check(s.payload(), self.last_tick_seq) {
+                self.rejected += 1;
+                warn!(tick = header.tick, reason = r.name(), "world tick rejected");
+                continue;
+            }
+            self.last_tick_seq = Some(header.seq);
             let x = s.payload().get(self.id - 1).map(|m| m.x[..self.nx].to_vec());
+            let payload = if self.pinned { s.payload().to_vec() } else { Vec::new() };
             match x {
-                Some(x) => self.pending.push_back((header, x)),
-                None if header.shutdown != 0 => self.pending.push_back((header, Vec::new())),
+                Some(x) => self.pending.push_back((header, x, payload)),
+                None if header.shutdown != 0 => self.pending.push_back((header, Vec::new(), Vec::new())),
                 None => warn!(tick = header.tick, "world tick without a measurement for this agent"),
             }
         }
@@ -199,7 +249,14 @@ impl Transport {
     fn drain_weights(&mut self) -> Result<(), RuntimeError> {
         while let Some(s) = ipc!("links receive", self.links.receive())? {
             self.received += 1;
-            self.weights.insert(s.user_header().tick, s.payload().to_vec());
+            let h = *s.user_header();
+            if let Err(r) = h.check(s.payload(), self.last_links_seq) {
+                self.rejected += 1;
+                warn!(tick = h.tick, reason = r.name(), "link weights rejected");
+                continue;
+            }
+            self.last_links_seq = Some(h.seq);
+            self.weights.insert(h.tick, h.weights(s.payload()).to_vec());
         }
         Ok(())
     }
@@ -215,11 +272,8 @@ impl Transport {
             while buf.front().is_some_and(|e| e.tick < k) {
                 buf.pop_front();
             }
-            let est = buf.front().filter(|e| e.tick == k).copied();
-            if est.is_none() {
-                warn!(tick = k, "an in-neighbour's estimate is missing; it drops out of this tick");
-            }
-            out.push(est);
+            // Integrity is checked downstream (links), after fault injection.
+            out.push(buf.front().filter(|e| e.tick == k).copied());
         }
         Ok(out)
     }
@@ -232,7 +286,7 @@ impl Transport {
         }
         self.publish_estimate(&out.estimate)?;
         self.sent += 1;
-        let command = Command { msgs_sent: self.sent, msgs_received: self.received, ..out.command };
+        let command = Command { msgs_sent: self.sent, msgs_received: self.received, ..out.command }.sealed();
         ipc!("command send", self.command.send_copy(command))?;
         ipc!("command notify", self.command_notifier.notify())?;
         Ok(())

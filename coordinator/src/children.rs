@@ -27,6 +27,8 @@ pub struct Proc {
     pub role: Role,
     pub child: Child,
     pub status: Option<ExitStatus>,
+    /// Ended on purpose by a process fault of the scenario (its exit status is no failure).
+    pub retired: bool,
 }
 
 impl Proc {
@@ -44,6 +46,8 @@ impl Proc {
 #[derive(Debug, Default)]
 pub struct Children {
     pub procs: Vec<Proc>,
+    /// How to start an agent again (restart faults).
+    respawn: Option<(Launcher, PathBuf, String)>,
 }
 
 /// How children are started.
@@ -116,7 +120,7 @@ fn send_signal(pid: u32, sig: i32) {
 impl Children {
     /// Spawns the world and M agents with the resolved scenario and the run's prefix.
     pub fn spawn(launcher: &Launcher, scenario: &Path, prefix: &str, m: usize) -> std::io::Result<Self> {
-        let mut children = Children::default();
+        let mut children = Children { procs: Vec::new(), respawn: Some((launcher.clone(), scenario.to_path_buf(), prefix.to_string())) };
         let base = |role: &str| {
             let (mut cmd, shown) = launcher.command(role);
             cmd.arg("--scenario").arg(scenario).arg("--prefix").arg(prefix);
@@ -125,11 +129,11 @@ impl Children {
         };
         let (mut world, shown) = base("world");
         let world = world.spawn().map_err(|e| std::io::Error::new(e.kind(), format!("cannot start {shown}: {e}")));
-        children.procs.push(Proc { role: Role::World, child: world?, status: None });
+        children.procs.push(Proc { role: Role::World, child: world?, status: None, retired: false });
         for i in 1..=m {
             let (mut cmd, shown) = base("agent");
             match cmd.arg("--id").arg(i.to_string()).spawn() {
-                Ok(child) => children.procs.push(Proc { role: Role::Agent(i), child, status: None }),
+                Ok(child) => children.procs.push(Proc { role: Role::Agent(i), child, status: None, retired: false }),
                 Err(e) => {
                     children.stop(Duration::from_millis(200));
                     return Err(std::io::Error::new(e.kind(), format!("cannot start {shown}: {e}")));
@@ -137,6 +141,39 @@ impl Children {
             }
         }
         Ok(children)
+    }
+
+    /// The live process of agent `i`, if any.
+    pub fn agent(&self, i: usize) -> Option<usize> {
+        self.procs.iter().position(|p| p.role == Role::Agent(i) && p.status.is_none())
+    }
+
+    /// Process fault: SIGKILL agent `i`, reap it and mark it retired. Returns whether it was alive.
+    pub fn kill_agent(&mut self, i: usize) -> bool {
+        let Some(n) = self.agent(i) else { return false };
+        let p = &mut self.procs[n];
+        let _ = p.child.kill();
+        p.status = p.child.wait().ok();
+        p.retired = true;
+        true
+    }
+
+    /// Process fault: SIGSTOP agent `i` (it hangs until someone kills it).
+    pub fn stop_agent(&mut self, i: usize) -> bool {
+        let Some(n) = self.agent(i) else { return false };
+        send_signal(self.procs[n].pid(), libc::SIGSTOP);
+        true
+    }
+
+    /// Process fault: starts agent `i` again, serving from tick `first_tick` (`--rejoin`).
+    pub fn respawn_agent(&mut self, i: usize, first_tick: u64) -> std::io::Result<()> {
+        let Some((launcher, scenario, prefix)) = self.respawn.clone() else { return Err(std::io::Error::other("nothing to respawn from")) };
+        let (mut cmd, shown) = launcher.command("agent");
+        cmd.arg("--scenario").arg(&scenario).arg("--prefix").arg(&prefix).arg("--id").arg(i.to_string()).arg("--rejoin").arg(first_tick.to_string());
+        cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::inherit());
+        let child = cmd.spawn().map_err(|e| std::io::Error::new(e.kind(), format!("cannot restart {shown}: {e}")))?;
+        self.procs.push(Proc { role: Role::Agent(i), child, status: None, retired: false });
+        Ok(())
     }
 
     /// The first child found to have exited since the last call (reaps it).
@@ -174,6 +211,8 @@ impl Children {
     /// SIGTERM to every live child, SIGKILL after `grace`, then reap all.
     pub fn stop(&mut self, grace: Duration) {
         for p in self.procs.iter().filter(|p| p.status.is_none()) {
+            // A stopped (hung) child cannot act on SIGTERM until it is continued.
+            send_signal(p.pid(), libc::SIGCONT);
             send_signal(p.pid(), libc::SIGTERM);
         }
         if self.wait_all(grace) {
@@ -190,6 +229,7 @@ impl Children {
         let agents: serde_json::Map<String, serde_json::Value> = self
             .procs
             .iter()
+            .filter(|p| !p.retired)
             .filter_map(|p| match p.role {
                 Role::Agent(i) => Some((i.to_string(), serde_json::json!(p.pid()))),
                 Role::World => None,

@@ -11,8 +11,9 @@ use clap::{Args, Parser, Subcommand};
 /// go to --out (default runs/<scenario>-<UTC timestamp>/): scenario.resolved.toml,
 /// timeseries.csv, mpc.csv, summary.json, pids.json.
 ///
-/// Exit codes: 0 run completed, 1 run failed (a process died, hung or missed a deadline),
-/// 2 bad input (nothing was started), 130 interrupted (Ctrl-C / SIGTERM).
+/// Exit codes: 0 run completed cleanly, 3 run completed degraded (a process fault of the
+/// scenario removed an agent, or receivers rejected data), 1 run failed (a process died or hung
+/// outside the scenario's faults), 2 bad input (nothing was started), 130 interrupted.
 #[derive(Debug, Clone, Parser)]
 #[command(name = "coordinator", version, verbatim_doc_comment, subcommand_negates_reqs = true, args_conflicts_with_subcommands = true)]
 pub struct Cli {
@@ -59,6 +60,9 @@ pub enum Command {
         prefix: String,
         #[arg(long)]
         id: usize,
+        /// Restarted agent (process fault): the first tick it serves.
+        #[arg(long, value_name = "TICK")]
+        rejoin: Option<u64>,
     },
 }
 

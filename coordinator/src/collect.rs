@@ -81,6 +81,11 @@ pub struct Collector {
     pub lost: u64,
     /// The world's wall time per tick, µs.
     pub tick_wall_us: Vec<f64>,
+    /// Agents absent at the tick being added (process faults): they get no row, and a missing
+    /// row of theirs is not counted as lost. Set by the session before each `add`.
+    pub absent: Vec<bool>,
+    /// Rows skipped because the agent was absent.
+    pub absent_rows: u64,
 }
 
 /// One tick's inputs to the metrics.
@@ -132,6 +137,8 @@ impl Collector {
             cost: ClosedLoopCost::new(5.0),
             lost: 0,
             tick_wall_us: Vec::new(),
+            absent: vec![false; scenario.n_agents()],
+            absent_rows: 0,
         })
     }
 
@@ -140,6 +147,10 @@ impl Collector {
         let h = row.header;
         let xi0 = DVector::from_column_slice(&h.xi0[..h.nx as usize]);
         for i in 0..self.agents.len() {
+            if self.absent.get(i).copied().unwrap_or(false) {
+                self.absent_rows += 1;
+                continue;
+            }
             let (Some(m), Some(Some(est)), Some(Some(cmd))) = (row.measurements.get(i), row.estimates.get(i), row.commands.get(i)) else {
                 self.lost += 1;
                 continue;

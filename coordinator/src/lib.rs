@@ -6,6 +6,8 @@
 pub mod children;
 pub mod cli;
 pub mod collect;
+pub mod health;
+pub mod process_faults;
 pub mod session;
 pub mod setup;
 pub mod summary;
@@ -102,7 +104,7 @@ fn supervise(p: &Prepared, session: &mut Session, collector: &mut Collector, qui
         children.stop(STOP_GRACE);
         return Err(CoordError::Failed(format!("children did not exit within {} s after the last tick", EXIT_GRACE.as_secs())));
     }
-    if let Some(bad) = children.procs.iter().find(|c| !c.status.is_some_and(|s| s.success())) {
+    if let Some(bad) = children.procs.iter().find(|c| !c.retired && !c.status.is_some_and(|s| s.success())) {
         let status = bad.status.map_or("is gone".into(), children::describe);
         return Err(CoordError::Failed(format!("{} {status} at the end of the run", bad.label())));
     }
@@ -125,14 +127,22 @@ pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
 fn run_prepared(p: &Prepared, quiet: bool) -> Result<RunOutcome, CoordError> {
     let mut collector = Collector::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?;
     let mut session = Session::open(&p.scenario, &p.prefix)?;
+    session.health = Some(health::HealthLog::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?);
     let outcome = supervise(p, &mut session, &mut collector, quiet);
     session.cleanup_dead_nodes();
     let counters = session.counters;
+    let mut health_log = session.health.take();
+    if let Some(log) = health_log.as_mut() {
+        log.flush().map_err(|e| CoordError::io(&p.out_dir, e))?;
+    }
+    let faults = summary::faults_json(&p.scenario, &session, &collector, health_log.as_ref());
     drop(session);
     collector.flush().map_err(|e| CoordError::io(&p.out_dir, e))?;
     let (_children, wall) = outcome?;
     let timing = summary::Timing { wall, simulated: p.scenario.tick_time(p.scenario.ticks()) };
-    let summary = summary::summary(&p.scenario, &p.prefix, &collector, &counters, timing);
+    let mut summary = summary::summary(&p.scenario, &p.prefix, &collector, &counters, timing);
+    let fault_lines = summary::faults_table(&faults);
+    summary["faults"] = faults;
     write_json(&p.out_dir.join("summary.json"), &summary)?;
-    Ok(RunOutcome { out_dir: p.out_dir.clone(), table: summary::table(&collector, timing), summary })
+    Ok(RunOutcome { out_dir: p.out_dir.clone(), table: summary::table(&collector, timing) + &fault_lines, summary })
 }

@@ -33,9 +33,9 @@ fn main() -> ExitCode {
                 Err(e) => child_exit("world", e.exit_code() as u8, &e),
             }
         }
-        Some(Command::Agent { scenario, prefix, id }) => {
+        Some(Command::Agent { scenario, prefix, id, rejoin }) => {
             let _span = tracing::info_span!("agent", id).entered();
-            match agent::run(&agent::AgentArgs { scenario, prefix, id }) {
+            match agent::run(&agent::AgentArgs { scenario, prefix, id, rejoin }) {
                 Ok(_) => ExitCode::SUCCESS,
                 Err(e) => child_exit(&format!("agent {id}"), e.exit_code() as u8, &e),
             }
@@ -51,7 +51,8 @@ fn run(cli: &Cli) -> ExitCode {
                 print!("{}", outcome.table);
                 println!("outputs: {}", outcome.out_dir.display());
             }
-            ExitCode::SUCCESS
+            // 0 clean, 3 degraded (summary.json faults.outcome).
+            ExitCode::from(outcome.summary["faults"]["outcome"]["exit_code"].as_u64().unwrap_or(0) as u8)
         }
         Err(e) => {
             eprintln!("coordinator: {e}");

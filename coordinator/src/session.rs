@@ -5,6 +5,9 @@
 //! x(t_k), ξ₀(t_k), every estimate valid at t_k and every command of tick k have been published.
 //! After row k the weights of tick k+L+1 go out, which keeps every process at most L ticks ahead
 //! of the coordinator, so the (L+4)-sample subscriber buffers never overflow.
+//!
+//! Each weight vector carries the roster of its tick (who the world waits for); process faults
+//! of the scenario are executed at their tick (see `process_faults`).
 
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
@@ -20,10 +23,13 @@ use swarm_core::graph::Graph;
 use swarm_core::links::LinkSchedule;
 use swarm_core::Scenario;
 use swarm_msgs::topology::PubSub;
-use swarm_msgs::{create_node, run_config, Command, Estimate, LinkHeader, Measurement, RuntimeError, TickHeader, Topology, LOOKAHEAD};
+use swarm_core::faults::ProcessFault;
+use swarm_msgs::{create_node, run_config, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RuntimeError, TickHeader, Topology, LOOKAHEAD};
 
 use crate::children::{describe, Children, Role};
 use crate::collect::{Collector, TickRow};
+use crate::health::HealthLog;
+use crate::process_faults::ProcessFaults;
 use crate::CoordError;
 
 type Ipc = ipc::Service;
@@ -46,6 +52,10 @@ struct Store {
     /// Highest command tick seen per agent.
     last_command: Vec<Option<u64>>,
     latest_tick: Option<u64>,
+    /// Health reports by tick per agent: (isolated ticks, per-edge counters).
+    health: Vec<BTreeMap<u64, (u64, Vec<EdgeHealth>)>>,
+    /// Published (weights, roster) by tick, until the row is final.
+    published: BTreeMap<u64, (Vec<f64>, Vec<u32>)>,
 }
 
 /// Message counters of the coordinator and the world's last report.
@@ -55,6 +65,8 @@ pub struct Counters {
     pub received: u64,
     pub world_sent: u64,
     pub world_received: u64,
+    /// Inputs the world held with `[degraded].missing_input` (its own count).
+    pub world_held_inputs: u64,
 }
 
 /// The coordinator's ports and run state.
@@ -73,6 +85,12 @@ pub struct Session {
     links_svc: PubSub<Ipc, [f64], LinkHeader>,
     links_event: swarm_msgs::topology::Event<Ipc>,
     command_svcs: Vec<PubSub<Ipc, Command>>,
+    health_subs: Vec<Subscriber<Ipc, [EdgeHealth], HealthHeader>>,
+    pub faults: ProcessFaults,
+    /// Link health log (`links.csv`), when the caller attached one.
+    pub health: Option<HealthLog>,
+    /// Per agent: ticks the world applied the missing-input policy (absent or given up).
+    pub held: Vec<u64>,
     store: Store,
     next_row: u64,
     next_weights: u64,
@@ -110,14 +128,19 @@ impl Session {
         let progress_listener = ipc("world/progress listener", topo.world_progress_event(&node)?.listener_builder().create())?;
         let (estimates, commands, command_svcs) = agent_subscribers(&node, &topo)?;
         let links_svc = topo.links(&node)?;
-        let links = ipc("links publisher", links_svc.publisher_builder().initial_max_slice_len(topo.n_edges.max(1)).create())?;
+        let links = ipc("links publisher", links_svc.publisher_builder().initial_max_slice_len(topo.n_edges + m).create())?;
         let links_event = topo.links_event(&node)?;
         let links_notifier = ipc("links notifier", links_event.notifier_builder().create())?;
-        let store = Store { estimates: vec![BTreeMap::new(); m], commands: vec![BTreeMap::new(); m], last_command: vec![None; m], ..Store::default() };
+        let store = Store { estimates: vec![BTreeMap::new(); m], commands: vec![BTreeMap::new(); m], last_command: vec![None; m], health: vec![BTreeMap::new(); m], ..Store::default() };
+        let mut health_subs = Vec::with_capacity(m);
+        for i in 1..=m {
+            health_subs.push(ipc("health subscriber", topo.health(&node, i)?.subscriber_builder().buffer_size(topo.buffer()).create())?);
+        }
         Ok(Session {
             m,
             last: scenario.ticks(),
-            hang_limit: Duration::from_secs_f64(scenario.timing.tick_deadline + 0.5),
+            // The world may wait one deadline for a hung agent before it moves on.
+            hang_limit: Duration::from_secs_f64(2.0 * scenario.timing.tick_deadline + 1.0),
             scenario: scenario.clone(),
             schedule: LinkSchedule::new(scenario),
             tick_sub: Some(tick_sub),
@@ -129,6 +152,10 @@ impl Session {
             links_svc,
             links_event,
             command_svcs,
+            health_subs,
+            faults: ProcessFaults::new(scenario),
+            health: None,
+            held: vec![0; m],
             store,
             next_row: 0,
             next_weights: 0,
@@ -142,7 +169,8 @@ impl Session {
         let start = Instant::now();
         loop {
             let dc = self.links_svc.dynamic_config();
-            if dc.number_of_subscribers() >= self.m && self.links_event.dynamic_config().number_of_listeners() >= self.m {
+            // Every agent and the world (it reads the roster).
+            if dc.number_of_subscribers() > self.m && self.links_event.dynamic_config().number_of_listeners() > self.m {
                 return Ok(());
             }
             if let Some(i) = children.poll() {
@@ -161,12 +189,19 @@ impl Session {
 
     fn publish_weights(&mut self, upto: u64) -> Result<(), RuntimeError> {
         let mut any = false;
-        while self.next_weights <= upto.min(self.last) {
+        while self.next_weights <= upto.min(self.last).min(self.faults.gate()) {
             let k = self.next_weights;
             let w = self.schedule.weights_at(self.scenario.tick_time(k));
-            let mut sample = ipc("links loan", self.links.loan_slice_uninit(w.len()))?;
-            *sample.user_header_mut() = LinkHeader { tick: k, n_edges: w.len() as u32, _pad: 0 };
-            ipc("links send", sample.write_from_slice(&w).send())?;
+            let roster: Vec<u32> = (1..=self.m).map(|i| self.faults.roster_entry(i, k)).collect();
+            let mut payload = w.clone();
+            payload.extend(roster.iter().map(|&r| f64::from(r)));
+            let mut header = LinkHeader { tick: k, seq: k, t: self.scenario.tick_time(k), n_edges: w.len() as u32, n_agents: self.m as u32, ..LinkHeader::default() };
+            header.seal(&payload);
+            let _ = iceoryx2::port::update_connections::UpdateConnections::update_connections(&self.links);
+            let mut sample = ipc("links loan", self.links.loan_slice_uninit(payload.len()))?;
+            *sample.user_header_mut() = header;
+            ipc("links send", sample.write_from_slice(&payload).send())?;
+            self.store.published.insert(k, (w, roster));
             self.counters.sent += 1;
             self.next_weights += 1;
             any = true;
@@ -186,6 +221,7 @@ impl Session {
                 self.counters.received += 1;
                 self.counters.world_sent = h.world_sent;
                 self.counters.world_received = h.world_received;
+                self.counters.world_held_inputs = h.held_inputs;
                 self.store.latest_tick = Some(h.tick);
                 self.store.ticks.insert(h.tick, (h, s.payload().to_vec()));
             }
@@ -199,15 +235,27 @@ impl Session {
         for (i, sub) in self.commands.iter().enumerate() {
             while let Some(s) = ipc("command receive", sub.receive())? {
                 self.counters.received += 1;
+                if s.check(i + 1, None).is_err() {
+                    continue;
+                }
                 self.store.last_command[i] = Some(s.tick);
                 self.store.commands[i].insert(s.tick, *s);
+            }
+        }
+        for (i, sub) in self.health_subs.iter().enumerate() {
+            while let Some(s) = ipc("health receive", sub.receive())? {
+                self.counters.received += 1;
+                let h = *s.user_header();
+                if h.is_intact(s.payload()) {
+                    self.store.health[i].insert(h.tick, (h.isolated_ticks, s.payload().to_vec()));
+                }
             }
         }
         Ok(self.counters.received > before)
     }
 
     /// Writes every row whose successor tick is in; publishes the weights it unlocks.
-    fn finalize(&mut self, collector: &mut Collector, bar: Option<&ProgressBar>) -> Result<(), CoordError> {
+    fn finalize(&mut self, children: &mut Children, collector: &mut Collector, bar: Option<&ProgressBar>) -> Result<(), CoordError> {
         while self.next_row <= self.last {
             let k = self.next_row;
             let Some(wall_ns) = self.store.ticks.get(&(k + 1)).map(|(h, _)| h.wall_ns_prev) else { break };
@@ -219,8 +267,11 @@ impl Session {
             };
             let estimates: Vec<Option<Estimate>> = self.store.estimates.iter_mut().map(|e| e.remove(&k)).collect();
             let commands: Vec<Option<Command>> = self.store.commands.iter_mut().map(|c| c.remove(&k)).collect();
+            let (weights, roster) = self.store.published.remove(&k).unwrap_or_default();
+            collector.absent = self.absent_at(children, k, &roster, &estimates, &commands)?;
             let row = TickRow { header: &header, measurements: &measurements, estimates: &estimates, commands: &commands };
             collector.add(&row).map_err(|e| CoordError::Io { path: "timeseries.csv".into(), source: e })?;
+            self.health_rows(k, header.t, &weights)?;
             self.store.estimates.iter_mut().for_each(|e| e.retain(|&t, _| t > k));
             self.store.commands.iter_mut().for_each(|c| c.retain(|&t, _| t > k));
             self.next_row += 1;
@@ -229,6 +280,124 @@ impl Session {
                 bar.set_position(self.next_row);
             }
         }
+        Ok(())
+    }
+
+    /// Which agents have no row at tick k. An agent listed in the roster whose command is missing
+    /// although the world moved on was given up by the world (it missed the tick deadline).
+    fn absent_at(&mut self, children: &mut Children, k: u64, roster: &[u32], estimates: &[Option<Estimate>], commands: &[Option<Command>]) -> Result<Vec<bool>, CoordError> {
+        let mut absent = vec![false; self.m];
+        for i in 0..self.m {
+            let r = roster.get(i).copied().unwrap_or(1);
+            if r != 0 && commands[i].is_none() && self.faults.given_up[i] != Some(r) {
+                self.given_up(children, i + 1, k, r)?;
+            }
+            let gone = r == 0 || self.faults.given_up[i] == Some(r);
+            self.held[i] += u64::from(gone);
+            // A rejoined agent's first tick has its command but no estimate yet.
+            absent[i] = gone || (estimates[i].is_none() && self.faults.fates[i].restarts > 0);
+        }
+        Ok(absent)
+    }
+
+    /// The world gave up on agent `i` at tick k: a planned hang is detected (SIGKILL, treated as
+    /// crashed); anything else fails the run.
+    fn given_up(&mut self, children: &mut Children, i: usize, k: u64, incarnation: u32) -> Result<(), CoordError> {
+        let Some(stopped) = self.faults.stopped[i - 1].take() else {
+            let label = children.agent(i).map_or(format!("agent {i}"), |n| children.procs[n].label());
+            return Err(CoordError::Failed(format!(
+                "{label} hangs: no command for tick {k} within the tick deadline of {:.1} s (not a fault of the scenario)",
+                self.scenario.timing.tick_deadline
+            )));
+        };
+        let detected_after = stopped.elapsed().as_secs_f64();
+        children.kill_agent(i);
+        self.cleanup_dead_nodes();
+        self.faults.given_up[i - 1] = Some(incarnation);
+        self.faults.incarnation[i - 1] = 0;
+        let extra = serde_json::json!({ "detected_tick": k, "detected_after_s": detected_after, "deadline_s": self.scenario.timing.tick_deadline, "treated_as": "crashed" });
+        if let Some(ev) = self.faults.fates[i - 1].events.last_mut().and_then(|e| e.as_object_mut()) {
+            if let serde_json::Value::Object(extra) = extra {
+                ev.extend(extra);
+            }
+        }
+        tracing::warn!(agent = i, tick = k, detected_after, "hung agent detected and killed");
+        Ok(())
+    }
+
+    fn health_rows(&mut self, k: u64, t: f64, weights: &[f64]) -> Result<(), CoordError> {
+        let Some(log) = self.health.as_mut() else { return Ok(()) };
+        for (i, reports) in self.store.health.iter_mut().enumerate() {
+            if let Some((iso, edges)) = reports.remove(&k) {
+                log.add(t, i + 1, iso, &edges, weights).map_err(|e| CoordError::Io { path: "links.csv".into(), source: e })?;
+            }
+            reports.retain(|&t, _| t > k);
+        }
+        Ok(())
+    }
+
+    /// Executes every process fault whose tick has come (see `process_faults` for the order).
+    fn apply_process_faults(&mut self, children: &mut Children) -> Result<bool, CoordError> {
+        let mut any = false;
+        while let Some(ev) = self.faults.due(self.next_weights) {
+            let i = ev.agent;
+            let finished = ev.tick == 0 || self.store.last_command[i - 1].is_some_and(|c| c + 1 >= ev.tick);
+            let alive = children.agent(i).is_some();
+            match ev.fault {
+                ProcessFault::Crash | ProcessFault::Hang if alive && !finished => break,
+                ProcessFault::Crash if alive => {
+                    children.kill_agent(i);
+                    self.cleanup_dead_nodes();
+                    self.faults.incarnation[i - 1] = 0;
+                    self.faults.record(i, ev.tick, ev.fault, serde_json::json!({}));
+                }
+                ProcessFault::Hang if alive => {
+                    children.stop_agent(i);
+                    self.faults.stopped[i - 1] = Some(Instant::now());
+                    self.faults.record(i, ev.tick, ev.fault, serde_json::json!({}));
+                }
+                ProcessFault::Restart if alive && self.faults.stopped[i - 1].is_some() => break, // hang not detected yet
+                ProcessFault::Restart if !alive => {
+                    if self.store.latest_tick.is_none_or(|t| t < ev.tick) {
+                        break;
+                    }
+                    self.restart(children, i, ev.tick)?;
+                }
+                _ => tracing::warn!(agent = i, tick = ev.tick, fault = ?ev.fault, "process fault skipped (the agent is not in a state it applies to)"),
+            }
+            self.faults.done();
+            any = true;
+        }
+        if any {
+            self.publish_weights(self.next_row + LOOKAHEAD as u64)?;
+        }
+        Ok(any)
+    }
+
+    /// Starts agent `i` again at tick k: it serves from k+1 and is in the roster from k+1.
+    fn restart(&mut self, children: &mut Children, i: usize, k: u64) -> Result<(), CoordError> {
+        self.cleanup_dead_nodes();
+        children.respawn_agent(i, k + 1).map_err(|e| CoordError::Failed(e.to_string()))?;
+        let start = Instant::now();
+        // The rejoined agent says hello (a health report of tick k) once it listens to world/tick.
+        while self.store.health[i - 1].range(k..).next().is_none() {
+            self.drain()?;
+            if let Some(n) = children.poll() {
+                return Err(self.child_failed(children, n));
+            }
+            if start.elapsed() > STARTUP_TIMEOUT {
+                return Err(CoordError::Failed(format!("restarted agent {i} did not connect within {} s", STARTUP_TIMEOUT.as_secs())));
+            }
+            self.node.wait(Duration::from_millis(1)).map_err(|_| CoordError::Interrupted)?;
+        }
+        self.store.health[i - 1].retain(|&t, _| t > k);
+        if let Some(log) = self.health.as_mut() {
+            log.restarted(i);
+        }
+        let n = self.faults.fates[i - 1].restarts + 2;
+        self.faults.rejoin_at[i - 1] = Some((k + 1, n));
+        self.faults.given_up[i - 1] = None;
+        self.faults.record(i, k, ProcessFault::Restart, serde_json::json!({ "first_tick": k + 1, "connect_s": start.elapsed().as_secs_f64() }));
         Ok(())
     }
 
@@ -245,7 +414,10 @@ impl Session {
             if self.drain()? {
                 last_progress = Instant::now();
             }
-            self.finalize(collector, bar)?;
+            self.finalize(children, collector, bar)?;
+            if self.apply_process_faults(children)? {
+                last_progress = Instant::now();
+            }
             if self.next_row > self.last {
                 self.tick_sub = None; // lets the world's linger end
                 return Ok(());

@@ -5,7 +5,12 @@ use swarm_core::metrics::percentile;
 use swarm_core::Scenario;
 
 use crate::collect::{AgentStats, Collector, Errors};
-use crate::session::Counters;
+use crate::health::HealthLog;
+use crate::session::{Counters, Session};
+
+/// Exit code of a run that completed but was degraded: a process fault removed an agent, or a
+/// receiver rejected data (corrupted, duplicated, stale-by-sequence, non-finite, malformed).
+pub const EXIT_DEGRADED: u8 = 3;
 
 /// Timing of a finished run.
 #[derive(Debug, Clone, Copy)]
@@ -103,5 +108,47 @@ pub fn table(c: &Collector, t: Timing) -> String {
         percentile(&walls, 50.0),
         percentile(&walls, 99.0)
     ));
+    out
+}
+
+/// `summary.json` → `faults`: each agent's fate, each edge's counters, and the run's outcome
+/// (`outcome.exit_code`: 0 clean, 3 degraded).
+pub fn faults_json(scenario: &Scenario, session: &Session, c: &Collector, health: Option<&HealthLog>) -> Value {
+    let m = scenario.n_agents();
+    let (isolated, absent) = health.map_or((vec![0; m], vec![0; m]), |h| (h.isolated_ticks.clone(), h.absent_ticks.clone()));
+    let agents = session.faults.json(&isolated, &absent, &session.held);
+    let rejected = health.map_or(0, HealthLog::rejected);
+    let removed = session.faults.any_removed();
+    let mut reasons = Vec::new();
+    if removed {
+        reasons.push("a process fault removed an agent");
+    }
+    if rejected > 0 {
+        reasons.push("receivers rejected data");
+    }
+    let code = if reasons.is_empty() { 0 } else { EXIT_DEGRADED };
+    json!({
+        "agents": agents,
+        "links": health.map_or(Value::Null, |h| h.edges_json(scenario.timing.comm_dt)),
+        "rejected_total": rejected,
+        "inputs_held_by_world": session.counters.world_held_inputs,
+        "absent_rows": c.absent_rows,
+        "staleness_ticks": scenario.degraded.staleness_ticks,
+        "outcome": { "exit_code": code, "degraded": code != 0, "reasons": reasons },
+    })
+}
+
+/// Extra table lines when faults happened.
+pub fn faults_table(faults: &Value) -> String {
+    let mut out = String::new();
+    for a in faults["agents"].as_array().into_iter().flatten().filter(|a| a["fate"] != "ok" || a["removed"] != 0) {
+        out.push_str(&format!("agent {} fate: {} ({} removal(s), {} restart(s))\n", a["agent"], a["fate"].as_str().unwrap_or("?"), a["removed"], a["restarts"]));
+    }
+    if faults["rejected_total"].as_u64().unwrap_or(0) > 0 {
+        out.push_str(&format!("rejected samples: {}\n", faults["rejected_total"]));
+    }
+    if faults["outcome"]["degraded"] == true {
+        out.push_str(&format!("degraded run (exit {EXIT_DEGRADED})\n"));
+    }
     out
 }

@@ -5,9 +5,9 @@ use iceoryx2::prelude::*;
 use crate::{MAX_H, MAX_U, MAX_X};
 
 /// Observer state of agent `agent` valid at t_tick.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]
-#[type_name("swarm.Estimate.v1")]
+#[type_name("swarm.Estimate.v3")]
 pub struct Estimate {
     /// The estimate is valid at t_tick.
     pub tick: u64,
@@ -15,9 +15,18 @@ pub struct Estimate {
     pub t: f64,
     pub c_s: f64,
     pub c_delta: f64,
+    /// Sequence number: the tick (one estimate per tick per sender, so a restarted sender
+    /// continues the sequence instead of restarting it).
+    pub seq: u64,
+    /// FNV-1a over every other field (`integrity`).
+    pub checksum: u64,
+    /// `integrity::PROTOCOL_VERSION`.
+    pub version: u32,
     /// Sender, from 1.
     pub agent: u32,
     pub nx: u32,
+    /// Bit 0 ([`FLAG_ISOLATED`]): the sender had no fresh path to the leader at its last step.
+    pub flags: u32,
     /// ξ̂_i, first nx entries.
     pub xi: [f64; MAX_X],
     /// Ŝ_i row-major nx × nx, first nx·nx entries.
@@ -28,11 +37,18 @@ pub struct Estimate {
 
 impl Default for Estimate {
     fn default() -> Self {
-        Estimate { tick: 0, t: 0.0, c_s: 0.0, c_delta: 0.0, agent: 0, nx: 0, xi: [0.0; MAX_X], s: [0.0; MAX_X * MAX_X], delta: [0.0; MAX_X] }
+        Estimate { tick: 0, t: 0.0, c_s: 0.0, c_delta: 0.0, seq: 0, checksum: 0, version: 0, agent: 0, nx: 0, flags: 0, xi: [0.0; MAX_X], s: [0.0; MAX_X * MAX_X], delta: [0.0; MAX_X] }
     }
 }
 
+/// [`Estimate::flags`] bit: the sender is isolated from the leader.
+pub const FLAG_ISOLATED: u32 = 1;
+
 impl Estimate {
+    pub fn is_isolated(&self) -> bool {
+        self.flags & FLAG_ISOLATED != 0
+    }
+
     pub fn xi(&self) -> &[f64] {
         &self.xi[..self.nx as usize]
     }

@@ -5,9 +5,9 @@ use iceoryx2::prelude::*;
 use crate::MAX_U;
 
 /// Input of agent `agent` applied over [t_tick, t_{tick+1}) and the statistics of its tick.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]
-#[type_name("swarm.Command.v1")]
+#[type_name("swarm.Command.v3")]
 pub struct Command {
     pub tick: u64,
     /// Predicted cost of the MPC plan (0 when no MPC ran).
@@ -18,6 +18,10 @@ pub struct Command {
     pub msgs_sent: u64,
     /// Samples this agent has received so far (cumulative).
     pub msgs_received: u64,
+    /// Sequence number: the tick (one command per tick per sender).
+    pub seq: u64,
+    /// FNV-1a over every other field (`integrity`).
+    pub checksum: u64,
     /// Applied input, first nu entries.
     pub u: [f64; MAX_U],
     /// Sender, from 1.
@@ -26,7 +30,9 @@ pub struct Command {
     /// 1 when tick is an MPC instant.
     pub mpc_ran: u32,
     pub iterations: u32,
+    /// `integrity::PROTOCOL_VERSION`.
+    pub version: u32,
     /// `MpcStatus` code (meaningful when `mpc_ran == 1`).
     pub status: u8,
-    pub _pad: [u8; 7],
+    pub _pad: [u8; 3],
 }

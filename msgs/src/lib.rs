@@ -12,13 +12,18 @@
 //! Only the first `nx` / `nu` / `horizon` entries of an array are meaningful; the rest are zero.
 
 pub mod agent_to_agent;
+pub mod agent_to_coordinator;
 pub mod agent_to_world;
+pub mod codec;
 pub mod coordinator_to_agent;
+pub mod integrity;
 pub mod runtime;
 pub mod topology;
 pub mod world_to_agent;
 
-pub use agent_to_agent::{AssumedPlan, Estimate};
+pub use agent_to_agent::{AssumedPlan, Estimate, FLAG_ISOLATED};
+pub use agent_to_coordinator::{EdgeHealth, HealthHeader};
+pub use integrity::{Reject, PROTOCOL_VERSION};
 pub use agent_to_world::Command;
 pub use coordinator_to_agent::LinkHeader;
 pub use runtime::{cleanup_prefix, create_node, leftovers, run_config, wait_until, RuntimeError};
@@ -95,13 +100,14 @@ mod tests {
     #[test]
     fn wire_sizes_and_alignment_are_stable() {
         use std::mem::{align_of, size_of};
-        assert_eq!(size_of::<TickHeader>(), 152);
+        assert_eq!(size_of::<TickHeader>(), 184);
         assert_eq!(size_of::<Measurement>(), 128);
-        assert_eq!(size_of::<Estimate>(), 1384);
+        assert_eq!(size_of::<Estimate>(), 1408);
         assert_eq!(size_of::<AssumedPlan>(), 24 + 8 * MAX_H * (MAX_X + MAX_U));
-        assert_eq!(size_of::<Command>(), 96);
-        assert_eq!(size_of::<LinkHeader>(), 16);
-        for a in [align_of::<TickHeader>(), align_of::<Measurement>(), align_of::<Estimate>(), align_of::<AssumedPlan>(), align_of::<Command>(), align_of::<LinkHeader>()] {
+        assert_eq!(size_of::<Command>(), 112);
+        assert_eq!(size_of::<LinkHeader>(), 48);
+        assert_eq!(size_of::<EdgeHealth>(), 8 * 13);
+        for a in [align_of::<TickHeader>(), align_of::<Measurement>(), align_of::<Estimate>(), align_of::<AssumedPlan>(), align_of::<Command>(), align_of::<LinkHeader>(), align_of::<EdgeHealth>()] {
             assert_eq!(a, 8);
         }
     }

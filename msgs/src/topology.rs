@@ -12,8 +12,9 @@
 //! | `agent/{i}/plan` | pub/sub [`AssumedPlan`] | agent i → out-neighbours + coordinator |
 //! | `agent/{i}/command` | pub/sub [`Command`] | agent i → world + coordinator |
 //! | `agents/command` | event | M agents → world |
-//! | `links/weights` | pub/sub `[f64]` + [`LinkHeader`] | coordinator → M agents |
-//! | `links/weights` | event | coordinator → M agents |
+//! | `agent/{i}/health` | pub/sub `[EdgeHealth]` + [`HealthHeader`] | agent i → coordinator |
+//! | `links/weights` | pub/sub `[f64]` + [`LinkHeader`] | coordinator → M agents + world |
+//! | `links/weights` | event | coordinator → M agents + world |
 //!
 //! Every pub/sub service keeps safe overflow on (a slow reader never blocks a writer) and a
 //! per-subscriber buffer of up to `lookahead + 4` samples: the coordinator gates the run so that
@@ -26,7 +27,7 @@ use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::{event, publish_subscribe};
 
 use crate::runtime::RuntimeError;
-use crate::{AssumedPlan, Command, Estimate, LinkHeader, Measurement, TickHeader};
+use crate::{AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, TickHeader};
 
 /// A publish/subscribe service handle.
 pub type PubSub<S, P, H = ()> = publish_subscribe::PortFactory<S, P, H>;
@@ -147,7 +148,7 @@ impl Topology {
                 .publish_subscribe::<[f64]>()
                 .user_header::<LinkHeader>()
                 .max_publishers(1)
-                .max_subscribers(self.m)
+                .max_subscribers(self.m + 1)
                 .max_nodes(self.max_nodes())
                 .subscriber_max_buffer_size(self.buffer())
                 .subscriber_max_borrowed_samples(BORROWED)
@@ -159,7 +160,25 @@ impl Topology {
 
     /// `links/weights` event.
     pub fn links_event<S: Service>(&self, node: &Node<S>) -> Result<Event<S>, RuntimeError> {
-        self.event(node, "links/weights", 1, self.m)
+        self.event(node, "links/weights", 1, self.m + 1)
+    }
+
+    /// `agent/{i}/health` pub/sub (the receiving transport's per-edge counters).
+    pub fn health<S: Service>(&self, node: &Node<S>, agent: usize) -> Result<PubSub<S, [EdgeHealth], HealthHeader>, RuntimeError> {
+        let name = service_name(&format!("agent/{agent}/health"))?;
+        retry("agent/health", || {
+            node.service_builder(&name)
+                .publish_subscribe::<[EdgeHealth]>()
+                .user_header::<HealthHeader>()
+                .max_publishers(1)
+                .max_subscribers(1)
+                .max_nodes(self.max_nodes())
+                .subscriber_max_buffer_size(self.buffer())
+                .subscriber_max_borrowed_samples(BORROWED)
+                .history_size(0)
+                .enable_safe_overflow(true)
+                .open_or_create()
+        })
     }
 
     fn fixed<S: Service, T: Debug + ZeroCopySend + 'static>(
@@ -258,6 +277,7 @@ mod tests {
                 t.estimate(node, i).expect("estimate");
                 t.plan(node, i).expect("plan");
                 t.command(node, i).expect("command");
+                t.health(node, i).expect("health");
             }
         }
         let est = t.estimate(&a, 5).expect("estimate 5");

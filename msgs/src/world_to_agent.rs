@@ -8,9 +8,9 @@ use iceoryx2::prelude::*;
 use crate::{MAX_U, MAX_X};
 
 /// Header of world tick `tick`: simulated time, leader state and the world's own bookkeeping.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]
-#[type_name("swarm.TickHeader.v1")]
+#[type_name("swarm.TickHeader.v3")]
 pub struct TickHeader {
     /// Communication tick k (K + 1 for the shutdown header).
     pub tick: u64,
@@ -22,20 +22,30 @@ pub struct TickHeader {
     pub world_sent: u64,
     /// Samples the world has received so far (commands).
     pub world_received: u64,
+    /// Sequence number (one header per tick, from 0).
+    pub seq: u64,
+    /// FNV-1a over the header and every measurement (`integrity`).
+    pub checksum: u64,
+    /// Ticks so far on which the world applied `[degraded].missing_input` to some agent
+    /// (summed over agents).
+    pub held_inputs: u64,
+    /// `integrity::PROTOCOL_VERSION`.
+    pub version: u32,
+    /// Sender id: 0 = the world.
+    pub sender: u32,
     /// 1 = the run is over, exit.
     pub shutdown: u32,
     pub n_agents: u32,
     /// Length of `xi0`.
     pub nx: u32,
-    pub _pad: u32,
     /// Leader state ξ₀(t_k), first `nx` entries.
     pub xi0: [f64; MAX_X],
 }
 
 /// True state of one agent at t_k.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]
-#[type_name("swarm.Measurement.v1")]
+#[type_name("swarm.Measurement.v3")]
 pub struct Measurement {
     /// x_i(t_k), first nx entries.
     pub x: [f64; MAX_X],

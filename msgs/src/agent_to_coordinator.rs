@@ -1,0 +1,104 @@
+//! Agent → coordinator: service `agent/{i}/health`, the receiving transport's per-in-edge
+//! counters after each tick (the metrics of issue 3).
+//!
+//! User header [`HealthHeader`] + slice payload `[EdgeHealth]`, one entry per in-edge of the
+//! agent (the pinning edge 0 → i included). Counters are cumulative over the agent process's life.
+
+use iceoryx2::prelude::*;
+
+use crate::integrity::{Fnv64, PROTOCOL_VERSION};
+
+/// Header of one agent's health report after tick `tick`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm.HealthHeader.v3")]
+pub struct HealthHeader {
+    pub tick: u64,
+    /// Sequence number: the tick.
+    pub seq: u64,
+    /// FNV-1a over the header and the payload.
+    pub checksum: u64,
+    /// Ticks this agent had no fresh path to the leader.
+    pub isolated_ticks: u64,
+    /// `integrity::PROTOCOL_VERSION`.
+    pub version: u32,
+    /// Sender, from 1.
+    pub agent: u32,
+    pub n_edges: u32,
+    /// 1 when the agent is isolated at this tick.
+    pub isolated: u32,
+}
+
+/// Counters of one in-edge `from → to` at the receiver (cumulative).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm.EdgeHealth.v3")]
+pub struct EdgeHealth {
+    pub from: u32,
+    pub to: u32,
+    /// Ticks the sender was expected to deliver a sample on this edge.
+    pub sent: u64,
+    /// Samples accepted and handed to the observer.
+    pub delivered: u64,
+    /// Samples lost (drop, burst_drop, partition) or missing (sender absent).
+    pub dropped: u64,
+    /// Samples the fault plan corrupted.
+    pub corrupt_injected: u64,
+    /// Samples rejected by the checksum or the codec.
+    pub corrupt_rejected: u64,
+    /// Rejected: same sequence number as the last accepted one (stuck link).
+    pub duplicate: u64,
+    /// Rejected: older sequence number (reordered by delay jitter).
+    pub stale_seq: u64,
+    /// Rejected: non-finite entries.
+    pub non_finite: u64,
+    /// Rejected: wrong dimension, version or sender.
+    pub malformed: u64,
+    /// Samples the fault plan held back at least one tick.
+    pub delayed: u64,
+    /// Ticks the observer used this edge's last good sample although it was older than the tick.
+    pub stale_used: u64,
+    /// Ticks this edge was left out of the consensus terms (no sample young enough).
+    pub left_out: u64,
+}
+
+impl EdgeHealth {
+    /// Every rejected sample, whatever the reason.
+    pub fn rejected(&self) -> u64 {
+        self.corrupt_rejected + self.duplicate + self.stale_seq + self.non_finite + self.malformed
+    }
+
+    fn hash(&self, h: Fnv64) -> Fnv64 {
+        let counters = [
+            self.sent,
+            self.delivered,
+            self.dropped,
+            self.corrupt_injected,
+            self.corrupt_rejected,
+            self.duplicate,
+            self.stale_seq,
+            self.non_finite,
+            self.malformed,
+            self.delayed,
+            self.stale_used,
+            self.left_out,
+        ];
+        counters.iter().fold(h.u32(self.from).u32(self.to), |h, c| h.u64(*c))
+    }
+}
+
+impl HealthHeader {
+    pub fn digest(&self, payload: &[EdgeHealth]) -> u64 {
+        let h = Fnv64::default().u32(self.version).u32(self.agent).u64(self.seq).u64(self.tick).u64(self.isolated_ticks).u32(self.n_edges).u32(self.isolated);
+        payload.iter().fold(h, |h, e| e.hash(h)).finish()
+    }
+
+    pub fn seal(&mut self, payload: &[EdgeHealth]) {
+        self.version = PROTOCOL_VERSION;
+        self.checksum = self.digest(payload);
+    }
+
+    pub fn is_intact(&self, payload: &[EdgeHealth]) -> bool {
+        self.version == PROTOCOL_VERSION && self.checksum == self.digest(payload) && self.n_edges as usize == payload.len()
+    }
+}

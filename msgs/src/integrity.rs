@@ -1,0 +1,299 @@
+//! Integrity of every wire message: protocol version, sender, sequence number, simulated time and
+//! a 64-bit FNV-1a checksum over the payload fields (field by field, so no `unsafe` byte view of
+//! a `#[repr(C)]` struct is needed and padding never enters the sum).
+//!
+//! The checksum is checked first: it covers the version and sender fields, so a flipped bit
+//! anywhere counts as corruption. Receivers call the `check` methods and count each [`Reject`] reason per edge; a rejected
+//! sample never reaches the observer or the MPC.
+
+use crate::{Command, Estimate, LinkHeader, Measurement, TickHeader, MAX_X};
+
+/// Protocol version carried by every message; a receiver rejects any other.
+pub const PROTOCOL_VERSION: u32 = 3;
+
+/// FNV-1a, 64 bit: tiny, deterministic and good enough to catch bit flips (not an authenticator).
+#[derive(Debug, Clone, Copy)]
+pub struct Fnv64(u64);
+
+impl Default for Fnv64 {
+    fn default() -> Self {
+        Fnv64(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv64 {
+    pub fn bytes(mut self, b: &[u8]) -> Self {
+        for &x in b {
+            self.0 = (self.0 ^ u64::from(x)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        self
+    }
+    pub fn u64(self, v: u64) -> Self {
+        self.bytes(&v.to_le_bytes())
+    }
+    pub fn u32(self, v: u32) -> Self {
+        self.bytes(&v.to_le_bytes())
+    }
+    /// Hashes the bit pattern, so -0.0 ≠ 0.0 and every NaN payload counts.
+    pub fn f64(self, v: f64) -> Self {
+        self.u64(v.to_bits())
+    }
+    pub fn f64s(self, v: &[f64]) -> Self {
+        v.iter().fold(self, |h, x| h.f64(*x))
+    }
+    pub fn finish(self) -> u64 {
+        self.0
+    }
+}
+
+/// Why a received sample was rejected.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reject {
+    /// Another protocol version.
+    Version,
+    /// The checksum does not match the payload (corruption), or the bytes do not decode.
+    Checksum,
+    /// Not from the sender this channel belongs to.
+    Sender,
+    /// The same sequence number as the last accepted sample (a stuck link repeats itself).
+    Duplicate,
+    /// An older sequence number than the last accepted sample (reordering, delay).
+    Stale,
+    /// A NaN or an infinity in a meaningful entry.
+    NonFinite,
+    /// Dimensions other than the receiver's.
+    Dimension,
+}
+
+impl Reject {
+    pub fn name(self) -> &'static str {
+        match self {
+            Reject::Version => "version",
+            Reject::Checksum => "checksum",
+            Reject::Sender => "sender",
+            Reject::Duplicate => "duplicate",
+            Reject::Stale => "stale",
+            Reject::NonFinite => "non_finite",
+            Reject::Dimension => "dimension",
+        }
+    }
+}
+
+fn all_finite<'a>(v: impl IntoIterator<Item = &'a f64>) -> bool {
+    v.into_iter().all(|x| x.is_finite())
+}
+
+/// Sequence rule shared by every channel: strictly increasing.
+fn check_seq(seq: u64, last: Option<u64>) -> Result<(), Reject> {
+    match last {
+        Some(l) if seq == l => Err(Reject::Duplicate),
+        Some(l) if seq < l => Err(Reject::Stale),
+        _ => Ok(()),
+    }
+}
+
+impl Estimate {
+    /// Checksum over every field except `checksum` (all array entries, used or not).
+    pub fn digest(&self) -> u64 {
+        Fnv64::default()
+            .u32(self.version)
+            .u32(self.agent)
+            .u64(self.seq)
+            .u64(self.tick)
+            .f64(self.t)
+            .f64(self.c_s)
+            .f64(self.c_delta)
+            .u32(self.nx)
+            .u32(self.flags)
+            .f64s(&self.xi)
+            .f64s(&self.s)
+            .f64s(&self.delta)
+            .finish()
+    }
+
+    /// Stamps version and checksum (call last, after every field is set).
+    pub fn sealed(mut self) -> Self {
+        self.version = PROTOCOL_VERSION;
+        self.checksum = self.digest();
+        self
+    }
+
+    /// Receiver check: from `sender`, `nx` states, newer than `last_seq`.
+    pub fn check(&self, sender: usize, nx: usize, last_seq: Option<u64>) -> Result<(), Reject> {
+        if self.checksum != self.digest() {
+            return Err(Reject::Checksum);
+        }
+        if self.version != PROTOCOL_VERSION {
+            return Err(Reject::Version);
+        }
+        if self.agent as usize != sender {
+            return Err(Reject::Sender);
+        }
+        if self.nx as usize != nx || nx > MAX_X {
+            return Err(Reject::Dimension);
+        }
+        if !(all_finite(self.xi()) && all_finite(self.s()) && all_finite(self.delta()) && self.t.is_finite()) {
+            return Err(Reject::NonFinite);
+        }
+        check_seq(self.seq, last_seq)
+    }
+}
+
+impl TickHeader {
+    /// Checksum over the header fields (except `checksum`) and every measurement.
+    pub fn digest(&self, payload: &[Measurement]) -> u64 {
+        let h = Fnv64::default()
+            .u32(self.version)
+            .u32(self.sender)
+            .u64(self.seq)
+            .u64(self.tick)
+            .f64(self.t)
+            .u64(self.wall_ns_prev)
+            .u64(self.world_sent)
+            .u64(self.world_received)
+            .u64(self.held_inputs)
+            .u32(self.shutdown)
+            .u32(self.n_agents)
+            .u32(self.nx)
+            .f64s(&self.xi0);
+        payload.iter().fold(h, |h, m| h.f64s(&m.x).f64s(&m.u_prev)).finish()
+    }
+
+    pub fn seal(&mut self, payload: &[Measurement]) {
+        self.version = PROTOCOL_VERSION;
+        self.checksum = self.digest(payload);
+    }
+
+    /// Receiver check of a world tick (the leader data of every pinning edge rides on it).
+    pub fn check(&self, payload: &[Measurement], last_seq: Option<u64>) -> Result<(), Reject> {
+        if self.checksum != self.digest(payload) {
+            return Err(Reject::Checksum);
+        }
+        if self.version != PROTOCOL_VERSION {
+            return Err(Reject::Version);
+        }
+        if self.nx as usize > MAX_X || self.n_agents as usize != payload.len() {
+            return Err(Reject::Dimension);
+        }
+        if !(all_finite(&self.xi0[..self.nx as usize]) && self.t.is_finite()) {
+            return Err(Reject::NonFinite);
+        }
+        check_seq(self.seq, last_seq)
+    }
+}
+
+impl Command {
+    pub fn digest(&self) -> u64 {
+        Fnv64::default()
+            .u32(self.version)
+            .u32(self.agent)
+            .u64(self.seq)
+            .u64(self.tick)
+            .f64(self.cost)
+            .u64(self.solve_ns)
+            .u64(self.msgs_sent)
+            .u64(self.msgs_received)
+            .f64s(&self.u)
+            .u32(self.nu)
+            .u32(self.mpc_ran)
+            .u32(self.iterations)
+            .u32(u32::from(self.status))
+            .finish()
+    }
+
+    pub fn sealed(mut self) -> Self {
+        self.version = PROTOCOL_VERSION;
+        self.checksum = self.digest();
+        self
+    }
+
+    /// Receiver check of a command from `sender` (the world never applies a rejected input).
+    pub fn check(&self, sender: usize, last_seq: Option<u64>) -> Result<(), Reject> {
+        if self.checksum != self.digest() {
+            return Err(Reject::Checksum);
+        }
+        if self.version != PROTOCOL_VERSION {
+            return Err(Reject::Version);
+        }
+        if self.agent as usize != sender {
+            return Err(Reject::Sender);
+        }
+        if self.nu as usize > crate::MAX_U {
+            return Err(Reject::Dimension);
+        }
+        if !all_finite(&self.u[..self.nu as usize]) {
+            return Err(Reject::NonFinite);
+        }
+        check_seq(self.seq, last_seq)
+    }
+}
+
+impl LinkHeader {
+    pub fn digest(&self, payload: &[f64]) -> u64 {
+        Fnv64::default().u32(self.version).u32(self.sender).u64(self.seq).u64(self.tick).f64(self.t).u32(self.n_edges).u32(self.n_agents).f64s(payload).finish()
+    }
+
+    pub fn seal(&mut self, payload: &[f64]) {
+        self.version = PROTOCOL_VERSION;
+        self.checksum = self.digest(payload);
+    }
+
+    /// Receiver check of a link-weight vector (weights then roster, see `coordinator_to_agent`).
+    pub fn check(&self, payload: &[f64], last_seq: Option<u64>) -> Result<(), Reject> {
+        if self.checksum != self.digest(payload) {
+            return Err(Reject::Checksum);
+        }
+        if self.version != PROTOCOL_VERSION {
+            return Err(Reject::Version);
+        }
+        if payload.len() != self.n_edges as usize + self.n_agents as usize {
+            return Err(Reject::Dimension);
+        }
+        if !all_finite(payload) {
+            return Err(Reject::NonFinite);
+        }
+        check_seq(self.seq, last_seq)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn est() -> Estimate {
+        let mut e = Estimate { agent: 2, nx: 2, tick: 5, seq: 5, t: 0.05, ..Estimate::default() };
+        e.xi[0] = 1.0;
+        e.sealed()
+    }
+
+    #[test]
+    fn fnv_matches_the_reference_vector() {
+        // FNV-1a 64 of "a" (reference value of the algorithm's authors).
+        assert_eq!(Fnv64::default().bytes(b"a").finish(), 0xaf63_dc4c_8601_ec8c);
+    }
+
+    #[test]
+    fn every_reason_is_recognised() {
+        let e = est();
+        assert_eq!(e.check(2, 2, None), Ok(()));
+        assert_eq!(e.check(2, 2, Some(5)), Err(Reject::Duplicate));
+        assert_eq!(e.check(2, 2, Some(6)), Err(Reject::Stale));
+        assert_eq!(e.check(3, 2, None), Err(Reject::Sender));
+        assert_eq!(e.check(2, 3, None), Err(Reject::Dimension));
+        let mut bad = e;
+        bad.xi[1] = 2.0;
+        assert_eq!(bad.check(2, 2, None), Err(Reject::Checksum));
+        let nan = Estimate { xi: [f64::NAN; MAX_X], ..e }.sealed();
+        assert_eq!(nan.check(2, 2, None), Err(Reject::NonFinite));
+        let old = Estimate { version: 1, ..e };
+        let old = Estimate { checksum: old.digest(), ..old };
+        assert_eq!(old.check(2, 2, None), Err(Reject::Version));
+    }
+
+    #[test]
+    fn unused_entries_are_covered_too() {
+        let mut e = est();
+        e.s[100] = 1e-300;
+        assert_eq!(e.check(2, 2, None), Err(Reject::Checksum));
+    }
+}
