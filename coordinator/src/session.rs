@@ -294,6 +294,9 @@ impl Session {
             }
             let gone = r == 0 || self.faults.given_up[i] == Some(r);
             self.held[i] += u64::from(gone);
+            if let Some(h) = self.health.as_mut() {
+                h.absent_ticks[i] += u64::from(gone);
+            }
             // A rejoined agent's first tick has its command but no estimate yet.
             absent[i] = gone || (estimates[i].is_none() && self.faults.fates[i].restarts > 0);
         }
