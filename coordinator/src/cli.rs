@@ -43,6 +43,10 @@ pub enum Command {
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
     },
+    /// Measure the multi-process run against the in-process baseline for each agent count
+    /// (wall time, real-time factor, tick latency, MPC solve time, memory, shared memory,
+    /// messages) and write bench.json, bench.csv and bench.svg/png to --out.
+    Bench(crate::bench::BenchArgs),
     /// The world process (started by the coordinator itself).
     #[command(hide = true)]
     World {
@@ -101,6 +105,10 @@ pub struct RunArgs {
     /// iceoryx2 prefix of this run's shared memory (default sw<pid>_; keep it short).
     #[arg(long)]
     pub prefix: Option<String>,
+    /// Run every agent in this process (deterministic single-thread lockstep, same agent code,
+    /// same outputs; timeseries.csv is byte-identical to the multi-process run).
+    #[arg(long)]
+    pub in_process: bool,
 }
 
 impl RunArgs {

@@ -3,10 +3,16 @@
 //! outputs (`timeseries.csv`, `mpc.csv`, `summary.json`). See [`cli::Cli`] for the command line
 //! and exit codes.
 
+pub mod bench;
+pub mod bench_plot;
+pub mod bench_report;
 pub mod children;
 pub mod cli;
 pub mod collect;
 pub mod health;
+pub mod inprocess;
+pub mod limits;
+pub mod probe;
 pub mod process_faults;
 pub mod session;
 pub mod setup;
@@ -61,6 +67,8 @@ pub struct RunOutcome {
     pub out_dir: PathBuf,
     pub table: String,
     pub summary: serde_json::Value,
+    /// Lockstep wall time of every tick k (index k), µs (the bench reads it).
+    pub tick_wall_us: Vec<f64>,
 }
 
 /// Grace period between SIGTERM and SIGKILL when stopping children.
@@ -113,7 +121,14 @@ fn supervise(p: &Prepared, session: &mut Session, collector: &mut Collector, qui
 
 /// The whole run: validate, prepare outputs, spawn, supervise, write, clean up.
 pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
+    if cli.in_process {
+        return inprocess::run(cli);
+    }
     let p = setup::prepare(cli)?;
+    let pre = limits::preflight(&p.scenario)?;
+    if !cli.quiet {
+        eprintln!("{}", limits::header(&p.scenario, Some(&pre)));
+    }
     let result = run_prepared(&p, cli.quiet);
     let removed = swarm_msgs::cleanup_prefix(&p.prefix);
     tracing::debug!(removed, prefix = %p.prefix, "removed leftovers");
@@ -141,8 +156,9 @@ fn run_prepared(p: &Prepared, quiet: bool) -> Result<RunOutcome, CoordError> {
     let (_children, wall) = outcome?;
     let timing = summary::Timing { wall, simulated: p.scenario.tick_time(p.scenario.ticks()) };
     let mut summary = summary::summary(&p.scenario, &p.prefix, &collector, &counters, timing);
+    summary["graph"] = limits::graph_report(&p.scenario);
     let fault_lines = summary::faults_table(&faults);
     summary["faults"] = faults;
     write_json(&p.out_dir.join("summary.json"), &summary)?;
-    Ok(RunOutcome { out_dir: p.out_dir.clone(), table: summary::table(&collector, timing) + &fault_lines, summary })
+    Ok(RunOutcome { out_dir: p.out_dir.clone(), table: summary::table(&collector, timing) + &fault_lines, summary, tick_wall_us: collector.tick_wall_us.clone() })
 }

@@ -26,6 +26,16 @@ fn main() -> ExitCode {
             }
             Err(e) => fail("compare", &e),
         },
+        Some(Command::Bench(args)) => match coordinator::bench::run(&args) {
+            Ok(table) => {
+                print!("{table}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("coordinator bench: {e}");
+                ExitCode::from(e.exit_code())
+            }
+        },
         Some(Command::World { scenario, prefix }) => {
             let _span = tracing::info_span!("world").entered();
             match world::run(&world::WorldArgs { scenario, prefix }) {

@@ -1,0 +1,194 @@
+//! `coordinator bench`: the multi-process run against the in-process baseline, for each agent
+//! count, in one invocation, repeated; medians go to `bench.json`, `bench.csv`, `bench.svg`.
+//!
+//! Repeats are interleaved (repeat 1 of every N and mode, then repeat 2, ...) so a slow phase of a
+//! shared machine hits both modes alike. Definitions of every figure: docs/scaling/README.md.
+//!
+//! *Lockstep overhead* (issue 2): per tick k, the multi-process tick latency (the world's wall
+//! time from publishing tick k to having integrated every agent over it) minus the slowest
+//! agent's compute of that tick (`agent::step`, timed in the in-process run of the same repeat:
+//! same scenario, same seed, same arithmetic). It is what IPC, wake-ups and sharing 2 cores
+//! between the processes add to the critical path; quoted as p50 and mean over the ticks.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+use serde::Serialize;
+use swarm_core::metrics::percentile;
+
+use crate::cli::RunArgs;
+use crate::probe::{reset_own_peak, status_kb, Watcher};
+use crate::{bench_report, inprocess, CoordError};
+
+/// `coordinator bench ...`.
+#[derive(Debug, Clone, Args)]
+pub struct BenchArgs {
+    /// Scenario file; a generated one (`[generate]`) takes every --agents value.
+    #[arg(long, value_name = "FILE", default_value = "configs/swarm.toml")]
+    pub graph: PathBuf,
+    /// Agent counts, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "1,5,10,20,50,100")]
+    pub agents: Vec<usize>,
+    /// Simulated duration, s (default: the scenario's).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Repeats of every (N, mode); medians are reported.
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
+    /// Output directory of bench.json, bench.csv, bench.svg.
+    #[arg(long, value_name = "DIR", default_value = "docs/scaling")]
+    pub out: PathBuf,
+    /// Scenario overrides, as for a run (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+    /// Seed (same as --set seed=S).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Skip the in-process baseline (no ratios, no overhead).
+    #[arg(long)]
+    pub multi_only: bool,
+}
+
+/// How a run was executed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mode {
+    Multi,
+    InProcess,
+}
+
+/// One measured run.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Sample {
+    pub agents: usize,
+    pub repeat: usize,
+    pub wall_s: f64,
+    pub simulated_s: f64,
+    pub tick_p50_us: f64,
+    pub tick_p99_us: f64,
+    pub solve_p50_us: f64,
+    pub solve_p99_us: f64,
+    /// Lockstep overhead p50 / mean, µs (multi only, needs the in-process run of the repeat).
+    pub overhead_p50_us: Option<f64>,
+    pub overhead_mean_us: Option<f64>,
+    pub rss_coordinator_kb: u64,
+    pub rss_world_kb: u64,
+    pub rss_agent_max_kb: u64,
+    pub rss_agent_median_kb: u64,
+    pub rss_total_kb: u64,
+    pub shm_bytes: u64,
+    pub shm_files: u64,
+    pub max_fds: u64,
+    pub messages: u64,
+    /// Largest form_err of any agent over the last 10 s.
+    pub tail_form_err: f64,
+    #[serde(rename = "J")]
+    pub cost_j: f64,
+    #[serde(skip)]
+    pub tick_wall_us: Vec<f64>,
+}
+
+fn run_args(b: &BenchArgs, n: usize, out: PathBuf, prefix: String, in_process: bool) -> RunArgs {
+    RunArgs {
+        agents: Some(n),
+        graph: Some(b.graph.clone()),
+        report: false,
+        set: b.set.clone(),
+        seed: b.seed,
+        duration: b.duration,
+        out: Some(out),
+        quiet: true,
+        bin_dir: None,
+        prefix: Some(prefix),
+        in_process,
+    }
+}
+
+/// Fills the fields every mode has from a finished run's summary and files.
+fn common(s: &mut Sample, outcome: &crate::RunOutcome) {
+    let sum = &outcome.summary;
+    let f = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
+    s.wall_s = f(&sum["wall_time"]);
+    s.simulated_s = f(&sum["simulated_time"]);
+    s.tick_p50_us = f(&sum["lockstep"]["tick_wall_us_p50"]);
+    s.tick_p99_us = f(&sum["lockstep"]["tick_wall_us_p99"]);
+    s.solve_p50_us = f(&sum["mpc"]["solve_us"]["p50"]);
+    s.solve_p99_us = f(&sum["mpc"]["solve_us"]["p99"]);
+    s.cost_j = f(&sum["cost"]["J"]);
+    s.tail_form_err = bench_report::tail_form_err(&outcome.out_dir.join("timeseries.csv"), s.simulated_s - 10.0);
+    s.tick_wall_us = outcome.tick_wall_us.clone();
+}
+
+fn own_peak_kb() -> u64 {
+    status_kb("self", "VmHWM").unwrap_or(0)
+}
+
+fn multi(b: &BenchArgs, n: usize, r: usize, dir: PathBuf) -> Result<Sample, CoordError> {
+    let prefix = format!("bn{}r{r}n{n}_", std::process::id());
+    reset_own_peak();
+    let watcher = Watcher::start(dir.clone(), prefix.clone());
+    let outcome = crate::run(&run_args(b, n, dir, prefix, false));
+    let peaks = watcher.finish();
+    let outcome = outcome?;
+    let mut s = Sample { agents: n, repeat: r, ..Sample::default() };
+    common(&mut s, &outcome);
+    let mut agents: Vec<u64> = peaks.agents_kb.values().copied().collect();
+    agents.sort_unstable();
+    s.rss_coordinator_kb = own_peak_kb();
+    s.rss_world_kb = peaks.world_kb;
+    s.rss_agent_max_kb = agents.last().copied().unwrap_or(0);
+    s.rss_agent_median_kb = agents.get(agents.len() / 2).copied().unwrap_or(0);
+    s.rss_total_kb = s.rss_coordinator_kb + s.rss_world_kb + agents.iter().sum::<u64>();
+    (s.shm_bytes, s.shm_files, s.max_fds) = (peaks.shm_bytes, peaks.shm_files, peaks.max_fds);
+    let m = &outcome.summary["messages"];
+    s.messages = ["agents_sent", "world_sent", "coordinator_sent"].iter().map(|k| m[k].as_u64().unwrap_or(0)).sum();
+    Ok(s)
+}
+
+fn in_process(b: &BenchArgs, n: usize, r: usize, dir: PathBuf) -> Result<(Sample, inprocess::InProcessTiming), CoordError> {
+    let p = crate::setup::prepare(&run_args(b, n, dir, format!("bi{}_", std::process::id()), true))?;
+    reset_own_peak();
+    let (outcome, timing) = inprocess::run_prepared(&p)?;
+    let mut s = Sample { agents: n, repeat: r, ..Sample::default() };
+    common(&mut s, &outcome);
+    s.rss_coordinator_kb = own_peak_kb();
+    s.rss_total_kb = s.rss_coordinator_kb;
+    Ok((s, timing))
+}
+
+/// Per-tick multi-process latency minus the slowest agent's compute of that tick.
+fn overhead(multi: &mut Sample, timing: &inprocess::InProcessTiming) {
+    let d: Vec<f64> = multi.tick_wall_us.iter().zip(&timing.compute_max_us).skip(1).map(|(w, c)| w - c).collect();
+    if d.is_empty() {
+        return;
+    }
+    multi.overhead_p50_us = Some(percentile(&d, 50.0));
+    multi.overhead_mean_us = Some(d.iter().sum::<f64>() / d.len() as f64);
+}
+
+/// Runs the whole bench and writes its outputs; returns the Markdown table printed on stdout.
+pub fn run(b: &BenchArgs) -> Result<String, CoordError> {
+    if b.agents.is_empty() || b.repeat == 0 {
+        return Err(CoordError::BadInput("bench: --agents needs at least one count and --repeat ≥ 1".into()));
+    }
+    let scratch = std::env::temp_dir().join(format!("swarm-bench-{}", std::process::id()));
+    let started = Instant::now();
+    let mut samples: Vec<(Mode, Sample)> = Vec::new();
+    for r in 0..b.repeat {
+        for &n in &b.agents {
+            eprintln!("bench: repeat {}/{}, {n} agents ...", r + 1, b.repeat);
+            let mut m = multi(b, n, r, scratch.join(format!("m{n}-{r}")))?;
+            if !b.multi_only {
+                let (ip, timing) = in_process(b, n, r, scratch.join(format!("i{n}-{r}")))?;
+                overhead(&mut m, &timing);
+                samples.push((Mode::InProcess, ip));
+            }
+            samples.push((Mode::Multi, m));
+            let _ = std::fs::remove_dir_all(&scratch);
+        }
+    }
+    let doc = bench_report::Doc::new(b, &samples, started.elapsed().as_secs_f64());
+    doc.write(&b.out)?;
+    Ok(doc.markdown())
+}

@@ -1,0 +1,174 @@
+//! The bench's outputs: medians per (mode, N), the multi/in-process ratio, `bench.json`,
+//! `bench.csv`, `bench.svg` and the Markdown table for the README.
+
+use std::io::BufRead;
+use std::path::Path;
+
+use serde::Serialize;
+use serde_json::json;
+use swarm_core::metrics::percentile;
+
+use crate::bench::{BenchArgs, Mode, Sample};
+use crate::{bench_plot, write_json, CoordError};
+
+/// Convergence criterion of issue 4: every agent's form_err over the last 10 s.
+pub const FORM_ERR_LIMIT: f64 = 0.01;
+
+/// Medians over the repeats of one (mode, N).
+#[derive(Debug, Clone, Serialize)]
+pub struct Row {
+    pub mode: Mode,
+    pub agents: usize,
+    pub repeats: usize,
+    pub wall_s: f64,
+    pub wall_per_sim_s: f64,
+    pub real_time_factor: f64,
+    pub tick_p50_us: f64,
+    pub tick_p99_us: f64,
+    pub solve_p50_us: f64,
+    pub solve_p99_us: f64,
+    pub overhead_p50_us: Option<f64>,
+    pub overhead_mean_us: Option<f64>,
+    pub rss_coordinator_mb: f64,
+    pub rss_world_mb: f64,
+    pub rss_agent_max_mb: f64,
+    pub rss_total_mb: f64,
+    pub shm_mb: f64,
+    pub shm_files: f64,
+    pub max_fds: f64,
+    pub messages_per_s: f64,
+    /// Worst over the repeats.
+    pub tail_form_err: f64,
+    pub converged: bool,
+    #[serde(rename = "J")]
+    pub cost_j: f64,
+    /// Median wall of this mode over the in-process one at the same N (multi rows).
+    pub wall_ratio_vs_in_process: Option<f64>,
+}
+
+fn med(v: impl Iterator<Item = f64>) -> f64 {
+    let v: Vec<f64> = v.filter(|x| x.is_finite()).collect();
+    percentile(&v, 50.0)
+}
+
+fn aggregate(mode: Mode, n: usize, s: &[&Sample]) -> Row {
+    let m = |f: &dyn Fn(&Sample) -> f64| med(s.iter().map(|x| f(x)));
+    let opt = |f: &dyn Fn(&Sample) -> Option<f64>| {
+        let v: Vec<f64> = s.iter().filter_map(|x| f(x)).collect();
+        (!v.is_empty()).then(|| percentile(&v, 50.0))
+    };
+    let mb = |kb: u64| kb as f64 / 1024.0;
+    let wall = m(&|x| x.wall_s);
+    let sim = m(&|x| x.simulated_s);
+    let tail = s.iter().map(|x| x.tail_form_err).fold(0.0, f64::max);
+    Row {
+        mode,
+        agents: n,
+        repeats: s.len(),
+        wall_s: wall,
+        wall_per_sim_s: wall / sim,
+        real_time_factor: sim / wall,
+        tick_p50_us: m(&|x| x.tick_p50_us),
+        tick_p99_us: m(&|x| x.tick_p99_us),
+        solve_p50_us: m(&|x| x.solve_p50_us),
+        solve_p99_us: m(&|x| x.solve_p99_us),
+        overhead_p50_us: opt(&|x| x.overhead_p50_us),
+        overhead_mean_us: opt(&|x| x.overhead_mean_us),
+        rss_coordinator_mb: m(&|x| mb(x.rss_coordinator_kb)),
+        rss_world_mb: m(&|x| mb(x.rss_world_kb)),
+        rss_agent_max_mb: m(&|x| mb(x.rss_agent_max_kb)),
+        rss_total_mb: m(&|x| mb(x.rss_total_kb)),
+        shm_mb: m(&|x| x.shm_bytes as f64 / 1e6),
+        shm_files: m(&|x| x.shm_files as f64),
+        max_fds: m(&|x| x.max_fds as f64),
+        messages_per_s: m(&|x| x.messages as f64 / x.wall_s),
+        tail_form_err: tail,
+        converged: tail <= FORM_ERR_LIMIT,
+        cost_j: m(&|x| x.cost_j),
+        wall_ratio_vs_in_process: None,
+    }
+}
+
+/// The bench's result document.
+pub struct Doc {
+    pub rows: Vec<Row>,
+    meta: serde_json::Value,
+    samples: Vec<(Mode, Sample)>,
+}
+
+impl Doc {
+    pub fn new(b: &BenchArgs, samples: &[(Mode, Sample)], bench_wall: f64) -> Doc {
+        let mut rows = Vec::new();
+        for &n in &b.agents {
+            for mode in [Mode::Multi, Mode::InProcess] {
+                let s: Vec<&Sample> = samples.iter().filter(|(m, x)| *m == mode && x.agents == n).map(|(_, x)| x).collect();
+                if !s.is_empty() {
+                    rows.push(aggregate(mode, n, &s));
+                }
+            }
+        }
+        let base: Vec<(usize, f64)> = rows.iter().filter(|r| r.mode == Mode::InProcess).map(|r| (r.agents, r.wall_s)).collect();
+        for r in rows.iter_mut().filter(|r| r.mode == Mode::Multi) {
+            r.wall_ratio_vs_in_process = base.iter().find(|(n, _)| *n == r.agents).map(|(_, w)| r.wall_s / w);
+        }
+        let meta = json!({
+            "command": std::env::args().collect::<Vec<_>>().join(" "),
+            "graph": b.graph.display().to_string(),
+            "duration": b.duration,
+            "repeat": b.repeat,
+            "cores": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(0),
+            "load_average": std::fs::read_to_string("/proc/loadavg").unwrap_or_default().trim(),
+            "bench_wall_s": bench_wall,
+        });
+        Doc { rows, meta, samples: samples.to_vec() }
+    }
+
+    /// Writes bench.json, bench.csv, bench.svg into `dir`.
+    pub fn write(&self, dir: &Path) -> Result<(), CoordError> {
+        std::fs::create_dir_all(dir).map_err(|e| CoordError::io(dir, e))?;
+        let samples: Vec<serde_json::Value> = self.samples.iter().map(|(m, s)| json!({ "mode": m, "sample": s })).collect();
+        write_json(&dir.join("bench.json"), &json!({ "meta": self.meta, "rows": self.rows, "samples": samples }))?;
+        let csv = dir.join("bench.csv");
+        let mut w = csv::Writer::from_path(&csv).map_err(|e| CoordError::io(&csv, std::io::Error::other(e)))?;
+        for r in &self.rows {
+            w.serialize(r).map_err(|e| CoordError::io(&csv, std::io::Error::other(e)))?;
+        }
+        w.flush().map_err(|e| CoordError::io(&csv, e))?;
+        let svg = dir.join("bench.svg");
+        std::fs::write(&svg, bench_plot::svg(&self.rows)).map_err(|e| CoordError::io(&svg, e))
+    }
+
+    /// The table of medians, Markdown.
+    pub fn markdown(&self) -> String {
+        let mut out = String::from(
+            "| mode | N | wall s | wall/sim s | RTF | tick p50 µs | tick p99 µs | solve p50 µs | solve p99 µs | overhead p50 µs | RSS total MB | RSS world MB | RSS agent MB | shm MB | msgs/s | multi/in-proc | max form_err last 10 s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        );
+        let o = |v: Option<f64>, p: usize| v.map_or("–".into(), |x| format!("{x:.p$}"));
+        for r in &self.rows {
+            let mode = if r.mode == Mode::Multi { "multi" } else { "in-proc" };
+            out.push_str(&format!(
+                "| {mode} | {} | {:.3} | {:.4} | {:.1} | {:.0} | {:.0} | {:.0} | {:.0} | {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.0} | {} | {:.2e} |\n",
+                r.agents, r.wall_s, r.wall_per_sim_s, r.real_time_factor, r.tick_p50_us, r.tick_p99_us, r.solve_p50_us, r.solve_p99_us,
+                o(r.overhead_p50_us, 0), r.rss_total_mb, r.rss_world_mb, r.rss_agent_max_mb, r.shm_mb, r.messages_per_s,
+                o(r.wall_ratio_vs_in_process, 2), r.tail_form_err
+            ));
+        }
+        out
+    }
+}
+
+/// Largest form_err of any agent at t ≥ `from` in a `timeseries.csv` (NaN if unreadable).
+pub fn tail_form_err(path: &Path, from: f64) -> f64 {
+    let Ok(f) = std::fs::File::open(path) else { return f64::NAN };
+    let mut worst = 0.0f64;
+    for line in std::io::BufReader::new(f).lines().skip(1).map_while(Result::ok) {
+        let mut cols = line.split(',');
+        let t: f64 = cols.next().and_then(|v| v.parse().ok()).unwrap_or(f64::NAN);
+        if t + 1e-9 < from {
+            continue;
+        }
+        let e: f64 = cols.nth(1).and_then(|v| v.parse().ok()).unwrap_or(f64::INFINITY);
+        worst = worst.max(e);
+    }
+    worst
+}

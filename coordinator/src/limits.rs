@@ -1,0 +1,147 @@
+//! Resource limits a run at scale runs into, checked (and raised where the OS lets us) before any
+//! process starts, and the graph facts of the run header.
+//!
+//! What grows with the number of agents M (measured, see docs/scaling/README.md):
+//! * file descriptors: the world and the coordinator hold ~5 per agent (shared-memory segments,
+//!   connections, event sockets); children inherit the coordinator's limits, so the soft
+//!   `RLIMIT_NOFILE` is raised to the hard limit here, once, before spawning;
+//! * processes: M + 1 children (`RLIMIT_NPROC`, raised soft → hard as well);
+//! * shared memory in /dev/shm: the `world/tick` broadcast is O(M²) (every subscriber connection
+//!   is sized by the publisher's sample count, each sample carries M measurements);
+//! * iceoryx2 service limits (max_nodes/subscribers/listeners) are sized per run by
+//!   `swarm_msgs::Topology` from the graph, so they never cap M.
+
+use serde_json::{json, Value};
+use swarm_core::graph::Graph;
+use swarm_core::Scenario;
+use swarm_msgs::{Estimate, Measurement, LOOKAHEAD, MAX_H, MAX_U, MAX_X};
+
+use crate::CoordError;
+
+/// File descriptors one process of the run needs at most (world/coordinator), per agent and fixed.
+const FDS_PER_AGENT: u64 = 6;
+const FDS_FIXED: u64 = 64;
+/// Safety factor on the shared-memory estimate.
+const SHM_MARGIN: u64 = 2;
+
+/// What the pre-flight found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Preflight {
+    pub nofile: (u64, u64),
+    pub nofile_needed: u64,
+    pub shm_estimate: u64,
+    pub shm_free: Option<u64>,
+}
+
+/// Soft and hard limit of `resource`, after raising the soft one to the hard one.
+#[allow(unsafe_code)]
+fn raise(resource: libc::__rlimit_resource_t) -> (u64, u64) {
+    let mut lim = libc::rlimit { rlim_cur: 0, rlim_max: 0 };
+    // SAFETY: getrlimit/setrlimit only read/write the struct we pass by valid pointer.
+    unsafe {
+        if libc::getrlimit(resource, &mut lim) != 0 {
+            return (0, 0);
+        }
+        if lim.rlim_cur < lim.rlim_max {
+            let raised = libc::rlimit { rlim_cur: lim.rlim_max, rlim_max: lim.rlim_max };
+            if libc::setrlimit(resource, &raised) == 0 {
+                lim = raised;
+            }
+        }
+    }
+    (lim.rlim_cur, lim.rlim_max)
+}
+
+/// Free bytes of the file system at `path`.
+#[allow(unsafe_code)]
+fn free_bytes(path: &str) -> Option<u64> {
+    let c = std::ffi::CString::new(path).ok()?;
+    // SAFETY: statvfs writes into a zeroed struct we own; the path is a valid C string.
+    unsafe {
+        let mut s: libc::statvfs = std::mem::zeroed();
+        (libc::statvfs(c.as_ptr(), &mut s) == 0).then(|| s.f_bavail * s.f_frsize)
+    }
+}
+
+/// Worst-case preallocation of the run's services (iceoryx2: samples per publisher =
+/// subscribers × (buffer + borrowed) + loaned, each connection sized alike), bytes.
+pub fn shm_estimate(scenario: &Scenario) -> u64 {
+    let m = scenario.n_agents() as u64;
+    let graph = Graph::from_spec(&scenario.graph);
+    let edges = graph.edges().len() as u64;
+    let per_sub = (LOOKAHEAD as u64 + 4) + 2;
+    let sample = |payload: u64| 48 + payload;
+    let tick = (m + 1) * per_sub * sample(152 + std::mem::size_of::<Measurement>() as u64 * m);
+    let links = m * per_sub * sample(16 + 8 * edges);
+    let plan = 24 + 8 * (MAX_H * (MAX_X + MAX_U)) as u64;
+    let per_agent: u64 = (1..=scenario.n_agents())
+        .map(|i| {
+            let readers = graph.out_neighbours(i).len() as u64 + 1;
+            readers * per_sub * (sample(std::mem::size_of::<Estimate>() as u64) + sample(plan)) + 2 * per_sub * sample(96)
+        })
+        .sum();
+    // Data segments plus the per-connection queues of the same order.
+    2 * (tick + links + per_agent)
+}
+
+/// Raises the soft limits and checks what the run needs; an error names the limit and the fix.
+pub fn preflight(scenario: &Scenario) -> Result<Preflight, CoordError> {
+    let m = scenario.n_agents() as u64;
+    let nofile = raise(libc::RLIMIT_NOFILE);
+    let nofile_needed = FDS_FIXED + FDS_PER_AGENT * m;
+    if nofile.0 > 0 && nofile.0 < nofile_needed {
+        return Err(CoordError::BadInput(format!(
+            "{m} agents need about {nofile_needed} open files in the world and the coordinator, but RLIMIT_NOFILE is {} (hard {}); raise it (ulimit -Hn / limits.conf) or run fewer agents",
+            nofile.0, nofile.1
+        )));
+    }
+    let nproc = raise(libc::RLIMIT_NPROC);
+    if nproc.0 > 0 && nproc.0 < m + 8 {
+        return Err(CoordError::BadInput(format!("{m} agents need {} processes, but RLIMIT_NPROC is {} (hard {})", m + 2, nproc.0, nproc.1)));
+    }
+    let shm_estimate = shm_estimate(scenario);
+    let shm_free = free_bytes(swarm_msgs::runtime::SHM_DIR);
+    if let Some(free) = shm_free.filter(|&f| f < shm_estimate * SHM_MARGIN) {
+        return Err(CoordError::BadInput(format!(
+            "{m} agents need up to {:.1} MB of shared memory, but {} has {:.1} MB free (containers: --shm-size)",
+            shm_estimate as f64 / 1e6,
+            swarm_msgs::runtime::SHM_DIR,
+            free as f64 / 1e6
+        )));
+    }
+    Ok(Preflight { nofile, nofile_needed, shm_estimate, shm_free })
+}
+
+/// Graph facts for the run header and `summary.json`: size and the spectrum of L + B
+/// (Lemma 2.5: the observer needs every eigenvalue in the open right half-plane).
+pub fn graph_report(scenario: &Scenario) -> Value {
+    let graph = Graph::from_spec(&scenario.graph);
+    let spectrum = graph.spectrum();
+    let min_re = spectrum.iter().map(|e| e.0).fold(f64::INFINITY, f64::min);
+    let max_re = spectrum.iter().map(|e| e.0).fold(f64::NEG_INFINITY, f64::max);
+    let max_im = spectrum.iter().map(|e| e.1.abs()).fold(0.0, f64::max);
+    json!({
+        "agents": scenario.n_agents(),
+        "edges": graph.edges().len(),
+        "generated": scenario.generate.is_some(),
+        "spectrum_L_plus_B": { "min_re": min_re, "max_re": max_re, "max_abs_im": max_im },
+    })
+}
+
+/// One header line: "100 agents, 100 edges (generated); spectrum of L + B: min Re 1.000 ...".
+pub fn header(scenario: &Scenario, pre: Option<&Preflight>) -> String {
+    let g = graph_report(scenario);
+    let s = &g["spectrum_L_plus_B"];
+    let mut line = format!(
+        "{} agents, {} edges{}; spectrum of L + B: min Re λ = {:.4}, max Re λ = {:.4}",
+        g["agents"],
+        g["edges"],
+        if scenario.generate.is_some() { " (generated)" } else { "" },
+        s["min_re"].as_f64().unwrap_or(f64::NAN),
+        s["max_re"].as_f64().unwrap_or(f64::NAN)
+    );
+    if let Some(p) = pre {
+        line.push_str(&format!("; open files {} (need ~{}), shm estimate {:.1} MB", p.nofile.0, p.nofile_needed, p.shm_estimate as f64 / 1e6));
+    }
+    line
+}

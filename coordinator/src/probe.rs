@@ -1,0 +1,134 @@
+//! What the bench measures from outside a run: peak memory of every process (VmHWM from
+//! /proc/<pid>/status) and the run's shared memory in /dev/shm, sampled by a watcher thread while
+//! the run is in progress (the coordinator writes `pids.json` right after spawning).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+/// How often the watcher samples.
+const PERIOD: Duration = Duration::from_millis(20);
+
+/// Peaks seen over one run.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Peaks {
+    /// VmHWM of the world, kB.
+    pub world_kb: u64,
+    /// VmHWM of each agent (by id), kB.
+    pub agents_kb: BTreeMap<u64, u64>,
+    /// Bytes the run's files in /dev/shm occupy (allocated blocks), at the largest sample.
+    pub shm_bytes: u64,
+    /// Number of those files at that sample.
+    pub shm_files: u64,
+    /// Largest number of open file descriptors of one child (the world, normally).
+    pub max_fds: u64,
+}
+
+/// A `kB` field of /proc/<pid>/status (`VmHWM`, `VmRSS`).
+pub fn status_kb(pid: &str, field: &str) -> Option<u64> {
+    let text = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = text.lines().find(|l| l.starts_with(field) && l[field.len()..].starts_with(':'))?;
+    line[field.len() + 1..].split_whitespace().next()?.parse().ok()
+}
+
+/// Resets this process's VmHWM to its current RSS (Linux ≥ 4.0); false if not supported.
+pub fn reset_own_peak() -> bool {
+    std::fs::write("/proc/self/clear_refs", "5").is_ok()
+}
+
+/// Allocated bytes and count of the files in /dev/shm whose name contains `prefix`.
+pub fn shm_usage(prefix: &str) -> (u64, u64) {
+    use std::os::unix::fs::MetadataExt;
+    let Ok(entries) = std::fs::read_dir(swarm_msgs::runtime::SHM_DIR) else { return (0, 0) };
+    let (mut bytes, mut files) = (0, 0);
+    for e in entries.flatten() {
+        if e.file_name().to_string_lossy().contains(prefix) {
+            if let Ok(md) = e.metadata() {
+                bytes += md.blocks() * 512;
+                files += 1;
+            }
+        }
+    }
+    (bytes, files)
+}
+
+fn fd_count(pid: &str) -> u64 {
+    std::fs::read_dir(format!("/proc/{pid}/fd")).map(|d| d.count() as u64).unwrap_or(0)
+}
+
+/// The world's and the agents' pids from `pids.json`, once it exists.
+fn read_pids(path: &Path) -> Option<(String, Vec<(u64, String)>)> {
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()?;
+    let world = v["world"].as_u64()?.to_string();
+    let agents = v["agents"].as_object()?.iter().filter_map(|(id, pid)| Some((id.parse().ok()?, pid.as_u64()?.to_string()))).collect();
+    Some((world, agents))
+}
+
+fn sample(peaks: &mut Peaks, pids: &(String, Vec<(u64, String)>), prefix: &str) {
+    let (world, agents) = pids;
+    if let Some(kb) = status_kb(world, "VmHWM") {
+        peaks.world_kb = peaks.world_kb.max(kb);
+        peaks.max_fds = peaks.max_fds.max(fd_count(world));
+    }
+    for (id, pid) in agents {
+        if let Some(kb) = status_kb(pid, "VmHWM") {
+            let e = peaks.agents_kb.entry(*id).or_default();
+            *e = (*e).max(kb);
+        }
+    }
+    let (bytes, files) = shm_usage(prefix);
+    if bytes > peaks.shm_bytes {
+        peaks.shm_bytes = bytes;
+        peaks.shm_files = files;
+    }
+}
+
+/// A thread sampling one multi-process run until [`Watcher::finish`].
+pub struct Watcher {
+    stop: Arc<AtomicBool>,
+    handle: JoinHandle<Peaks>,
+}
+
+impl Watcher {
+    /// Starts watching the run writing `out_dir/pids.json` with iceoryx2 prefix `prefix`.
+    pub fn start(out_dir: PathBuf, prefix: String) -> Watcher {
+        let stop = Arc::new(AtomicBool::new(false));
+        let flag = stop.clone();
+        let handle = std::thread::spawn(move || {
+            let mut peaks = Peaks::default();
+            let mut pids = None;
+            while !flag.load(Ordering::Relaxed) {
+                if pids.is_none() {
+                    pids = read_pids(&out_dir.join("pids.json"));
+                }
+                if let Some(p) = &pids {
+                    sample(&mut peaks, p, &prefix);
+                }
+                std::thread::sleep(PERIOD);
+            }
+            peaks
+        });
+        Watcher { stop, handle }
+    }
+
+    /// Stops the thread and returns the peaks.
+    pub fn finish(self) -> Peaks {
+        self.stop.store(true, Ordering::Relaxed);
+        self.handle.join().unwrap_or_default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_own_status() {
+        let me = std::process::id().to_string();
+        assert!(status_kb(&me, "VmHWM").is_some_and(|kb| kb > 0));
+        assert!(status_kb(&me, "NoSuchField").is_none());
+    }
+}

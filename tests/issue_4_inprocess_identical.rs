@@ -1,0 +1,49 @@
+//! Issue 4: the in-process baseline (`coordinator --in-process`) writes the same
+//! `timeseries.csv`, byte for byte, as the multi-process run of the same scenario and seed.
+
+#[path = "support.rs"]
+mod support;
+
+use std::time::Duration;
+
+use support::*;
+
+fn timeseries(graph: &str, agents: &str, duration: &str, in_process: bool) -> Vec<u8> {
+    let (out, prefix) = unique(if in_process { "ipi" } else { "ipm" });
+    let out_s = out.to_string_lossy().into_owned();
+    let mut args = vec!["--agents", agents, "--graph", graph, "--duration", duration, "--seed", "11", "--quiet", "--out", &out_s, "--prefix", &prefix];
+    if in_process {
+        args.push("--in-process");
+    }
+    let output = run(coordinator(&args), Duration::from_secs(300));
+    assert!(output.status.success(), "coordinator {args:?} failed: {:?}\n{}", output.status, text(&output.stderr));
+    assert!(leftovers(&prefix).is_empty(), "leftovers: {:?}", leftovers(&prefix));
+    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).expect("summary.json")).expect("summary json");
+    assert!(summary["graph"]["spectrum_L_plus_B"]["min_re"].as_f64().is_some_and(|re| re > 0.0), "summary.json lacks a positive min Re λ(L+B)");
+    let ts = std::fs::read(out.join("timeseries.csv")).expect("timeseries.csv");
+    let _ = std::fs::remove_dir_all(&out);
+    ts
+}
+
+fn assert_identical(graph: &str, agents: &str, duration: &str, rows: usize) {
+    let multi = timeseries(graph, agents, duration, false);
+    let single = timeseries(graph, agents, duration, true);
+    let lines = multi.iter().filter(|&&b| b == b'\n').count();
+    assert_eq!(lines, rows + 1, "{graph}: unexpected number of rows");
+    if multi != single {
+        let (a, b) = (text(&multi), text(&single));
+        let first = a.lines().zip(b.lines()).position(|(x, y)| x != y);
+        panic!("{graph} --agents {agents}: in-process and multi-process timeseries.csv differ (first differing line {first:?})");
+    }
+}
+
+#[test]
+fn ch6_in_process_equals_multi_process() {
+    // 2 s at comm_dt 0.01: ticks 0..=200, 5 agents.
+    assert_identical("configs/ch6.toml", "5", "2", 201 * 5);
+}
+
+#[test]
+fn generated_swarm_of_10_in_process_equals_multi_process() {
+    assert_identical("configs/swarm.toml", "10", "3", 301 * 10);
+}
