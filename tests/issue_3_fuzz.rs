@@ -39,6 +39,8 @@ proptest! {
 
     #[test]
     fn mangled_ch6_never_panics(cut in 0usize..CH6.len(), junk in "[a-z0-9=\\[\\]\\.\"{}, -]{0,40}") {
+        // Cut on a character boundary (ch6.toml has non-ASCII comments).
+        let cut = (0..=cut).rev().find(|&c| CH6.is_char_boundary(c)).unwrap_or(0);
         let mut text = CH6[..cut].to_string();
         text.push_str(&junk);
         text.push_str(&CH6[cut..]);
