@@ -101,10 +101,22 @@ impl Graph {
 impl Graph {
     /// Eigenvalues of L + B (Lemma 2.5: all have positive real part iff Assumption 6.4 holds),
     /// as (re, im) pairs sorted by real part.
-    pub fn spectrum(&self) -> Vec<(f64, f64)> {
-        let mut ev: Vec<(f64, f64)> = self.laplacian_plus_pinning().complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect();
+    /// Triangular L + B (every tree and chain numbered parents first) is read off its diagonal;
+    /// anything else gets a Schur decomposition with a bounded iteration count, `None` if it does
+    /// not converge (nalgebra's unbounded variant spun for minutes on 30-agent trees).
+    pub fn spectrum(&self) -> Option<Vec<(f64, f64)>> {
+        let l = self.laplacian_plus_pinning();
+        let m = l.nrows();
+        let lower = (0..m).all(|i| (i + 1..m).all(|j| l[(i, j)] == 0.0));
+        let upper = (0..m).all(|i| (0..i).all(|j| l[(i, j)] == 0.0));
+        let mut ev: Vec<(f64, f64)> = if lower || upper {
+            (0..m).map(|i| (l[(i, i)], 0.0)).collect()
+        } else {
+            let schur = nalgebra::linalg::Schur::try_new(l, 1e-12, 10_000)?;
+            schur.complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect()
+        };
         ev.sort_by(|a, b| a.0.total_cmp(&b.0));
-        ev
+        Some(ev)
     }
 }
 
@@ -136,9 +148,18 @@ mod tests {
 
     #[test]
     fn spectrum_of_a_pinned_tree_is_its_in_degrees() {
-        let ev = ch6().spectrum();
+        let ev = ch6().spectrum().expect("converges");
         let re: Vec<f64> = ev.iter().map(|e| (e.0 * 1e9).round() / 1e9).collect();
         assert_eq!(re, vec![1.0, 1.0, 1.0, 2.0, 2.0]);
+    }
+
+    #[test]
+    fn spectrum_of_a_ring_has_positive_real_parts() {
+        let mut g = ch6();
+        g.adjacency[(0, 4)] = 1.0; // 5 → 1 closes a cycle: no longer triangular.
+        let ev = g.spectrum().expect("converges");
+        assert_eq!(ev.len(), 5);
+        assert!(ev.iter().all(|e| e.0 > 0.0), "{ev:?}");
     }
 
     #[test]

@@ -55,6 +55,9 @@ pub fn matrix_from_row_major(nx: usize, data: &[f64]) -> DMatrix<f64> {
     DMatrix::from_row_slice(nx, nx, data)
 }
 
+/// Upper bound of the adaptive sub-steps of one tick.
+const MAX_SUBSTEPS: usize = 200;
+
 /// exp(A·τ): a Taylor series when ‖Aτ‖₁ is small (every observer half-step), nalgebra otherwise.
 pub fn expm_scaled(a: &DMatrix<f64>, tau: f64) -> DMatrix<f64> {
     let at = a * tau;
@@ -91,9 +94,16 @@ impl Observer {
     /// Integrates (6.7), (6.8), (6.10), (6.11), (6.13) from t_k to t_k + dt.
     pub fn advance(&mut self, dt: f64, neighbours: &[NeighbourEstimate<'_>], pin: Option<LeaderLink<'_>>) {
         let nx = self.nx();
-        let steps = self.substeps.max(1) as usize;
+        let mut steps = self.substeps.max(1) as usize;
+        let mut sums = self.tick_sums(dt / steps as f64, steps, neighbours, pin);
+        // The adaptive laws (6.8)/(6.11) are cubic in the consensus error: while it is large they
+        // are stiff, so take as many sub-steps as keep h·rate ≤ 1 (RK4 is stable to 2.78).
+        let needed = (dt * self.stiffness(&sums)).ceil() as usize;
+        if needed > steps {
+            steps = needed.min(MAX_SUBSTEPS);
+            sums = self.tick_sums(dt / steps as f64, steps, neighbours, pin);
+        }
         let h = dt / steps as f64;
-        let sums = self.tick_sums(h, steps, neighbours, pin);
         let mut z = self.pack();
         let mut work = Rk4Work::default();
         let c_xi = self.c_xi;
@@ -102,6 +112,18 @@ impl Observer {
             rk4_in_place(&mut z, h, &mut work, |stage, z, out| rhs(nx, c_xi, z, &sums, 2 * k + [0, 1, 1, 2][stage], out));
         }
         self.unpack(&z);
+    }
+
+    /// An upper bound of the observer's fastest rate over the coming tick: for ε̇ = −W(c + ‖ε‖²)ε
+    /// the Jacobian's largest eigenvalue is W(c + 3‖ε‖²), and c itself grows by at most ‖ε‖².
+    fn stiffness(&self, t: &TickSums) -> f64 {
+        let st = &self.state;
+        let eps_s: f64 = st.s.as_slice().iter().zip(&t.s).map(|(v, sum)| (t.w * v - sum).powi(2)).sum();
+        let eps_d: f64 = st.delta.iter().zip(&t.delta).map(|(v, sum)| (t.w * v - sum).powi(2)).sum();
+        let rate_s = t.w * (st.c_s + 4.0 * eps_s);
+        let rate_d = t.w * (st.c_delta + 4.0 * eps_d);
+        let rate_xi = self.c_xi * t.w + st.s.norm();
+        rate_s.max(rate_d).max(rate_xi)
     }
 
     fn tick_sums(&self, h: f64, steps: usize, nb: &[NeighbourEstimate<'_>], pin: Option<LeaderLink<'_>>) -> TickSums {

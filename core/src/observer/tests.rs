@@ -39,3 +39,24 @@ fn converges_on_a_fixed_graph() {
         assert!(o.state.c_s >= 1.0 && o.state.c_delta >= 1.0);
     }
 }
+
+/// Regression (issue 4, 100-agent grid): a large displacement error made the cubic adaptive law
+/// (6.11) stiff; with 2 fixed sub-steps per tick Δ̂ blew up to 1e39. Sub-steps now adapt.
+#[test]
+fn large_consensus_errors_do_not_blow_up_with_few_substeps() {
+    let s0 = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -0.0676, -0.104]);
+    let far = DVector::from_column_slice(&[12.7, 0.0]);
+    let mut obs = Observer {
+        state: ObserverState { xi: DVector::zeros(2), s: DMatrix::zeros(2, 2), delta: DVector::zeros(2), c_s: 1.0, c_delta: 1.0 },
+        c_xi: 1.2,
+        substeps: 2,
+        hold: SampleHold::Model,
+    };
+    let xi0 = DVector::from_column_slice(&[10.0, 0.0]);
+    for _ in 0..500 {
+        let link = LeaderLink { weight: 1.3, xi0: xi0.as_slice(), s0: &s0, delta_i: far.as_slice() };
+        obs.advance(0.01, &[], Some(link));
+        assert!(obs.state.delta.norm() < 100.0, "Δ̂ diverged: {}", obs.state.delta);
+    }
+    assert!((&obs.state.delta - &far).norm() < 1e-6);
+}
