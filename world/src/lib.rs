@@ -290,7 +290,10 @@ pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
     let ports = open_ports(&node, &topo)?;
     let waitset = WaitSetBuilder::new().create::<ipc::Service>().map_err(|e| RuntimeError::ipc("waitset", e))?;
     let _g1 = waitset.attach_notification(&ports.command_listener).map_err(|e| RuntimeError::ipc("waitset attach", e))?;
-    let _g2 = waitset.attach_notification(&ports.links_listener).map_err(|e| RuntimeError::ipc("waitset attach", e))?;
+    // The roster rides on the coordinator's link weights, published far ahead: wait on them only
+    // when a tick's roster is missing, so their notifications never wake the command wait.
+    let roster_waitset = WaitSetBuilder::new().create::<ipc::Service>().map_err(|e| RuntimeError::ipc("waitset", e))?;
+    let _g2 = roster_waitset.attach_notification(&ports.links_listener).map_err(|e| RuntimeError::ipc("waitset attach", e))?;
     let m = scenario.n_agents();
     let mut world = World {
         plant: Plant::new(&scenario),
@@ -312,7 +315,7 @@ pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
     for k in 0..=last {
         let start = Instant::now();
         world.publish(&ports, k, false)?;
-        let roster = world.roster(&ports, &waitset, k)?;
+        let roster = world.roster(&ports, &roster_waitset, k)?;
         world.collect(&ports, &waitset, &roster, k, k < last)?;
         world.wall_ns_prev = start.elapsed().as_nanos() as u64;
     }
