@@ -122,7 +122,14 @@ impl Qp {
         let eye = nalgebra::DMatrix::<f64>::identity(nv, nv);
         let p = upper_pattern(nv, upper_values(&eye));
         let q = vec![0.0; nv];
-        let solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings(spec)?).map_err(|e| QpError::Setup(format!("{e:?}")))?;
+        let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings(spec)?).map_err(|e| QpError::Setup(format!("{e:?}")))?;
+        // clarabel's time limit counts its one-off setup time on every later solve, so a setup
+        // slowed by start-up contention (100 processes on 2 cores) would make every solve of this
+        // agent end in MaxTime. Give the limit back what setup used.
+        let setup = solver.timers.as_ref().map_or(0.0, |t| t.total_time().as_secs_f64());
+        let mut relaxed = settings(spec)?;
+        relaxed.time_limit = spec.time_limit + setup;
+        solver.update_settings(relaxed).map_err(|e| QpError::Setup(format!("{e:?}")))?;
         Ok(Qp { n, nv, solver, a_nz, lyap_nz, b })
     }
 
