@@ -31,7 +31,19 @@ fn alive(pid: u64) -> bool {
 fn killed_agent_is_named_and_everything_stops() {
     let (out, prefix) = unique("kill");
     let out_s = out.to_string_lossy().into_owned();
-    let mut cmd = coordinator(&["--agents", "5", "--graph", "configs/ch6.toml", "--duration", "600", "--quiet", "--out", &out_s, "--prefix", &prefix]);
+    let mut cmd = coordinator(&[
+        "--agents",
+        "5",
+        "--graph",
+        "configs/ch6.toml",
+        "--duration",
+        "600",
+        "--quiet",
+        "--out",
+        &out_s,
+        "--prefix",
+        &prefix,
+    ]);
     let child = cmd.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
     let pids = pids(&out, Duration::from_secs(30));
     std::thread::sleep(Duration::from_millis(500));
@@ -56,7 +68,19 @@ fn killed_agent_is_named_and_everything_stops() {
 fn stopped_agent_is_named_as_the_one_missing_its_command() {
     let (out, prefix) = unique("hang");
     let out_s = out.to_string_lossy().into_owned();
-    let mut cmd = coordinator(&["--agents", "5", "--graph", "configs/ch6.toml", "--duration", "600", "--quiet", "--out", &out_s, "--prefix", &prefix]);
+    let mut cmd = coordinator(&[
+        "--agents",
+        "5",
+        "--graph",
+        "configs/ch6.toml",
+        "--duration",
+        "600",
+        "--quiet",
+        "--out",
+        &out_s,
+        "--prefix",
+        &prefix,
+    ]);
     let child = cmd.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
     let pids = pids(&out, Duration::from_secs(30));
     std::thread::sleep(Duration::from_millis(500));

@@ -10,7 +10,21 @@ use support::*;
 fn timeseries_of(seed: &str) -> Vec<u8> {
     let (out, prefix) = unique("det");
     let out_s = out.to_string_lossy().into_owned();
-    let cmd = coordinator(&["--agents", "5", "--graph", "configs/ch6.toml", "--duration", "3", "--seed", seed, "--quiet", "--out", &out_s, "--prefix", &prefix]);
+    let cmd = coordinator(&[
+        "--agents",
+        "5",
+        "--graph",
+        "configs/ch6.toml",
+        "--duration",
+        "3",
+        "--seed",
+        seed,
+        "--quiet",
+        "--out",
+        &out_s,
+        "--prefix",
+        &prefix,
+    ]);
     let output = run(cmd, Duration::from_secs(120));
     assert!(output.status.success(), "coordinator failed: {:?}\n{}", output.status, text(&output.stderr));
     assert!(leftovers(&prefix).is_empty(), "leftovers: {:?}", leftovers(&prefix));

@@ -12,13 +12,26 @@ use support::*;
 fn numerical_example_converges_and_cleans_up() {
     let (out, prefix) = unique("num");
     let out_s = out.to_string_lossy().into_owned();
-    let cmd = coordinator(&["--agents", "3", "--graph", "configs/ch6-numerical.toml", "--duration", "8", "--quiet", "--out", &out_s, "--prefix", &prefix]);
+    let cmd = coordinator(&[
+        "--agents",
+        "3",
+        "--graph",
+        "configs/ch6-numerical.toml",
+        "--duration",
+        "8",
+        "--quiet",
+        "--out",
+        &out_s,
+        "--prefix",
+        &prefix,
+    ]);
     let output = run(cmd, Duration::from_secs(120));
     assert!(output.status.success(), "coordinator failed: {:?}\n{}", output.status, text(&output.stderr));
     for f in ["timeseries.csv", "mpc.csv", "summary.json", "scenario.resolved.toml", "pids.json"] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).expect("json");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).expect("json");
     assert_eq!(summary["agents"], 3);
     assert_eq!(summary["prefix"], prefix.as_str());
     let rows = timeseries(&out);

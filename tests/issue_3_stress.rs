@@ -62,7 +62,8 @@ impl Run {
             assert!(self.worst(col, 12.0, 1e9, &[]) <= 1e-3, "{what}: {col} after 12 s = {}", self.worst(col, 12.0, 1e9, &[]));
         }
         assert_eq!(self.summary["max_u_violation"].as_f64(), Some(0.0), "{what}: u_violation");
-        let (fb, solves) = (self.summary["mpc"]["fallbacks"].as_f64().unwrap_or(1e9), self.summary["mpc"]["solves"].as_f64().unwrap_or(0.0));
+        let (fb, solves) =
+            (self.summary["mpc"]["fallbacks"].as_f64().unwrap_or(1e9), self.summary["mpc"]["solves"].as_f64().unwrap_or(0.0));
         assert!(fb <= 0.01 * solves, "{what}: {fb} fallbacks of {solves}");
     }
 
@@ -102,7 +103,12 @@ fn drop_sweep_completes_and_targets_hold_up_to_30_percent() {
         if p.parse::<f64>().unwrap_or(1.0) <= 0.3 {
             r.assert_targets(&format!("drop {p}"));
         }
-        let last = r.summary["per_agent"].as_array().into_iter().flatten().map(|a| a["final"]["form_err"].as_f64().unwrap_or(f64::NAN)).fold(0.0, f64::max);
+        let last = r.summary["per_agent"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|a| a["final"]["form_err"].as_f64().unwrap_or(f64::NAN))
+            .fold(0.0, f64::max);
         table.push_str(&format!("| {p} | {last:.3e} | {:.3e} | {:?} |\n", r.worst("form_err", 15.0, 1e9, &[]), r.code));
     }
     println!("{table}");

@@ -11,15 +11,20 @@ use support::*;
 fn timeseries(graph: &str, agents: &str, duration: &str, in_process: bool) -> Vec<u8> {
     let (out, prefix) = unique(if in_process { "ipi" } else { "ipm" });
     let out_s = out.to_string_lossy().into_owned();
-    let mut args = vec!["--agents", agents, "--graph", graph, "--duration", duration, "--seed", "11", "--quiet", "--out", &out_s, "--prefix", &prefix];
+    let mut args =
+        vec!["--agents", agents, "--graph", graph, "--duration", duration, "--seed", "11", "--quiet", "--out", &out_s, "--prefix", &prefix];
     if in_process {
         args.push("--in-process");
     }
     let output = run(coordinator(&args), Duration::from_secs(300));
     assert!(output.status.success(), "coordinator {args:?} failed: {:?}\n{}", output.status, text(&output.stderr));
     assert!(leftovers(&prefix).is_empty(), "leftovers: {:?}", leftovers(&prefix));
-    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).expect("summary.json")).expect("summary json");
-    assert!(summary["graph"]["spectrum_L_plus_B"]["min_re"].as_f64().is_some_and(|re| re > 0.0), "summary.json lacks a positive min Re λ(L+B)");
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).expect("summary.json")).expect("summary json");
+    assert!(
+        summary["graph"]["spectrum_L_plus_B"]["min_re"].as_f64().is_some_and(|re| re > 0.0),
+        "summary.json lacks a positive min Re λ(L+B)"
+    );
     let ts = std::fs::read(out.join("timeseries.csv")).expect("timeseries.csv");
     let _ = std::fs::remove_dir_all(&out);
     ts

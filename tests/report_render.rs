@@ -52,14 +52,18 @@ fn numerical_run_renders_every_figure_and_a_self_contained_page() {
     assert_eq!(paths.dir, dir.join("report"));
     let stems: Vec<&str> = paths.figures.iter().map(|f| f.stem.as_str()).collect();
     assert_eq!(stems, SINGLE_OUTPUT_FIGURES, "third-order outputs are 1-D: no plane views");
-    for (stem, title) in SINGLE_OUTPUT_FIGURES.iter().zip(["link weights", "outputs", "Formation tracking error", "estimation errors", "inputs", "solver"]) {
+    for (stem, title) in
+        SINGLE_OUTPUT_FIGURES.iter().zip(["link weights", "outputs", "Formation tracking error", "estimation errors", "inputs", "solver"])
+    {
         check_figure(&paths.dir, stem, title);
     }
     assert!(svg_text(&paths.dir.join("links.svg")).contains("a21: 1 → 2"), "edge legend");
     assert!(svg_text(&paths.dir.join("inputs.svg")).contains("u_min, u_max"), "bounds legend");
     let html = std::fs::read_to_string(&paths.html).expect("report.html");
     assert!(html.len() > 50_000, "report.html is only {} bytes", html.len());
-    for needle in ["<canvas id=\"anim-canvas\"", "window.REPORT_DATA = {", "id=\"anim-play\"", "id=\"anim-slider\"", "<svg", "final form_err"] {
+    for needle in
+        ["<canvas id=\"anim-canvas\"", "window.REPORT_DATA = {", "id=\"anim-play\"", "id=\"anim-slider\"", "<svg", "final form_err"]
+    {
         assert!(html.contains(needle), "report.html lacks {needle}");
     }
     for remote in ["src=\"http", "href=\"http", "<link ", "@import", "cdn."] {
@@ -78,7 +82,8 @@ fn uav_run_has_plane_views_and_recomputed_cost() {
     check_figure(&out, "paths", "ζx – ζy plane");
     assert!(svg_text(&out.join("inputs.svg")).contains("u_F [N]"), "UAV input names");
     // The page's J is recomputed from x and u; it must match the simulator's own.
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("summary")).expect("json");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("summary")).expect("json");
     let j = summary["cost"]["J"].as_f64().expect("J");
     let html = std::fs::read_to_string(&paths.html).expect("html");
     assert!(html.contains(&format!("<td>{j:.3}</td>")), "J = {j:.3} not in the run table");
@@ -92,7 +97,12 @@ fn recorded_link_faults_are_marked() {
     let mut csv = String::from("t,from,to,weight,health,dropped,corrupted\n");
     for k in 0..=100 {
         let t = k as f64 * 0.01;
-        csv.push_str(&format!("{t},0,1,1.0,1.0,0,0\n{t},1,2,0.8,{},{},{}\n{t},1,3,1.0,1.0,0,0\n", 1.0 - t / 2.0, (k % 10 == 0) as u8, (k == 55) as u8));
+        csv.push_str(&format!(
+            "{t},0,1,1.0,1.0,0,0\n{t},1,2,0.8,{},{},{}\n{t},1,3,1.0,1.0,0,0\n",
+            1.0 - t / 2.0,
+            (k % 10 == 0) as u8,
+            (k == 55) as u8
+        ));
     }
     std::fs::write(dir.join("links.csv"), csv).expect("links.csv");
     let paths = report::render(&dir, &report::Options::default()).expect("render");

@@ -170,7 +170,14 @@ pub(crate) fn command_message(core: &AgentCore, k: u64, out: &ControlOutput, sol
 }
 
 pub(crate) fn plan_message(id: usize, nx: usize, nu: usize, p: &swarm_core::agent::AssumedTrajectory) -> AssumedPlan {
-    let mut plan = AssumedPlan { tick: p.t0_tick, agent: id as u32, horizon: p.u.len().min(MAX_H) as u32, nx: nx as u32, nu: nu as u32, ..AssumedPlan::default() };
+    let mut plan = AssumedPlan {
+        tick: p.t0_tick,
+        agent: id as u32,
+        horizon: p.u.len().min(MAX_H) as u32,
+        nx: nx as u32,
+        nu: nu as u32,
+        ..AssumedPlan::default()
+    };
     for (dst, src) in plan.x.iter_mut().zip(&p.x) {
         *dst = pack(src.as_slice());
     }

@@ -27,7 +27,10 @@ pub enum Frame {
 pub enum Accepted {
     Estimate(Estimate),
     /// Leader state ξ₀ valid at `tick`.
-    Pin { tick: u64, xi0: Vec<f64> },
+    Pin {
+        tick: u64,
+        xi0: Vec<f64>,
+    },
 }
 
 #[derive(Debug)]
@@ -60,7 +63,14 @@ impl InLinks {
             .iter()
             .enumerate()
             .filter(|(_, e)| e.to == id)
-            .map(|(index, e)| InEdge { index, from: e.from, queue: Vec::new(), last_delivered: None, last_seq: None, health: EdgeHealth { from: e.from as u32, to: id as u32, ..EdgeHealth::default() } })
+            .map(|(index, e)| InEdge {
+                index,
+                from: e.from,
+                queue: Vec::new(),
+                last_delivered: None,
+                last_seq: None,
+                health: EdgeHealth { from: e.from as u32, to: id as u32, ..EdgeHealth::default() },
+            })
             .collect::<Vec<_>>();
         let mut edges = edges;
         // Neighbours in the graph's order, the pinning edge last.

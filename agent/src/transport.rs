@@ -19,7 +19,10 @@ use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
-use swarm_msgs::{create_node, run_config, wait_until, AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RuntimeError, TickHeader, Topology, LOOKAHEAD};
+use swarm_msgs::{
+    create_node, run_config, wait_until, AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RuntimeError,
+    TickHeader, Topology, LOOKAHEAD,
+};
 use tracing::warn;
 
 use crate::{AgentArgs, AgentProcessError, TickInput, TickOutput};
@@ -95,7 +98,8 @@ impl Transport {
         let links_listener = ipc!("links listener", topo.links_event(&node)?.listener_builder().create())?;
         let mut neighbours = Vec::new();
         for j in graph.in_neighbours(id) {
-            neighbours.push(ipc!("estimate subscriber", topo.estimate(&node, j)?.subscriber_builder().buffer_size(topo.buffer()).create())?);
+            neighbours
+                .push(ipc!("estimate subscriber", topo.estimate(&node, j)?.subscriber_builder().buffer_size(topo.buffer()).create())?);
         }
         let est_svc = topo.estimate(&node, id)?;
         let estimate = ipc!("estimate publisher", est_svc.publisher_builder().create())?;
@@ -149,7 +153,11 @@ impl Transport {
     /// for every tick from `first_tick` until the shutdown header (a rejoined agent skips the
     /// ticks before its first). `on_tick` returns the outputs, the in-edge counters and the
     /// isolated ticks so far. Returns the number of ticks served.
-    pub fn serve(&mut self, first_tick: u64, mut on_tick: impl FnMut(&TickInput<'_>, &[Measurement]) -> Served) -> Result<u64, AgentProcessError> {
+    pub fn serve(
+        &mut self,
+        first_tick: u64,
+        mut on_tick: impl FnMut(&TickInput<'_>, &[Measurement]) -> Served,
+    ) -> Result<u64, AgentProcessError> {
         let tick_listener = ipc!("world/tick listener", self.topo.world_tick_event(&self.node)?.listener_builder().create())?;
         let tick_sub = ipc!("world/tick subscriber", self.topo.world_tick(&self.node)?.subscriber_builder().buffer_size(4).create())?;
         let links_listener = self.links_listener.take().ok_or_else(|| RuntimeError::ipc("links listener", "serve called twice"))?;
@@ -208,7 +216,8 @@ impl Transport {
         let Some(weights) = self.weights.remove(&header.tick) else { return Ok(Next::NeedWeights) };
         let Some((header, x, payload)) = self.pending.pop_front() else { return Ok(Next::NeedTick) };
         let neighbours = self.neighbour_estimates(header.tick)?;
-        let (output, health, isolated_ticks) = on_tick(&TickInput { header: &header, x: &x, weights: &weights, neighbours: &neighbours }, &payload);
+        let (output, health, isolated_ticks) =
+            on_tick(&TickInput { header: &header, x: &x, weights: &weights, neighbours: &neighbours }, &payload);
         self.publish_outputs(output)?;
         self.publish_health(header.tick, &health, isolated_ticks)?;
         self.weights.retain(|&t, _| t > header.tick);
@@ -217,7 +226,14 @@ impl Transport {
 
     fn publish_health(&mut self, tick: u64, health: &[EdgeHealth], isolated_ticks: u64) -> Result<(), RuntimeError> {
         let mut sample = ipc!("health loan", self.health.loan_slice_uninit(health.len()))?;
-        let mut header = HealthHeader { tick, seq: tick, isolated_ticks, agent: self.id as u32, n_edges: health.len() as u32, ..HealthHeader::default() };
+        let mut header = HealthHeader {
+            tick,
+            seq: tick,
+            isolated_ticks,
+            agent: self.id as u32,
+            n_edges: health.len() as u32,
+            ..HealthHeader::default()
+        };
         header.seal(health);
         *sample.user_header_mut() = header;
         ipc!("health send", sample.write_from_slice(health).send())?;

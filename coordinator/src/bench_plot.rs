@@ -39,7 +39,12 @@ fn panel(x0: f64, title: &str, y_label: &str, curves: &[Curve]) -> String {
     let px = |x: f64| x0 + PAD_L + (x.log10() - xa) / (xb - xa) * (W - PAD_L - PAD_R);
     let py = |y: f64| PAD_T + (yb - y.log10()) / (yb - ya) * (H - PAD_T - PAD_B);
     let mut s = format!("<text x=\"{:.1}\" y=\"20\" font-size=\"14\" text-anchor=\"middle\">{title}</text>\n", x0 + W / 2.0);
-    s.push_str(&format!("<rect x=\"{:.1}\" y=\"{PAD_T}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"none\" stroke=\"#444\"/>\n", x0 + PAD_L, W - PAD_L - PAD_R, H - PAD_T - PAD_B));
+    s.push_str(&format!(
+        "<rect x=\"{:.1}\" y=\"{PAD_T}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"none\" stroke=\"#444\"/>\n",
+        x0 + PAD_L,
+        W - PAD_L - PAD_R,
+        H - PAD_T - PAD_B
+    ));
     for d in (xa as i32)..=(xb as i32) {
         let x = px(10f64.powi(d));
         s.push_str(&format!("<text x=\"{x:.1}\" y=\"{:.1}\" font-size=\"11\" text-anchor=\"middle\">1e{d}</text>\n", H - PAD_B + 16.0));
@@ -47,10 +52,20 @@ fn panel(x0: f64, title: &str, y_label: &str, curves: &[Curve]) -> String {
     for d in (ya as i32)..=(yb as i32) {
         let y = py(10f64.powi(d));
         s.push_str(&format!("<line x1=\"{:.1}\" x2=\"{:.1}\" y1=\"{y:.1}\" y2=\"{y:.1}\" stroke=\"#ddd\"/>\n", x0 + PAD_L, x0 + W - PAD_R));
-        s.push_str(&format!("<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"11\" text-anchor=\"end\">1e{d}</text>\n", x0 + PAD_L - 4.0, y + 4.0));
+        s.push_str(&format!(
+            "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"11\" text-anchor=\"end\">1e{d}</text>\n",
+            x0 + PAD_L - 4.0,
+            y + 4.0
+        ));
     }
     s.push_str(&format!("<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"12\" text-anchor=\"middle\">agents N</text>\n", x0 + W / 2.0, H - 8.0));
-    s.push_str(&format!("<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"12\" text-anchor=\"middle\" transform=\"rotate(-90 {:.1} {:.1})\">{y_label}</text>\n", x0 + 14.0, H / 2.0, x0 + 14.0, H / 2.0));
+    s.push_str(&format!(
+        "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"12\" text-anchor=\"middle\" transform=\"rotate(-90 {:.1} {:.1})\">{y_label}</text>\n",
+        x0 + 14.0,
+        H / 2.0,
+        x0 + 14.0,
+        H / 2.0
+    ));
     for (i, c) in curves.iter().enumerate() {
         let pts: Vec<String> = c.points.iter().map(|&(x, y)| format!("{:.1},{:.1}", px(x), py(y))).collect();
         s.push_str(&format!("<polyline fill=\"none\" stroke=\"{}\" stroke-width=\"2\" points=\"{}\"/>\n", c.color, pts.join(" ")));
@@ -58,7 +73,12 @@ fn panel(x0: f64, title: &str, y_label: &str, curves: &[Curve]) -> String {
             s.push_str(&format!("<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3\" fill=\"{}\"/>\n", px(x), py(y), c.color));
         }
         let ly = PAD_T + 14.0 + 14.0 * i as f64;
-        s.push_str(&format!("<text x=\"{:.1}\" y=\"{ly:.1}\" font-size=\"11\" fill=\"{}\">{}</text>\n", x0 + PAD_L + 8.0, c.color, c.label));
+        s.push_str(&format!(
+            "<text x=\"{:.1}\" y=\"{ly:.1}\" font-size=\"11\" fill=\"{}\">{}</text>\n",
+            x0 + PAD_L + 8.0,
+            c.color,
+            c.label
+        ));
     }
     s
 }
@@ -66,20 +86,35 @@ fn panel(x0: f64, title: &str, y_label: &str, curves: &[Curve]) -> String {
 /// The whole figure: wall time per simulated second, tick latency, memory.
 pub fn svg(rows: &[Row]) -> String {
     let panels = [
-        panel(0.0, "wall time per simulated second", "s / s", &[
-            curve(rows, Mode::Multi, "multi-process", "#1f77b4", |r| r.wall_per_sim_s),
-            curve(rows, Mode::InProcess, "in-process", "#d62728", |r| r.wall_per_sim_s),
-        ]),
-        panel(W, "lockstep tick latency", "µs", &[
-            curve(rows, Mode::Multi, "multi p50", "#1f77b4", |r| r.tick_p50_us),
-            curve(rows, Mode::Multi, "multi p99", "#6baed6", |r| r.tick_p99_us),
-            curve(rows, Mode::InProcess, "in-process p50", "#d62728", |r| r.tick_p50_us),
-        ]),
-        panel(2.0 * W, "memory (peak RSS, /dev/shm)", "MB", &[
-            curve(rows, Mode::Multi, "multi RSS total", "#1f77b4", |r| r.rss_total_mb),
-            curve(rows, Mode::InProcess, "in-process RSS", "#d62728", |r| r.rss_total_mb),
-            curve(rows, Mode::Multi, "multi /dev/shm", "#2ca02c", |r| r.shm_mb),
-        ]),
+        panel(
+            0.0,
+            "wall time per simulated second",
+            "s / s",
+            &[
+                curve(rows, Mode::Multi, "multi-process", "#1f77b4", |r| r.wall_per_sim_s),
+                curve(rows, Mode::InProcess, "in-process", "#d62728", |r| r.wall_per_sim_s),
+            ],
+        ),
+        panel(
+            W,
+            "lockstep tick latency",
+            "µs",
+            &[
+                curve(rows, Mode::Multi, "multi p50", "#1f77b4", |r| r.tick_p50_us),
+                curve(rows, Mode::Multi, "multi p99", "#6baed6", |r| r.tick_p99_us),
+                curve(rows, Mode::InProcess, "in-process p50", "#d62728", |r| r.tick_p50_us),
+            ],
+        ),
+        panel(
+            2.0 * W,
+            "memory (peak RSS, /dev/shm)",
+            "MB",
+            &[
+                curve(rows, Mode::Multi, "multi RSS total", "#1f77b4", |r| r.rss_total_mb),
+                curve(rows, Mode::InProcess, "in-process RSS", "#d62728", |r| r.rss_total_mb),
+                curve(rows, Mode::Multi, "multi /dev/shm", "#2ca02c", |r| r.shm_mb),
+            ],
+        ),
     ];
     format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{H}\" font-family=\"sans-serif\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n{}</svg>\n",

@@ -169,7 +169,14 @@ impl Children {
     pub fn respawn_agent(&mut self, i: usize, first_tick: u64) -> std::io::Result<()> {
         let Some((launcher, scenario, prefix)) = self.respawn.clone() else { return Err(std::io::Error::other("nothing to respawn from")) };
         let (mut cmd, shown) = launcher.command("agent");
-        cmd.arg("--scenario").arg(&scenario).arg("--prefix").arg(&prefix).arg("--id").arg(i.to_string()).arg("--rejoin").arg(first_tick.to_string());
+        cmd.arg("--scenario")
+            .arg(&scenario)
+            .arg("--prefix")
+            .arg(&prefix)
+            .arg("--id")
+            .arg(i.to_string())
+            .arg("--rejoin")
+            .arg(first_tick.to_string());
         cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::inherit());
         let child = cmd.spawn().map_err(|e| std::io::Error::new(e.kind(), format!("cannot restart {shown}: {e}")))?;
         self.procs.push(Proc { role: Role::Agent(i), child, status: None, retired: false });

@@ -138,7 +138,19 @@ mod tests {
 
     #[test]
     fn seed_and_duration_are_sugar_for_set() {
-        let cli = Cli::parse_from(["coordinator", "--agents", "5", "--graph", "g.toml", "--set", "observer.c_xi = 2", "--seed", "9", "--duration", "3"]);
+        let cli = Cli::parse_from([
+            "coordinator",
+            "--agents",
+            "5",
+            "--graph",
+            "g.toml",
+            "--set",
+            "observer.c_xi = 2",
+            "--seed",
+            "9",
+            "--duration",
+            "3",
+        ]);
         let o = cli.run.overrides().expect("overrides");
         assert_eq!(o, vec![("observer.c_xi".into(), "2".into()), ("seed".into(), "9".into()), ("duration".into(), "3.0".into())]);
         let bad = Cli::parse_from(["coordinator", "--agents", "5", "--graph", "g.toml", "--set", "novalue"]);

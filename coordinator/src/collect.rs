@@ -160,7 +160,15 @@ impl Collector {
         Ok(())
     }
 
-    fn agent_row(&mut self, i: usize, h: &TickHeader, xi0: &DVector<f64>, m: &Measurement, est: &Estimate, cmd: &Command) -> std::io::Result<()> {
+    fn agent_row(
+        &mut self,
+        i: usize,
+        h: &TickHeader,
+        xi0: &DVector<f64>,
+        m: &Measurement,
+        est: &Estimate,
+        cmd: &Command,
+    ) -> std::io::Result<()> {
         let a = &self.agents[i];
         let x = DVector::from_column_slice(&m.x[..a.nx]);
         let u = &cmd.u[..a.nu];
@@ -171,7 +179,8 @@ impl Collector {
             delta_err: dist(&DVector::from_column_slice(est.delta()), &a.displacement),
         };
         let viol = u_violation(u, &a.u_min, &a.u_max);
-        let mut line = format!("{:.6},{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}", h.t, i + 1, err.form_err, err.xi_err, err.s_err, err.delta_err, viol);
+        let mut line =
+            format!("{:.6},{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}", h.t, i + 1, err.form_err, err.xi_err, err.s_err, err.delta_err, viol);
         (0..self.max_nx).for_each(|j| line.push_str(&m.x.get(j).filter(|_| j < a.nx).map_or(",".into(), |v| format!(",{v:.9e}"))));
         (0..self.max_nu).for_each(|j| line.push_str(&u.get(j).map_or(",".into(), |v| format!(",{v:.9e}"))));
         writeln!(self.ts, "{line}")?;

@@ -78,7 +78,11 @@ pub struct HealthLog {
 
 impl HealthLog {
     pub fn create(scenario: &Scenario, out_dir: &Path) -> std::io::Result<Self> {
-        let edges = Graph::from_spec(&scenario.graph).edges().iter().map(|e| EdgeTotals { from: e.from, to: e.to, ..EdgeTotals::default() }).collect();
+        let edges = Graph::from_spec(&scenario.graph)
+            .edges()
+            .iter()
+            .map(|e| EdgeTotals { from: e.from, to: e.to, ..EdgeTotals::default() })
+            .collect();
         let mut csv = BufWriter::new(File::create(out_dir.join("links.csv"))?);
         writeln!(csv, "t,from,to,weight,delivered,dropped,corrupted,rejected,stale,left_out,health")?;
         let m = scenario.n_agents();
@@ -96,7 +100,13 @@ impl HealthLog {
             let d = increment(h, &e.last);
             e.last = *h;
             add(&mut e.sum, &d);
-            let health = if d.left_out > 0 { 0.0 } else if d.stale_used > 0 { 0.5 } else { 1.0 };
+            let health = if d.left_out > 0 {
+                0.0
+            } else if d.stale_used > 0 {
+                0.5
+            } else {
+                1.0
+            };
             let w = weights.get(pos).copied().unwrap_or(f64::NAN);
             writeln!(
                 self.csv,

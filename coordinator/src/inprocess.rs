@@ -106,7 +106,11 @@ pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector) -> Result<In
     }
     let mut swarm = Swarm::new(scenario).map_err(|e| CoordError::BadInput(e.to_string()))?;
     let m = scenario.n_agents();
-    let mut world = WorldState { plant: Plant::new(scenario), leader: Leader::new(&scenario.leader, scenario.timing.comm_dt), u_prev: vec![[0.0; MAX_U]; m] };
+    let mut world = WorldState {
+        plant: Plant::new(scenario),
+        leader: Leader::new(&scenario.leader, scenario.timing.comm_dt),
+        u_prev: vec![[0.0; MAX_U]; m],
+    };
     let mut schedule = LinkSchedule::new(scenario);
     let (last, comm_dt) = (scenario.ticks(), scenario.timing.comm_dt);
     let mut timing = InProcessTiming::default();
@@ -134,7 +138,9 @@ pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector) -> Result<In
             commands.push(Some(out.command));
         }
         let estimates: Vec<Option<Estimate>> = swarm.current.iter().copied().map(Some).collect();
-        collector.add(&TickRow { header: &header, measurements: &measurements, estimates: &estimates, commands: &commands }).map_err(|e| CoordError::Io { path: "timeseries.csv".into(), source: e })?;
+        collector
+            .add(&TickRow { header: &header, measurements: &measurements, estimates: &estimates, commands: &commands })
+            .map_err(|e| CoordError::Io { path: "timeseries.csv".into(), source: e })?;
         swarm.current = next;
         collector.tick_wall_us.push(tick_start.elapsed().as_secs_f64() * 1e6);
         timing.compute_us.push(compute);
@@ -152,7 +158,8 @@ pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
     }
     let (outcome, _) = run_prepared(&p)?;
     if cli.report {
-        report::render(&outcome.out_dir, &report::Options::default()).map_err(|e| CoordError::Failed(format!("the run completed but its report failed: {e}")))?;
+        report::render(&outcome.out_dir, &report::Options::default())
+            .map_err(|e| CoordError::Failed(format!("the run completed but its report failed: {e}")))?;
     }
     Ok(outcome)
 }
@@ -167,6 +174,11 @@ pub fn run_prepared(p: &Prepared) -> Result<(RunOutcome, InProcessTiming), Coord
     doc["mode"] = serde_json::json!("in-process");
     doc["graph"] = crate::limits::graph_report(&p.scenario);
     write_json(&p.out_dir.join("summary.json"), &doc)?;
-    let outcome = RunOutcome { out_dir: p.out_dir.clone(), table: summary::table(&collector, t), summary: doc, tick_wall_us: collector.tick_wall_us.clone() };
+    let outcome = RunOutcome {
+        out_dir: p.out_dir.clone(),
+        table: summary::table(&collector, t),
+        summary: doc,
+        tick_wall_us: collector.tick_wall_us.clone(),
+    };
     Ok((outcome, timing))
 }

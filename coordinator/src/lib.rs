@@ -97,7 +97,8 @@ fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), CoordError> 
 /// Runs the lockstep with the children started; stops them on any failure.
 fn supervise(p: &Prepared, session: &mut Session, collector: &mut Collector, quiet: bool) -> Result<(Children, f64), CoordError> {
     let start = Instant::now();
-    let mut children = Children::spawn(&p.launcher, &p.scenario_path, &p.prefix, p.scenario.n_agents()).map_err(|e| CoordError::Failed(e.to_string()))?;
+    let mut children =
+        Children::spawn(&p.launcher, &p.scenario_path, &p.prefix, p.scenario.n_agents()).map_err(|e| CoordError::Failed(e.to_string()))?;
     write_json(&p.out_dir.join("pids.json"), &children.pids_json(&p.prefix))?;
     let bar = progress_bar(p.scenario.ticks() + 1, quiet);
     let result = session.run(&mut children, collector, bar.as_ref());
@@ -134,7 +135,8 @@ pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
     tracing::debug!(removed, prefix = %p.prefix, "removed leftovers");
     let outcome = result?;
     if cli.report {
-        report::render(&outcome.out_dir, &report::Options::default()).map_err(|e| CoordError::Failed(format!("the run completed but its report failed: {e}")))?;
+        report::render(&outcome.out_dir, &report::Options::default())
+            .map_err(|e| CoordError::Failed(format!("the run completed but its report failed: {e}")))?;
     }
     Ok(outcome)
 }
@@ -160,5 +162,10 @@ fn run_prepared(p: &Prepared, quiet: bool) -> Result<RunOutcome, CoordError> {
     let fault_lines = summary::faults_table(&faults);
     summary["faults"] = faults;
     write_json(&p.out_dir.join("summary.json"), &summary)?;
-    Ok(RunOutcome { out_dir: p.out_dir.clone(), table: summary::table(&collector, timing) + &fault_lines, summary, tick_wall_us: collector.tick_wall_us.clone() })
+    Ok(RunOutcome {
+        out_dir: p.out_dir.clone(),
+        table: summary::table(&collector, timing) + &fault_lines,
+        summary,
+        tick_wall_us: collector.tick_wall_us.clone(),
+    })
 }

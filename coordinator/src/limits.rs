@@ -97,7 +97,12 @@ pub fn preflight(scenario: &Scenario) -> Result<Preflight, CoordError> {
     }
     let nproc = raise(libc::RLIMIT_NPROC);
     if nproc.0 > 0 && nproc.0 < m + 8 {
-        return Err(CoordError::BadInput(format!("{m} agents need {} processes, but RLIMIT_NPROC is {} (hard {})", m + 2, nproc.0, nproc.1)));
+        return Err(CoordError::BadInput(format!(
+            "{m} agents need {} processes, but RLIMIT_NPROC is {} (hard {})",
+            m + 2,
+            nproc.0,
+            nproc.1
+        )));
     }
     let shm_estimate = shm_estimate(scenario);
     let shm_free = free_bytes(swarm_msgs::runtime::SHM_DIR);
@@ -163,7 +168,12 @@ pub fn header(scenario: &Scenario, pre: Option<&Preflight>) -> String {
         s["max_re"].as_f64().unwrap_or(f64::NAN)
     );
     if let Some(p) = pre {
-        line.push_str(&format!("; open files {} (need ~{}), shm estimate {:.1} MB", p.nofile.0, p.nofile_needed, p.shm_estimate as f64 / 1e6));
+        line.push_str(&format!(
+            "; open files {} (need ~{}), shm estimate {:.1} MB",
+            p.nofile.0,
+            p.nofile_needed,
+            p.shm_estimate as f64 / 1e6
+        ));
     }
     line
 }

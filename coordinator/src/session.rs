@@ -12,19 +12,22 @@
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
-use indicatif::ProgressBar;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
+use indicatif::ProgressBar;
+use swarm_core::faults::ProcessFault;
 use swarm_core::graph::Graph;
 use swarm_core::links::LinkSchedule;
 use swarm_core::Scenario;
 use swarm_msgs::topology::PubSub;
-use swarm_core::faults::ProcessFault;
-use swarm_msgs::{create_node, run_config, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RuntimeError, TickHeader, Topology, LOOKAHEAD};
+use swarm_msgs::{
+    create_node, run_config, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RuntimeError, TickHeader, Topology,
+    LOOKAHEAD,
+};
 
 use crate::children::{describe, Children, Role};
 use crate::collect::{Collector, TickRow};
@@ -131,7 +134,13 @@ impl Session {
         let links = ipc("links publisher", links_svc.publisher_builder().initial_max_slice_len(topo.n_edges + m).create())?;
         let links_event = topo.links_event(&node)?;
         let links_notifier = ipc("links notifier", links_event.notifier_builder().create())?;
-        let store = Store { estimates: vec![BTreeMap::new(); m], commands: vec![BTreeMap::new(); m], last_command: vec![None; m], health: vec![BTreeMap::new(); m], ..Store::default() };
+        let store = Store {
+            estimates: vec![BTreeMap::new(); m],
+            commands: vec![BTreeMap::new(); m],
+            last_command: vec![None; m],
+            health: vec![BTreeMap::new(); m],
+            ..Store::default()
+        };
         let mut health_subs = Vec::with_capacity(m);
         for i in 1..=m {
             health_subs.push(ipc("health subscriber", topo.health(&node, i)?.subscriber_builder().buffer_size(topo.buffer()).create())?);
@@ -181,7 +190,11 @@ impl Session {
                     .filter(|&i| self.command_svcs[i].dynamic_config().number_of_publishers() == 0)
                     .map(|i| format!("agent {}", i + 1))
                     .collect();
-                return Err(CoordError::Failed(format!("start-up timed out after {:.0} s; not connected: {}", STARTUP_TIMEOUT.as_secs_f64(), missing.join(", "))));
+                return Err(CoordError::Failed(format!(
+                    "start-up timed out after {:.0} s; not connected: {}",
+                    STARTUP_TIMEOUT.as_secs_f64(),
+                    missing.join(", ")
+                )));
             }
             self.node.wait(Duration::from_millis(1)).map_err(|_| CoordError::Interrupted)?;
         }
@@ -195,7 +208,14 @@ impl Session {
             let roster: Vec<u32> = (1..=self.m).map(|i| self.faults.roster_entry(i, k)).collect();
             let mut payload = w.clone();
             payload.extend(roster.iter().map(|&r| f64::from(r)));
-            let mut header = LinkHeader { tick: k, seq: k, t: self.scenario.tick_time(k), n_edges: w.len() as u32, n_agents: self.m as u32, ..LinkHeader::default() };
+            let mut header = LinkHeader {
+                tick: k,
+                seq: k,
+                t: self.scenario.tick_time(k),
+                n_edges: w.len() as u32,
+                n_agents: self.m as u32,
+                ..LinkHeader::default()
+            };
             header.seal(&payload);
             let _ = iceoryx2::port::update_connections::UpdateConnections::update_connections(&self.links);
             let mut sample = ipc("links loan", self.links.loan_slice_uninit(payload.len()))?;
@@ -285,7 +305,14 @@ impl Session {
 
     /// Which agents have no row at tick k. An agent listed in the roster whose command is missing
     /// although the world moved on was given up by the world (it missed the tick deadline).
-    fn absent_at(&mut self, children: &mut Children, k: u64, roster: &[u32], estimates: &[Option<Estimate>], commands: &[Option<Command>]) -> Result<Vec<bool>, CoordError> {
+    fn absent_at(
+        &mut self,
+        children: &mut Children,
+        k: u64,
+        roster: &[u32],
+        estimates: &[Option<Estimate>],
+        commands: &[Option<Command>],
+    ) -> Result<Vec<bool>, CoordError> {
         let mut absent = vec![false; self.m];
         for i in 0..self.m {
             let r = roster.get(i).copied().unwrap_or(1);
@@ -366,7 +393,9 @@ impl Session {
                     }
                     self.restart(children, i, ev.tick)?;
                 }
-                _ => tracing::warn!(agent = i, tick = ev.tick, fault = ?ev.fault, "process fault skipped (the agent is not in a state it applies to)"),
+                _ => {
+                    tracing::warn!(agent = i, tick = ev.tick, fault = ?ev.fault, "process fault skipped (the agent is not in a state it applies to)")
+                }
             }
             self.faults.done();
             any = true;
@@ -400,7 +429,12 @@ impl Session {
         let n = self.faults.fates[i - 1].restarts + 2;
         self.faults.rejoin_at[i - 1] = Some((k + 1, n));
         self.faults.given_up[i - 1] = None;
-        self.faults.record(i, k, ProcessFault::Restart, serde_json::json!({ "first_tick": k + 1, "connect_s": start.elapsed().as_secs_f64() }));
+        self.faults.record(
+            i,
+            k,
+            ProcessFault::Restart,
+            serde_json::json!({ "first_tick": k + 1, "connect_s": start.elapsed().as_secs_f64() }),
+        );
         Ok(())
     }
 
@@ -486,7 +520,10 @@ impl Session {
     fn child_failed(&self, children: &Children, i: usize) -> CoordError {
         let p = &children.procs[i];
         let Some(status) = p.status else { return CoordError::Failed(format!("{} ended", p.label())) };
-        if status.code() == Some(130) || std::os::unix::process::ExitStatusExt::signal(&status) == Some(libc::SIGINT) || self.node.wait(Duration::ZERO).is_err() {
+        if status.code() == Some(130)
+            || std::os::unix::process::ExitStatusExt::signal(&status) == Some(libc::SIGINT)
+            || self.node.wait(Duration::ZERO).is_err()
+        {
             return CoordError::Interrupted;
         }
         let mut msg = format!("{} {} before the run ended", p.label(), describe(status));

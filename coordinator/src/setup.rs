@@ -26,7 +26,8 @@ pub struct Prepared {
 pub fn validate(cli: &RunArgs) -> Result<(Scenario, String, Launcher), CoordError> {
     let graph = cli.graph.clone().ok_or_else(|| CoordError::BadInput("--graph FILE is required".into()))?;
     let agents = cli.agents.ok_or_else(|| CoordError::BadInput("--agents N is required".into()))?;
-    let text = std::fs::read_to_string(&graph).map_err(|e| CoordError::BadInput(format!("cannot read --graph {}: {e}", graph.display())))?;
+    let text =
+        std::fs::read_to_string(&graph).map_err(|e| CoordError::BadInput(format!("cannot read --graph {}: {e}", graph.display())))?;
     let mut overrides = cli.overrides().map_err(CoordError::BadInput)?;
     // A generated graph takes --agents as its size (before any --set, which may still change it).
     let generated = toml::from_str::<toml::Table>(&text).is_ok_and(|t| t.contains_key("generate"));
@@ -51,7 +52,10 @@ pub fn validate(cli: &RunArgs) -> Result<(Scenario, String, Launcher), CoordErro
         Some(dir) => {
             for bin in ["world", "agent"] {
                 if !dir.join(bin).is_file() {
-                    return Err(CoordError::BadInput(format!("--bin-dir {}: no `{bin}` binary there (build with cargo build --release)", dir.display())));
+                    return Err(CoordError::BadInput(format!(
+                        "--bin-dir {}: no `{bin}` binary there (build with cargo build --release)",
+                        dir.display()
+                    )));
                 }
             }
             Launcher::BinDir(dir.clone())
@@ -66,10 +70,15 @@ pub fn check_wire_capacity(scenario: &Scenario) -> Result<(), CoordError> {
     let steps = (scenario.controller.horizon / scenario.timing.mpc_dt).round() as usize;
     for (i, a) in scenario.agents.iter().enumerate() {
         let model = FollowerModel::new(a.model);
-        check_capacity(i + 1, model.nx().max(a.x0.len()), model.nu().max(a.u_min.len()), steps).map_err(|e| CoordError::BadInput(e.to_string()))?;
+        check_capacity(i + 1, model.nx().max(a.x0.len()), model.nu().max(a.u_min.len()), steps)
+            .map_err(|e| CoordError::BadInput(e.to_string()))?;
     }
     check_capacity(1, scenario.leader.xi0.len(), 0, steps).map_err(|e| {
-        CoordError::BadInput(format!("invalid scenario field `leader.xi0`: {} (the wire carries at most {} states)", e.value, swarm_msgs::MAX_X))
+        CoordError::BadInput(format!(
+            "invalid scenario field `leader.xi0`: {} (the wire carries at most {} states)",
+            e.value,
+            swarm_msgs::MAX_X
+        ))
     })?;
     Ok(())
 }

@@ -142,7 +142,13 @@ pub fn faults_json(scenario: &Scenario, session: &Session, c: &Collector, health
 pub fn faults_table(faults: &Value) -> String {
     let mut out = String::new();
     for a in faults["agents"].as_array().into_iter().flatten().filter(|a| a["fate"] != "ok" || a["removed"] != 0) {
-        out.push_str(&format!("agent {} fate: {} ({} removal(s), {} restart(s))\n", a["agent"], a["fate"].as_str().unwrap_or("?"), a["removed"], a["restarts"]));
+        out.push_str(&format!(
+            "agent {} fate: {} ({} removal(s), {} restart(s))\n",
+            a["agent"],
+            a["fate"].as_str().unwrap_or("?"),
+            a["removed"],
+            a["restarts"]
+        ));
     }
     if faults["rejected_total"].as_u64().unwrap_or(0) > 0 {
         out.push_str(&format!("rejected samples: {}\n", faults["rejected_total"]));

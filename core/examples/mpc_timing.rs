@@ -20,6 +20,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         us.push(t0.elapsed().as_secs_f64() * 1e6);
     }
     let p = |q: f64| swarm_core::metrics::percentile(&us, q);
-    println!("{} solves: p50 {:.0} µs, p90 {:.0} µs, p99 {:.0} µs, max {:.0} µs; J(t≥5) {:.4}", us.len(), p(50.0), p(90.0), p(99.0), p(100.0), run.cost.settled);
+    println!(
+        "{} solves: p50 {:.0} µs, p90 {:.0} µs, p99 {:.0} µs, max {:.0} µs; J(t≥5) {:.4}",
+        us.len(),
+        p(50.0),
+        p(90.0),
+        p(99.0),
+        p(100.0),
+        run.cost.settled
+    );
     Ok(())
 }

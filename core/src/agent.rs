@@ -236,7 +236,13 @@ impl AgentCore {
         if self.cache[pos].as_ref().is_some_and(|c| c.tick >= tick) {
             return true;
         }
-        self.cache[pos] = Some(CachedSample { tick, xi: DVector::from_column_slice(sample.xi), s: sample.s.to_vec(), delta: sample.delta.to_vec(), isolated });
+        self.cache[pos] = Some(CachedSample {
+            tick,
+            xi: DVector::from_column_slice(sample.xi),
+            s: sample.s.to_vec(),
+            delta: sample.delta.to_vec(),
+            isolated,
+        });
         true
     }
 
@@ -286,7 +292,13 @@ impl AgentCore {
             .iter()
             .filter_map(|(w, xi, pos)| {
                 let c = self.cache[*pos].as_ref()?;
-                Some(NeighbourEstimate { weight: *w, xi: xi.as_slice(), s: &c.s, delta: &c.delta, delta_ij: self.delta_ij[*pos].as_slice() })
+                Some(NeighbourEstimate {
+                    weight: *w,
+                    xi: xi.as_slice(),
+                    s: &c.s,
+                    delta: &c.delta,
+                    delta_ij: self.delta_ij[*pos].as_slice(),
+                })
             })
             .collect();
         let link = match (&self.pinned, pin) {
@@ -297,7 +309,8 @@ impl AgentCore {
         let before = self.observer.state.clone();
         self.observer.advance(self.comm_dt, &est, link);
         let st = &self.observer.state;
-        let finite = st.xi.iter().chain(st.s.iter()).chain(st.delta.iter()).all(|v| v.is_finite()) && st.c_s.is_finite() && st.c_delta.is_finite();
+        let finite =
+            st.xi.iter().chain(st.s.iter()).chain(st.delta.iter()).all(|v| v.is_finite()) && st.c_s.is_finite() && st.c_delta.is_finite();
         if !finite {
             self.observer.state = before;
             self.non_finite_estimates += 1;

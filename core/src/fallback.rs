@@ -44,7 +44,14 @@ impl FeasibleLaw {
 
     /// The law's closed-loop prediction over `steps` periods of `dt` (for assumed trajectories):
     /// virtual inputs and states at the period boundaries.
-    pub fn rollout(&self, x0: &DVector<f64>, r: &Reference<'_>, dt: f64, steps: usize, substeps: usize) -> (Vec<DVector<f64>>, Vec<DVector<f64>>) {
+    pub fn rollout(
+        &self,
+        x0: &DVector<f64>,
+        r: &Reference<'_>,
+        dt: f64,
+        steps: usize,
+        substeps: usize,
+    ) -> (Vec<DVector<f64>>, Vec<DVector<f64>>) {
         let phi = (r.s_hat * dt).exp();
         let (mut x, mut xi) = (x0.clone(), r.xi.clone());
         let (mut xs, mut vs) = (vec![x.clone()], Vec::with_capacity(steps));

@@ -140,7 +140,9 @@ impl LinkFaultPlan {
                         ev.corrupt_seed = rng.random();
                     }
                 }
-                FaultKind::Delay { ticks, jitter } => ev.delay = ev.delay.max(ticks + if jitter > 0 { rng.random_range(0..=jitter) } else { 0 }),
+                FaultKind::Delay { ticks, jitter } => {
+                    ev.delay = ev.delay.max(ticks + if jitter > 0 { rng.random_range(0..=jitter) } else { 0 })
+                }
                 FaultKind::Stuck => ev.stuck = true,
                 FaultKind::Partition => ev.dropped = true,
                 _ => {}

@@ -105,12 +105,8 @@ impl LinkSchedule {
 
     /// a^f / b^f of every edge at time t.
     pub fn weights_at(&mut self, t: f64) -> Vec<f64> {
-        let mut w: Vec<f64> = self
-            .nominal
-            .iter()
-            .zip(self.faults.iter_mut())
-            .map(|(w, f)| w + f.as_mut().map_or(0.0, |f| f.theta(t)))
-            .collect();
+        let mut w: Vec<f64> =
+            self.nominal.iter().zip(self.faults.iter_mut()).map(|(w, f)| w + f.as_mut().map_or(0.0, |f| f.theta(t))).collect();
         for (k, f, a, b) in self.windowed.iter_mut() {
             if t >= *a - 1e-12 && t <= *b + 1e-12 {
                 w[*k] += f.theta(t);

@@ -70,7 +70,16 @@ impl Truth {
 
     /// Metrics row of agent i (1-based) at tick k, and its stage cost ‖s‖²_Q + ‖u‖²_R.
     #[allow(clippy::too_many_arguments)]
-    pub fn row(&self, s: &Scenario, k: u64, i: usize, xi0: &DVector<f64>, x: &DVector<f64>, est: &crate::observer::ObserverState, u: &[f64]) -> (Row, f64) {
+    pub fn row(
+        &self,
+        s: &Scenario,
+        k: u64,
+        i: usize,
+        xi0: &DVector<f64>,
+        x: &DVector<f64>,
+        est: &crate::observer::ObserverState,
+        u: &[f64],
+    ) -> (Row, f64) {
         let spec = &s.agents[i - 1];
         let d = &self.displacement[i - 1];
         let row = Row {

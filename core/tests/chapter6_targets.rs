@@ -2,7 +2,7 @@
 //! sampled-data semantics as the multi-process run; `tests/` at the root checks that the two agree).
 
 use swarm_core::mpc::MpcStatus;
-use swarm_core::sim::{run_in_process, RunData, Row};
+use swarm_core::sim::{run_in_process, Row, RunData};
 use swarm_core::Scenario;
 
 const CH6: &str = include_str!("../../configs/ch6.toml");

@@ -37,7 +37,21 @@ pub struct Estimate {
 
 impl Default for Estimate {
     fn default() -> Self {
-        Estimate { tick: 0, t: 0.0, c_s: 0.0, c_delta: 0.0, seq: 0, checksum: 0, version: 0, agent: 0, nx: 0, flags: 0, xi: [0.0; MAX_X], s: [0.0; MAX_X * MAX_X], delta: [0.0; MAX_X] }
+        Estimate {
+            tick: 0,
+            t: 0.0,
+            c_s: 0.0,
+            c_delta: 0.0,
+            seq: 0,
+            checksum: 0,
+            version: 0,
+            agent: 0,
+            nx: 0,
+            flags: 0,
+            xi: [0.0; MAX_X],
+            s: [0.0; MAX_X * MAX_X],
+            delta: [0.0; MAX_X],
+        }
     }
 }
 

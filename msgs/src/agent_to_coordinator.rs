@@ -89,7 +89,14 @@ impl EdgeHealth {
 
 impl HealthHeader {
     pub fn digest(&self, payload: &[EdgeHealth]) -> u64 {
-        let h = Fnv64::default().u32(self.version).u32(self.agent).u64(self.seq).u64(self.tick).u64(self.isolated_ticks).u32(self.n_edges).u32(self.isolated);
+        let h = Fnv64::default()
+            .u32(self.version)
+            .u32(self.agent)
+            .u64(self.seq)
+            .u64(self.tick)
+            .u64(self.isolated_ticks)
+            .u32(self.n_edges)
+            .u32(self.isolated);
         payload.iter().fold(h, |h, e| e.hash(h)).finish()
     }
 

@@ -103,6 +103,9 @@ mod tests {
         other[0] = b'X';
         assert!(matches!(decode::<Estimate>(&other), Err(CodecError::Magic(_))));
         let h = TickHeader { tick: 3, ..TickHeader::default() };
-        assert_eq!(decode::<(TickHeader, Vec<Measurement>)>(&encode(&(h, vec![Measurement::default()])).expect("enc")), Ok((h, vec![Measurement::default()])));
+        assert_eq!(
+            decode::<(TickHeader, Vec<Measurement>)>(&encode(&(h, vec![Measurement::default()])).expect("enc")),
+            Ok((h, vec![Measurement::default()]))
+        );
     }
 }

@@ -230,7 +230,16 @@ impl Command {
 
 impl LinkHeader {
     pub fn digest(&self, payload: &[f64]) -> u64 {
-        Fnv64::default().u32(self.version).u32(self.sender).u64(self.seq).u64(self.tick).f64(self.t).u32(self.n_edges).u32(self.n_agents).f64s(payload).finish()
+        Fnv64::default()
+            .u32(self.version)
+            .u32(self.sender)
+            .u64(self.seq)
+            .u64(self.tick)
+            .f64(self.t)
+            .u32(self.n_edges)
+            .u32(self.n_agents)
+            .f64s(payload)
+            .finish()
     }
 
     pub fn seal(&mut self, payload: &[f64]) {

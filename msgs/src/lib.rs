@@ -23,9 +23,9 @@ pub mod world_to_agent;
 
 pub use agent_to_agent::{AssumedPlan, Estimate, FLAG_ISOLATED};
 pub use agent_to_coordinator::{EdgeHealth, HealthHeader};
-pub use integrity::{Reject, PROTOCOL_VERSION};
 pub use agent_to_world::Command;
 pub use coordinator_to_agent::LinkHeader;
+pub use integrity::{Reject, PROTOCOL_VERSION};
 pub use runtime::{cleanup_prefix, create_node, leftovers, run_config, wait_until, RuntimeError};
 pub use topology::{Topology, LOOKAHEAD, PROGRESS_EVERY};
 pub use world_to_agent::{Measurement, TickHeader};
@@ -107,7 +107,15 @@ mod tests {
         assert_eq!(size_of::<Command>(), 112);
         assert_eq!(size_of::<LinkHeader>(), 48);
         assert_eq!(size_of::<EdgeHealth>(), 8 * 13);
-        for a in [align_of::<TickHeader>(), align_of::<Measurement>(), align_of::<Estimate>(), align_of::<AssumedPlan>(), align_of::<Command>(), align_of::<LinkHeader>(), align_of::<EdgeHealth>()] {
+        for a in [
+            align_of::<TickHeader>(),
+            align_of::<Measurement>(),
+            align_of::<Estimate>(),
+            align_of::<AssumedPlan>(),
+            align_of::<Command>(),
+            align_of::<LinkHeader>(),
+            align_of::<EdgeHealth>(),
+        ] {
             assert_eq!(a, 8);
         }
     }

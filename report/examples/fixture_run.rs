@@ -15,7 +15,8 @@ fn main() -> anyhow::Result<()> {
     let [config, out, overrides @ ..] = args.as_slice() else {
         anyhow::bail!("usage: fixture_run CONFIG OUT_DIR [key=value ...]");
     };
-    let overrides: Vec<(&str, &str)> = overrides.iter().map(|o| o.split_once('=').context("overrides are key=value")).collect::<Result<_, _>>()?;
+    let overrides: Vec<(&str, &str)> =
+        overrides.iter().map(|o| o.split_once('=').context("overrides are key=value")).collect::<Result<_, _>>()?;
     let start = std::time::Instant::now();
     let s = fixture::write_fixture_run(&PathBuf::from(config), &overrides, &PathBuf::from(out))?;
     eprintln!("{}: {} ticks x {} agents in {:.1} s -> {out}", s.name, s.ticks() + 1, s.n_agents(), start.elapsed().as_secs_f64());

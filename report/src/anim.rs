@@ -67,7 +67,8 @@ pub fn animation_json(a: &Analysed, fps: f64) -> String {
     out.push_str(",\"agents\":[");
     for (idx, tr) in a.run.agents.iter().enumerate() {
         let s = &a.run.scenario;
-        let _ = write!(out, "{}{{\"id\":{},\"color\":\"{}\",\"pos\":", if idx > 0 { "," } else { "" }, idx + 1, palette::agent(idx + 1).hex());
+        let _ =
+            write!(out, "{}{{\"id\":{},\"color\":\"{}\",\"pos\":", if idx > 0 { "," } else { "" }, idx + 1, palette::agent(idx + 1).hex());
         pair(&mut out, &tr.x[cx], &tr.x[cy]);
         out.push_str(",\"desired\":");
         pair(&mut out, &a.leader.desired(s, idx + 1, cx), &a.leader.desired(s, idx + 1, cy));

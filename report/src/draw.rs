@@ -8,8 +8,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::error::ReportError;
-use crate::simplify;
 use crate::plot::{linear_range, log_range, Figure, LegendEntry, Mark, Panel, Rgb, Scale, Series, Stroke};
+use crate::simplify;
 
 const TITLE_H: u32 = 44;
 const LEGEND_ROW_H: u32 = 26;
@@ -175,11 +175,19 @@ fn format_tick(v: f64) -> String {
     } else {
         let s = format!("{v:.4}");
         let s = s.trim_end_matches('0').trim_end_matches('.');
-        if s == "-0" { "0".to_string() } else { s.to_string() }
+        if s == "-0" {
+            "0".to_string()
+        } else {
+            s.to_string()
+        }
     }
 }
 
-fn configure_mesh<DB, Y>(chart: &mut ChartContext<DB, Cartesian2d<RangedCoordf64, Y>>, panel: &Panel, y_fmt: &dyn Fn(&f64) -> String) -> DrawResult<DB::ErrorType>
+fn configure_mesh<DB, Y>(
+    chart: &mut ChartContext<DB, Cartesian2d<RangedCoordf64, Y>>,
+    panel: &Panel,
+    y_fmt: &dyn Fn(&f64) -> String,
+) -> DrawResult<DB::ErrorType>
 where
     DB: DrawingBackend,
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
@@ -200,7 +208,11 @@ where
         .draw()
 }
 
-fn draw_series<DB, Y>(chart: &mut ChartContext<DB, Cartesian2d<RangedCoordf64, Y>>, panel: &Panel, y_floor: f64) -> DrawResult<DB::ErrorType>
+fn draw_series<DB, Y>(
+    chart: &mut ChartContext<DB, Cartesian2d<RangedCoordf64, Y>>,
+    panel: &Panel,
+    y_floor: f64,
+) -> DrawResult<DB::ErrorType>
 where
     DB: DrawingBackend,
     Y: Ranged<ValueType = f64>,
@@ -215,7 +227,8 @@ where
             Mark::Line(stroke) => {
                 for run in finite_runs(series) {
                     let data: Vec<(f64, f64)> = run.iter().map(|p| (p.0, p.1.max(y_floor))).collect();
-                    let pixels: Vec<(f64, f64)> = data.iter().map(|p| chart.backend_coord(p)).map(|(x, y)| (f64::from(x), f64::from(y))).collect();
+                    let pixels: Vec<(f64, f64)> =
+                        data.iter().map(|p| chart.backend_coord(p)).map(|(x, y)| (f64::from(x), f64::from(y))).collect();
                     let pts = simplify::keep_indices(&pixels, PIXEL_TOLERANCE).into_iter().map(|k| data[k]);
                     match dash_pattern(stroke) {
                         (_, 0) => chart.draw_series(LineSeries::new(pts, style)).map(|_| ())?,

@@ -99,7 +99,12 @@ pub struct RunPage<'a> {
 /// `report.html` of one run.
 pub fn run_page(p: &RunPage) -> String {
     let mut out = head(p.title);
-    let _ = write!(out, "<body data-frame=\"0\" data-errors=\"0\">\n{ERROR_HOOK}<header><h1>{}</h1><p>{}</p></header>\n<main>\n", escape(p.title), escape(p.subtitle));
+    let _ = write!(
+        out,
+        "<body data-frame=\"0\" data-errors=\"0\">\n{ERROR_HOOK}<header><h1>{}</h1><p>{}</p></header>\n<main>\n",
+        escape(p.title),
+        escape(p.subtitle)
+    );
     out.push_str("<section id=\"summary\"><h2>Summary</h2>\n<h3>Per agent</h3>\n");
     out.push_str(&table(p.agent_table, "agents"));
     out.push_str("<h3>Run</h3>\n");
@@ -112,7 +117,11 @@ pub fn run_page(p: &RunPage) -> String {
     out.push_str("</section>\n");
     out.push_str(ANIMATION_SECTION);
     out.push_str(&figures_section(p.figures));
-    let _ = write!(out, "</main>\n<script>window.REPORT_DATA = {};</script>\n<script>{JS}</script>\n</body></html>\n", script_safe(p.animation));
+    let _ = write!(
+        out,
+        "</main>\n<script>window.REPORT_DATA = {};</script>\n<script>{JS}</script>\n</body></html>\n",
+        script_safe(p.animation)
+    );
     out
 }
 

@@ -146,7 +146,8 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("report-links-{}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("dir");
         let path = dir.join("links.csv");
-        let text = "t,from,to,weight,health,dropped,corrupted\n0,0,1,1.0,1.0,0,0\n0,1,2,0.9,0.5,1,0\n0.01,0,1,1.1,1.0,0,1\n0.01,1,2,0.8,0.4,0,0\n";
+        let text =
+            "t,from,to,weight,health,dropped,corrupted\n0,0,1,1.0,1.0,0,0\n0,1,2,0.9,0.5,1,0\n0.01,0,1,1.1,1.0,0,1\n0.01,1,2,0.8,0.4,0,0\n";
         std::fs::write(&path, text).expect("write");
         let links = LinkTrace::read(&path).expect("read");
         assert_eq!(links.edges.len(), 2);

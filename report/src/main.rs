@@ -26,7 +26,11 @@ fn main() -> anyhow::Result<()> {
 
 /// Figures (PNG + SVG) and a self-contained HTML report of a swarm run directory.
 #[derive(Debug, Parser)]
-#[command(version, args_conflicts_with_subcommands = true, after_help = "Examples:\n  report runs/ch6\n  report compare runs/lmpc runs/fallback --out runs/compare")]
+#[command(
+    version,
+    args_conflicts_with_subcommands = true,
+    after_help = "Examples:\n  report runs/ch6\n  report compare runs/lmpc runs/fallback --out runs/compare"
+)]
 struct Cli {
     /// Run directory written by the coordinator (timeseries.csv, mpc.csv, summary.json, scenario.resolved.toml).
     run_dir: Option<PathBuf>,

@@ -24,7 +24,9 @@ pub fn write_figures(figures: &[Figure], dir: &Path) -> Result<Vec<FigureFiles>,
     let results = std::thread::scope(|scope| {
         let helper = scope.spawn(|| odd.iter().map(|(k, f)| (*k, write_figure(f, dir))).collect::<Vec<_>>());
         let mut mine: Vec<_> = even.iter().map(|(k, f)| (*k, write_figure(f, dir))).collect();
-        mine.extend(helper.join().unwrap_or_else(|_| vec![(usize::MAX, Err(ReportError::Draw { figure: "?".into(), reason: "drawing thread panicked".into() }))]));
+        mine.extend(helper.join().unwrap_or_else(|_| {
+            vec![(usize::MAX, Err(ReportError::Draw { figure: "?".into(), reason: "drawing thread panicked".into() }))]
+        }));
         mine
     });
     let mut results = results;

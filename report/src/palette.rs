@@ -5,15 +5,8 @@
 use crate::plot::{Rgb, Stroke};
 
 /// Agents 1..=7 in the seed's (MATLAB's) order; agent 8 on reuses them.
-const AGENTS: [Rgb; 7] = [
-    Rgb(0, 114, 189),
-    Rgb(217, 83, 25),
-    Rgb(237, 177, 32),
-    Rgb(126, 47, 142),
-    Rgb(119, 172, 48),
-    Rgb(77, 190, 238),
-    Rgb(162, 20, 47),
-];
+const AGENTS: [Rgb; 7] =
+    [Rgb(0, 114, 189), Rgb(217, 83, 25), Rgb(237, 177, 32), Rgb(126, 47, 142), Rgb(119, 172, 48), Rgb(77, 190, 238), Rgb(162, 20, 47)];
 
 /// The leader and the desired trajectories ξ₀ + Δ_i.
 pub const LEADER: Rgb = Rgb(128, 128, 128);

@@ -57,13 +57,10 @@ impl Run {
         let scenario = read_scenario(dir, summary.as_ref())?;
         let agents = read_timeseries(&dir.join("timeseries.csv"), &scenario)?;
         let mpc_path = dir.join("mpc.csv");
-        let mpc = if mpc_path.exists() { read_mpc(&mpc_path, scenario.n_agents())? } else { vec![MpcTrace::default(); scenario.n_agents()] };
+        let mpc =
+            if mpc_path.exists() { read_mpc(&mpc_path, scenario.n_agents())? } else { vec![MpcTrace::default(); scenario.n_agents()] };
         let links_path = dir.join("links.csv");
-        let links = if links_path.exists() {
-            LinkTrace::read(&links_path)?
-        } else {
-            LinkTrace::from_scenario(&scenario, &agents[0].t)
-        };
+        let links = if links_path.exists() { LinkTrace::read(&links_path)? } else { LinkTrace::from_scenario(&scenario, &agents[0].t) };
         let label = dir.file_name().map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned());
         Ok(Run { dir: dir.to_path_buf(), label, scenario, agents, mpc, links, summary })
     }
@@ -93,10 +90,16 @@ fn read_scenario(dir: &Path, summary: Option<&serde_json::Value>) -> Result<Scen
         let text = read_text(&path)?;
         return Scenario::from_toml_str(&text, &[]).map_err(|source| ReportError::Scenario { path, source });
     }
-    let embedded = summary.and_then(|s| ["scenario_resolved", "resolved_scenario", "scenario"].iter().find_map(|k| s.get(*k).filter(|v| v.is_object() || v.as_str().is_some_and(|t| t.contains('\n')))));
+    let embedded = summary.and_then(|s| {
+        ["scenario_resolved", "resolved_scenario", "scenario"]
+            .iter()
+            .find_map(|k| s.get(*k).filter(|v| v.is_object() || v.as_str().is_some_and(|t| t.contains('\n'))))
+    });
     let json_path = dir.join("summary.json");
     match embedded {
-        Some(serde_json::Value::String(text)) => Scenario::from_toml_str(text, &[]).map_err(|source| ReportError::Scenario { path: json_path, source }),
+        Some(serde_json::Value::String(text)) => {
+            Scenario::from_toml_str(text, &[]).map_err(|source| ReportError::Scenario { path: json_path, source })
+        }
         Some(value @ serde_json::Value::Object(_)) => {
             serde_json::from_value(value.clone()).map_err(|source| ReportError::Json { path: json_path, source })
         }
@@ -118,7 +121,10 @@ fn read_timeseries(path: &Path, s: &Scenario) -> Result<Vec<AgentTrace>, ReportE
     let mut traces = vec![AgentTrace { x: vec![Vec::new(); nx], u: vec![Vec::new(); nu], ..AgentTrace::default() }; m];
     for (row, &i) in agent.iter().enumerate() {
         let Some(tr) = (i >= 1).then(|| traces.get_mut(i - 1)).flatten() else {
-            return Err(ReportError::Inconsistent { path: path.to_path_buf(), reason: format!("agent {i} on line {} but the scenario has {m} agents", row + 2) });
+            return Err(ReportError::Inconsistent {
+                path: path.to_path_buf(),
+                reason: format!("agent {i} on line {} but the scenario has {m} agents", row + 2),
+            });
         };
         tr.t.push(t[row]);
         tr.form_err.push(form[row]);
@@ -150,7 +156,10 @@ fn read_mpc(path: &Path, m: usize) -> Result<Vec<MpcTrace>, ReportError> {
     let mut traces = vec![MpcTrace::default(); m];
     for (row, &i) in agent.iter().enumerate() {
         let Some(tr) = (i >= 1).then(|| traces.get_mut(i - 1)).flatten() else {
-            return Err(ReportError::Inconsistent { path: path.to_path_buf(), reason: format!("agent {i} on line {} but the scenario has {m} agents", row + 2) });
+            return Err(ReportError::Inconsistent {
+                path: path.to_path_buf(),
+                reason: format!("agent {i} on line {} but the scenario has {m} agents", row + 2),
+            });
         };
         tr.t.push(t[row]);
         tr.status.push(status[row].clone());

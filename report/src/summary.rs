@@ -36,8 +36,21 @@ fn max_from(t: &[f64], v: &[f64], from: f64) -> f64 {
 /// One row per agent: final and worst errors, input violation, MPC outcomes, solve times, J.
 pub fn agent_table(a: &Analysed) -> Table {
     let header = [
-        "agent", "final form_err", "worst form_err", "worst form_err t≥5 s", "final xi_err", "final S_err", "final delta_err", "max u_violation",
-        "MPC instants", "fallbacks", "solve p50 [ms]", "solve p95 [ms]", "solve max [ms]", "J", "J t≥5 s",
+        "agent",
+        "final form_err",
+        "worst form_err",
+        "worst form_err t≥5 s",
+        "final xi_err",
+        "final S_err",
+        "final delta_err",
+        "max u_violation",
+        "MPC instants",
+        "fallbacks",
+        "solve p50 [ms]",
+        "solve p95 [ms]",
+        "solve max [ms]",
+        "J",
+        "J t≥5 s",
     ];
     let rows = a
         .run
@@ -107,11 +120,15 @@ fn flatten(prefix: &str, v: &serde_json::Value, depth: usize, rows: &mut Vec<Vec
     let key = |k: &str| if prefix.is_empty() { k.to_string() } else { format!("{prefix}.{k}") };
     match v {
         // The embedded resolved scenario is shown by the page's own tables, not flattened.
-        serde_json::Value::Object(map) => map.iter().filter(|(k, v)| !(k.contains("scenario") && v.is_object())).for_each(|(k, v)| flatten(&key(k), v, depth + 1, rows)),
+        serde_json::Value::Object(map) => {
+            map.iter().filter(|(k, v)| !(k.contains("scenario") && v.is_object())).for_each(|(k, v)| flatten(&key(k), v, depth + 1, rows))
+        }
         serde_json::Value::Array(items) if items.iter().all(|i| !i.is_object() && !i.is_array()) && items.len() <= 12 => {
             rows.push(vec![prefix.to_string(), items.iter().map(scalar).collect::<Vec<_>>().join(", ")]);
         }
-        serde_json::Value::Array(items) => items.iter().enumerate().for_each(|(i, v)| flatten(&format!("{prefix}[{i}]"), v, depth + 1, rows)),
+        serde_json::Value::Array(items) => {
+            items.iter().enumerate().for_each(|(i, v)| flatten(&format!("{prefix}[{i}]"), v, depth + 1, rows))
+        }
         serde_json::Value::String(s) if s.len() > 200 || s.contains('\n') => {}
         other => rows.push(vec![prefix.to_string(), scalar(other)]),
     }
@@ -119,7 +136,9 @@ fn flatten(prefix: &str, v: &serde_json::Value, depth: usize, rows: &mut Vec<Vec
 
 fn scalar(v: &serde_json::Value) -> String {
     match v {
-        serde_json::Value::Number(n) => n.as_f64().map_or_else(|| n.to_string(), |f| if f.fract() == 0.0 && f.abs() < 1e15 { format!("{f}") } else { num(f) }),
+        serde_json::Value::Number(n) => {
+            n.as_f64().map_or_else(|| n.to_string(), |f| if f.fract() == 0.0 && f.abs() < 1e15 { format!("{f}") } else { num(f) })
+        }
         serde_json::Value::String(s) => s.clone(),
         other => other.to_string(),
     }
@@ -128,8 +147,19 @@ fn scalar(v: &serde_json::Value) -> String {
 /// One row per run: J, J from 5 s, worst and final formation errors, and their change against the first run.
 pub fn compare_table(runs: &[Analysed]) -> Table {
     let header = [
-        "run", "controller", "J", "ΔJ", "J t≥5 s", "ΔJ t≥5 s", "worst form_err", "Δ worst", "worst form_err t≥5 s", "Δ worst t≥5 s", "final form_err",
-        "Δ final", "fallbacks",
+        "run",
+        "controller",
+        "J",
+        "ΔJ",
+        "J t≥5 s",
+        "ΔJ t≥5 s",
+        "worst form_err",
+        "Δ worst",
+        "worst form_err t≥5 s",
+        "Δ worst t≥5 s",
+        "final form_err",
+        "Δ final",
+        "fallbacks",
     ];
     let metrics = |a: &Analysed| {
         let c = a.total_cost();

@@ -25,9 +25,12 @@ use iceoryx2::waitset::WaitSetRunResult;
 use swarm_core::graph::Graph;
 use swarm_core::leader::Leader;
 use swarm_core::plant::Plant;
-use swarm_core::{Scenario, ScenarioError};
 use swarm_core::scenario::MissingInput;
-use swarm_msgs::{create_node, pack, run_config, wait_until, Command, LinkHeader, Measurement, RuntimeError, TickHeader, Topology, LOOKAHEAD, MAX_U, PROGRESS_EVERY};
+use swarm_core::{Scenario, ScenarioError};
+use swarm_msgs::{
+    create_node, pack, run_config, wait_until, Command, LinkHeader, Measurement, RuntimeError, TickHeader, Topology, LOOKAHEAD, MAX_U,
+    PROGRESS_EVERY,
+};
 use thiserror::Error;
 use tracing::{debug, info};
 
@@ -96,17 +99,21 @@ struct Ports<S: Service = ipc::Service> {
 
 fn open_ports<S: Service>(node: &Node<S>, topo: &Topology) -> Result<Ports<S>, RuntimeError> {
     let tick_svc = topo.world_tick(node)?;
-    let tick = tick_svc.publisher_builder().initial_max_slice_len(topo.m).create().map_err(|e| RuntimeError::ipc("world/tick publisher", e))?;
+    let tick =
+        tick_svc.publisher_builder().initial_max_slice_len(topo.m).create().map_err(|e| RuntimeError::ipc("world/tick publisher", e))?;
     let tick_event = topo.world_tick_event(node)?;
     let tick_notifier = tick_event.notifier_builder().create().map_err(|e| RuntimeError::ipc("world/tick notifier", e))?;
-    let progress_notifier = topo.world_progress_event(node)?.notifier_builder().create().map_err(|e| RuntimeError::ipc("world/progress notifier", e))?;
+    let progress_notifier =
+        topo.world_progress_event(node)?.notifier_builder().create().map_err(|e| RuntimeError::ipc("world/progress notifier", e))?;
     let mut commands = Vec::with_capacity(topo.m);
     for i in 1..=topo.m {
         let svc = topo.command(node, i)?;
         commands.push(svc.subscriber_builder().buffer_size(4).create().map_err(|e| RuntimeError::ipc("command subscriber", e))?);
     }
-    let command_listener = topo.command_event(node)?.listener_builder().create().map_err(|e| RuntimeError::ipc("agents/command listener", e))?;
-    let links = topo.links(node)?.subscriber_builder().buffer_size(topo.buffer()).create().map_err(|e| RuntimeError::ipc("links subscriber", e))?;
+    let command_listener =
+        topo.command_event(node)?.listener_builder().create().map_err(|e| RuntimeError::ipc("agents/command listener", e))?;
+    let links =
+        topo.links(node)?.subscriber_builder().buffer_size(topo.buffer()).create().map_err(|e| RuntimeError::ipc("links subscriber", e))?;
     let links_listener = topo.links_event(node)?.listener_builder().create().map_err(|e| RuntimeError::ipc("links listener", e))?;
     // Ready when every agent (and the coordinator) listens: agents subscribe to world/tick last.
     wait_until(node, "all agents to subscribe to world/tick", STARTUP_TIMEOUT, || {
@@ -153,7 +160,9 @@ impl World {
             held_inputs: self.held_inputs,
             ..TickHeader::default()
         };
-        let payload: Vec<Measurement> = (0..self.plant.states.len()).map(|i| Measurement { x: pack(self.plant.states[i].as_slice()), u_prev: self.u_prev[i] }).collect();
+        let payload: Vec<Measurement> = (0..self.plant.states.len())
+            .map(|i| Measurement { x: pack(self.plant.states[i].as_slice()), u_prev: self.u_prev[i] })
+            .collect();
         let mut header = header;
         header.seal(&payload);
         // A restarted agent subscribes late: connect it before sending.
@@ -203,7 +212,9 @@ impl World {
     }
 
     fn wait(&self, ports: &Ports, waitset: &WaitSet<ipc::Service>, timeout: Duration) -> Result<(), WorldError> {
-        let r = waitset.wait_and_process_once_with_timeout(|_| CallbackProgression::Continue, timeout).map_err(|e| RuntimeError::ipc("waitset", e))?;
+        let r = waitset
+            .wait_and_process_once_with_timeout(|_| CallbackProgression::Continue, timeout)
+            .map_err(|e| RuntimeError::ipc("waitset", e))?;
         let _ = ports.command_listener.try_wait(|_| {});
         let _ = ports.links_listener.try_wait(|_| {});
         if matches!(r, WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest) {

@@ -38,7 +38,9 @@ fn windows_and_targets_are_respected() {
 
 #[test]
 fn bursty_loss_comes_in_runs() {
-    let s = with_faults("[[faults]]\ntarget = { edge = [1, 2] }\nfault = { kind = \"burst_drop\", p_good_to_bad = 0.02, p_bad_to_good = 0.2 }\n");
+    let s = with_faults(
+        "[[faults]]\ntarget = { edge = [1, 2] }\nfault = { kind = \"burst_drop\", p_good_to_bad = 0.02, p_bad_to_good = 0.2 }\n",
+    );
     let mut plan = LinkFaultPlan::new(&s);
     let e = plan.edges().iter().position(|e| (e.from, e.to) == (1, 2)).expect("edge");
     let seq: Vec<bool> = (0..5000).map(|t| plan.event(e, t).dropped).collect();
@@ -58,8 +60,11 @@ fn bit_flips_change_exactly_that_many_bits() {
 fn process_events_are_sorted_ticks() {
     let s = with_faults("[[faults]]\ntarget = { agent = 3 }\nwindow = [15.0, 15.0]\nfault = { kind = \"restart\" }\n[[faults]]\ntarget = { agent = 3 }\nwindow = [10.0, 10.0]\nfault = { kind = \"crash\" }\n");
     let ev = process_events(&s);
-    assert_eq!(ev, vec![
-        ProcessEvent { tick: 1000, agent: 3, fault: ProcessFault::Crash },
-        ProcessEvent { tick: 1500, agent: 3, fault: ProcessFault::Restart },
-    ]);
+    assert_eq!(
+        ev,
+        vec![
+            ProcessEvent { tick: 1000, agent: 3, fault: ProcessFault::Crash },
+            ProcessEvent { tick: 1500, agent: 3, fault: ProcessFault::Restart },
+        ]
+    );
 }

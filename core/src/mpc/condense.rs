@@ -153,7 +153,14 @@ impl Condensed {
 
     /// Cost (6.14a) of a plan under the nonlinear prediction (used for the feasible law's plan).
     #[allow(clippy::needless_range_loop)] // p indexes the leader grid and picks the period.
-    pub fn plan_cost(&self, model: &FollowerModel, surface: &SlidingSurface, plan: &[DVector<f64>], x0: &DVector<f64>, r: &Reference<'_>) -> f64 {
+    pub fn plan_cost(
+        &self,
+        model: &FollowerModel,
+        surface: &SlidingSurface,
+        plan: &[DVector<f64>],
+        x0: &DVector<f64>,
+        r: &Reference<'_>,
+    ) -> f64 {
         let xi = self.leader_points(r);
         let mut x = x0.clone();
         let mut cost = 0.0;

@@ -200,4 +200,3 @@ impl Lmpc {
         (vdot(v0), -self.law.c * s.norm_squared(), vdot(&v_fb))
     }
 }
-

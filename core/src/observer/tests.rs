@@ -24,7 +24,8 @@ fn converges_on_a_fixed_graph() {
         let s1 = row_major(&snap[0].s);
         let d21 = &delta[1] - &delta[0];
         let d31 = &delta[2] - &delta[0];
-        let nb2 = NeighbourEstimate { weight: 1.0, xi: snap[0].xi.as_slice(), s: &s1, delta: snap[0].delta.as_slice(), delta_ij: d21.as_slice() };
+        let nb2 =
+            NeighbourEstimate { weight: 1.0, xi: snap[0].xi.as_slice(), s: &s1, delta: snap[0].delta.as_slice(), delta_ij: d21.as_slice() };
         let nb3 = NeighbourEstimate { delta_ij: d31.as_slice(), ..nb2 };
         let link = LeaderLink { weight: 1.0, xi0: xi0.as_slice(), s0: &s0, delta_i: delta[0].as_slice() };
         obs[0].advance(dt, &[], Some(link));

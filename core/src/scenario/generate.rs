@@ -100,7 +100,10 @@ fn check(g: &GenerateSpec) -> Result<(), ScenarioError> {
         _ => {}
     }
     let spacing = match g.formation {
-        FormationSpec::Line { spacing } | FormationSpec::Grid { spacing } | FormationSpec::Circle { spacing } | FormationSpec::Wedge { spacing } => spacing,
+        FormationSpec::Line { spacing }
+        | FormationSpec::Grid { spacing }
+        | FormationSpec::Circle { spacing }
+        | FormationSpec::Wedge { spacing } => spacing,
     };
     if !(spacing.is_finite() && spacing > 0.0) {
         return bad("formation.spacing", &spacing, "must be a finite number > 0");
@@ -127,7 +130,11 @@ impl Scenario {
         let model = FollowerModel::new(g.agent.model);
         let (n, nx) = (model.n(), model.nx());
         if self.leader.xi0.len() != nx {
-            return Err(ScenarioError::invalid("generate.agent.model", g.agent.model, format!("has state dimension {nx} but leader.xi0 has {}", self.leader.xi0.len())));
+            return Err(ScenarioError::invalid(
+                "generate.agent.model",
+                g.agent.model,
+                format!("has state dimension {nx} but leader.xi0 has {}", self.leader.xi0.len()),
+            ));
         }
         let offset = if g.agent.initial_offset.is_empty() { vec![0.0; n] } else { g.agent.initial_offset.clone() };
         if offset.len() != n {

@@ -86,7 +86,9 @@ impl Scenario {
                 T::Edge(e) if !edges.contains(&crate::graph::Edge { from: e[0], to: e[1] }) => {
                     return Err(ScenarioError::invalid(format!("{p}.target.edge"), e, "is not an edge of the graph"));
                 }
-                T::Agent(a) if a == 0 || a > m => return Err(ScenarioError::invalid(format!("{p}.target.agent"), a, format!("must be in 1..={m}"))),
+                T::Agent(a) if a == 0 || a > m => {
+                    return Err(ScenarioError::invalid(format!("{p}.target.agent"), a, format!("must be in 1..={m}")))
+                }
                 T::AllEdges(false) => return Err(ScenarioError::invalid(format!("{p}.target.all_edges"), false, "must be true")),
                 _ => {}
             }
@@ -124,19 +126,36 @@ impl Scenario {
                     for e in edges.iter().filter(|e| crate::faults::covers(&f.target, **e)) {
                         let worst = graph.weight(*e) + bias - amplitude.abs();
                         if worst <= 0.0 && !allow_sign_flip {
-                            return Err(ScenarioError::invalid(format!("{p}.fault.amplitude"), amplitude, format!("edge {}→{} could reach {worst} ≤ 0 (Assumption 6.2); set allow_sign_flip = true to study it", e.from, e.to)));
+                            return Err(ScenarioError::invalid(
+                                format!("{p}.fault.amplitude"),
+                                amplitude,
+                                format!(
+                                    "edge {}→{} could reach {worst} ≤ 0 (Assumption 6.2); set allow_sign_flip = true to study it",
+                                    e.from, e.to
+                                ),
+                            ));
                         }
                     }
                 }
                 K::Crash | K::Hang | K::Restart => {
                     let T::Agent(a) = f.target else {
-                        return Err(ScenarioError::invalid(format!("{p}.target"), f.target, format!("a {} fault needs target = {{ agent = i }}", f.fault.name())));
+                        return Err(ScenarioError::invalid(
+                            format!("{p}.target"),
+                            f.target,
+                            format!("a {} fault needs target = {{ agent = i }}", f.fault.name()),
+                        ));
                     };
                     if matches!(f.fault, K::Restart) {
                         let start = f.window.map_or(0.0, |w| w[0]);
-                        let earlier = self.faults.iter().any(|g| matches!(g.fault, K::Crash | K::Hang) && g.target == T::Agent(a) && g.window.map_or(0.0, |w| w[0]) < start);
+                        let earlier = self.faults.iter().any(|g| {
+                            matches!(g.fault, K::Crash | K::Hang) && g.target == T::Agent(a) && g.window.map_or(0.0, |w| w[0]) < start
+                        });
                         if !earlier {
-                            return Err(ScenarioError::invalid(format!("{p}.window"), f.window, format!("restart of agent {a} needs an earlier crash or hang of it")));
+                            return Err(ScenarioError::invalid(
+                                format!("{p}.window"),
+                                f.window,
+                                format!("restart of agent {a} needs an earlier crash or hang of it"),
+                            ));
                         }
                     }
                 }
@@ -153,10 +172,18 @@ impl Scenario {
         positive("timing.mpc_dt", t.mpc_dt)?;
         positive("timing.tick_deadline", t.tick_deadline)?;
         if !multiple(t.comm_dt, t.world_dt) {
-            return Err(ScenarioError::invalid("timing.comm_dt", t.comm_dt, format!("must be a whole multiple of timing.world_dt = {}", t.world_dt)));
+            return Err(ScenarioError::invalid(
+                "timing.comm_dt",
+                t.comm_dt,
+                format!("must be a whole multiple of timing.world_dt = {}", t.world_dt),
+            ));
         }
         if !multiple(t.mpc_dt, t.comm_dt) {
-            return Err(ScenarioError::invalid("timing.mpc_dt", t.mpc_dt, format!("must be a whole multiple of timing.comm_dt = {}", t.comm_dt)));
+            return Err(ScenarioError::invalid(
+                "timing.mpc_dt",
+                t.mpc_dt,
+                format!("must be a whole multiple of timing.comm_dt = {}", t.comm_dt),
+            ));
         }
         Ok(())
     }
@@ -181,7 +208,11 @@ impl Scenario {
         finite_vec(&format!("{p}.u_max"), &a.u_max, m.nu())?;
         for c in 0..m.nu() {
             if a.u_min[c] >= a.u_max[c] {
-                return Err(ScenarioError::invalid(format!("{p}.u_min[{c}]"), a.u_min[c], format!("must be below u_max[{c}] = {}", a.u_max[c])));
+                return Err(ScenarioError::invalid(
+                    format!("{p}.u_min[{c}]"),
+                    a.u_min[c],
+                    format!("must be below u_max[{c}] = {}", a.u_max[c]),
+                ));
             }
         }
         if let ModelSpec::Uav { mass, gravity } = a.model {
@@ -190,7 +221,11 @@ impl Scenario {
             }
             for c in 1..3 {
                 if a.u_min[c] >= 0.0 || a.u_max[c] <= 0.0 || a.u_max[c].max(-a.u_min[c]) >= std::f64::consts::FRAC_PI_2 {
-                    return Err(ScenarioError::invalid(format!("{p}.u_max[{c}]"), a.u_max[c], "tilt bounds must contain 0 and stay within ±π/2"));
+                    return Err(ScenarioError::invalid(
+                        format!("{p}.u_max[{c}]"),
+                        a.u_max[c],
+                        "tilt bounds must contain 0 and stay within ±π/2",
+                    ));
                 }
             }
             if a.u_min[3] > 0.0 || a.u_max[3] < 0.0 {
@@ -235,7 +270,11 @@ impl Scenario {
             let p = format!("links.faults[{k}]");
             let e = crate::graph::Edge { from: f.edge[0], to: f.edge[1] };
             if !edges.contains(&e) {
-                return Err(ScenarioError::invalid(format!("{p}.edge"), f.edge, "is not an edge of the graph (from 0 = leader; agents count from 1)"));
+                return Err(ScenarioError::invalid(
+                    format!("{p}.edge"),
+                    f.edge,
+                    "is not an edge of the graph (from 0 = leader; agents count from 1)",
+                ));
             }
             if self.links.faults[..k].iter().any(|g| g.edge == f.edge) {
                 return Err(ScenarioError::invalid(format!("{p}.edge"), f.edge, "is listed twice"));
@@ -249,7 +288,11 @@ impl Scenario {
             // Assumption 6.2: the faulty weight keeps the sign of the nominal one.
             let worst = graph.weight(e) + f.bias - f.amplitude.abs();
             if worst <= 0.0 {
-                return Err(ScenarioError::invalid(format!("{p}.amplitude"), f.amplitude, format!("weight could reach {worst} ≤ 0 and change sign (Assumption 6.2)")));
+                return Err(ScenarioError::invalid(
+                    format!("{p}.amplitude"),
+                    f.amplitude,
+                    format!("weight could reach {worst} ≤ 0 and change sign (Assumption 6.2)"),
+                ));
             }
         }
         if let Some(r) = &self.links.rule {
@@ -257,7 +300,11 @@ impl Scenario {
             let lightest = edges.iter().map(|e| graph.weight(*e)).fold(f64::INFINITY, f64::min);
             let worst = lightest + r.bias - r.amplitude.abs();
             if worst <= 0.0 || !r.amplitude.is_finite() || !r.omega.is_finite() {
-                return Err(ScenarioError::invalid("links.rule.amplitude", r.amplitude, format!("the lightest edge could reach {worst} ≤ 0 and change sign (Assumption 6.2)")));
+                return Err(ScenarioError::invalid(
+                    "links.rule.amplitude",
+                    r.amplitude,
+                    format!("the lightest edge could reach {worst} ≤ 0 and change sign (Assumption 6.2)"),
+                ));
             }
         }
         Ok(())
@@ -292,7 +339,11 @@ impl Scenario {
         let model = FollowerModel::new(self.agents[0].model);
         positive("controller.horizon", c.horizon)?;
         if c.horizon < self.timing.mpc_dt - 1e-12 {
-            return Err(ScenarioError::invalid("controller.horizon", c.horizon, format!("T must be ≥ δ = timing.mpc_dt = {}", self.timing.mpc_dt)));
+            return Err(ScenarioError::invalid(
+                "controller.horizon",
+                c.horizon,
+                format!("T must be ≥ δ = timing.mpc_dt = {}", self.timing.mpc_dt),
+            ));
         }
         if !multiple(c.horizon, self.timing.mpc_dt) {
             return Err(ScenarioError::invalid("controller.horizon", c.horizon, "must be a whole multiple of timing.mpc_dt"));
@@ -302,7 +353,11 @@ impl Scenario {
         for (i, a) in self.agents.iter().enumerate() {
             let m = FollowerModel::new(a.model);
             if (m.n(), m.r(), m.nu()) != (model.n(), model.r(), model.nu()) {
-                return Err(ScenarioError::invalid(format!("agents[{i}].model"), a.model, "all agents share one controller table, so their dimensions must match"));
+                return Err(ScenarioError::invalid(
+                    format!("agents[{i}].model"),
+                    a.model,
+                    "all agents share one controller table, so their dimensions must match",
+                ));
             }
         }
         finite_vec("controller.lambda", &c.lambda, model.r() - 1)?;

@@ -13,7 +13,11 @@ pub fn weights(runs: &[Analysed]) -> Figure {
     let mut legend: Vec<LegendEntry> = first
         .edges
         .iter()
-        .map(|e| LegendEntry { label: edge_label(e), color: palette::agent(e.edge.to), mark: Mark::Line(palette::edge_stroke(in_edge_rank(first, e))) })
+        .map(|e| LegendEntry {
+            label: edge_label(e),
+            color: palette::agent(e.edge.to),
+            mark: Mark::Line(palette::edge_stroke(in_edge_rank(first, e))),
+        })
         .collect();
     let any = |f: fn(&EdgeTrace) -> bool| runs.iter().any(|r| r.run.links.edges.iter().any(f));
     if any(|e| !e.drops.is_empty()) {

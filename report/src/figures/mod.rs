@@ -38,7 +38,11 @@ fn legend(runs: &[Analysed], extra: &[LegendEntry]) -> Vec<LegendEntry> {
         (1..=m).map(|i| LegendEntry { label: format!("agent {i}"), color: palette::agent(i), mark: Mark::Line(Stroke::Solid) }).collect();
     out.extend_from_slice(extra);
     if runs.len() > 1 {
-        out.extend(runs.iter().enumerate().map(|(k, r)| LegendEntry { label: r.run.label.clone(), color: palette::NEUTRAL, mark: Mark::Line(stroke(k)) }));
+        out.extend(runs.iter().enumerate().map(|(k, r)| LegendEntry {
+            label: r.run.label.clone(),
+            color: palette::NEUTRAL,
+            mark: Mark::Line(stroke(k)),
+        }));
     }
     out
 }
@@ -54,7 +58,15 @@ fn figure(stem: &str, title: String, caption: &str, legend: Vec<LegendEntry>, pa
 }
 
 /// [`figure`] with a chosen height per row of panels, px.
-fn figure_with_rows(stem: &str, title: String, caption: &str, legend: Vec<LegendEntry>, panels: Vec<crate::plot::Panel>, columns: usize, row_height: u32) -> Figure {
+fn figure_with_rows(
+    stem: &str,
+    title: String,
+    caption: &str,
+    legend: Vec<LegendEntry>,
+    panels: Vec<crate::plot::Panel>,
+    columns: usize,
+    row_height: u32,
+) -> Figure {
     let rows = panels.len().div_ceil(columns.max(1)).max(1) as u32;
     let legend_rows = legend.len().div_ceil(6) as u32;
     Figure {

@@ -6,7 +6,8 @@ use crate::palette;
 use crate::plot::{Figure, Mark, Panel, Series};
 
 /// Status names of `mpc.csv`, bottom to top of the status panel.
-pub const STATUSES: [&str; 8] = ["solved", "almost_solved", "max_iterations", "max_time", "infeasible", "numerical_error", "non_finite", "baseline"];
+pub const STATUSES: [&str; 8] =
+    ["solved", "almost_solved", "max_iterations", "max_time", "infeasible", "numerical_error", "non_finite", "baseline"];
 
 /// Solve time [ms], iterations and status per agent over time.
 pub fn mpc(runs: &[Analysed]) -> Figure {

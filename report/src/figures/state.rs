@@ -22,7 +22,13 @@ pub fn outputs(runs: &[Analysed]) -> Figure {
                         continue;
                     }
                     if k == 0 {
-                        p.series.push(Series::from_columns(palette::LEADER, Stroke::Dashed, 2, &a.leader.t, &a.leader.desired(&a.run.scenario, i, c)));
+                        p.series.push(Series::from_columns(
+                            palette::LEADER,
+                            Stroke::Dashed,
+                            2,
+                            &a.leader.t,
+                            &a.leader.desired(&a.run.scenario, i, c),
+                        ));
                     }
                     p.series.push(Series::from_columns(palette::agent(i), stroke(k), 2, &tr.t, &tr.x[c]));
                 }
@@ -62,13 +68,20 @@ pub fn paths(runs: &[Analysed]) -> Option<Figure> {
 }
 
 fn plane_view(runs: &[Analysed], a: usize, b: usize, xa: &str, xb: &str) -> Panel {
-    let mut p = Panel::new(format!("{} – {} plane", &xa[..xa.find(' ').unwrap_or(xa.len())], &xb[..xb.find(' ').unwrap_or(xb.len())]), xa, xb);
+    let mut p =
+        Panel::new(format!("{} – {} plane", &xa[..xa.find(' ').unwrap_or(xa.len())], &xb[..xb.find(' ').unwrap_or(xb.len())]), xa, xb);
     p.equal_aspect = true;
     for (k, run) in runs.iter().enumerate() {
         let s = &run.run.scenario;
         if k == 0 {
             for i in 1..=s.n_agents() {
-                p.series.push(Series::from_columns(palette::LEADER, Stroke::Dashed, 1, &run.leader.desired(s, i, a), &run.leader.desired(s, i, b)));
+                p.series.push(Series::from_columns(
+                    palette::LEADER,
+                    Stroke::Dashed,
+                    1,
+                    &run.leader.desired(s, i, a),
+                    &run.leader.desired(s, i, b),
+                ));
             }
             p.series.push(Series::from_columns(palette::NEUTRAL, Stroke::LongDashed, 2, &run.leader.xi0[a], &run.leader.xi0[b]));
         }
