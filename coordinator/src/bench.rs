@@ -99,7 +99,6 @@ fn run_args(b: &BenchArgs, n: usize, out: PathBuf, prefix: String, in_process: b
         duration: b.duration,
         out: Some(out),
         quiet: true,
-        bin_dir: None,
         prefix: Some(prefix),
         in_process,
     }

@@ -50,39 +50,21 @@ pub struct Children {
     respawn: Option<(Launcher, PathBuf, String)>,
 }
 
-/// How children are started.
+/// How children are started: this executable, with the hidden subcommands `world` and `agent`,
+/// so the children are always the same build as the coordinator.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Launcher {
-    /// This executable, with the hidden subcommands `world` and `agent` (always in step with the
-    /// coordinator: `cargo run --bin coordinator` rebuilds everything a run needs).
     SelfExe(PathBuf),
-    /// Separate `world` and `agent` binaries in this directory.
-    BinDir(PathBuf),
 }
 
 impl Launcher {
     /// The command line of the world (`"world"`) or an agent (`"agent"`).
     pub fn command(&self, role: &str) -> (std::process::Command, String) {
-        match self {
-            Launcher::SelfExe(exe) => {
-                let mut cmd = std::process::Command::new(exe);
-                cmd.arg(role);
-                (cmd, format!("{} {role}", exe.display()))
-            }
-            Launcher::BinDir(dir) => (std::process::Command::new(dir.join(role)), dir.join(role).display().to_string()),
-        }
+        let Launcher::SelfExe(exe) = self;
+        let mut cmd = std::process::Command::new(exe);
+        cmd.arg(role);
+        (cmd, format!("{} {role}", exe.display()))
     }
-}
-
-/// Where the `world` and `agent` binaries live: next to the running executable, or its parent if
-/// that directory is `deps` (test and bench executables).
-pub fn default_bin_dir() -> std::io::Result<PathBuf> {
-    let exe = std::env::current_exe()?;
-    let dir = exe.parent().map(Path::to_path_buf).unwrap_or_default();
-    if dir.file_name().is_some_and(|n| n == "deps") {
-        return Ok(dir.parent().map(Path::to_path_buf).unwrap_or(dir));
-    }
-    Ok(dir)
 }
 
 /// Human-readable exit status: "exited with status 3", "was killed by signal 9 (SIGKILL)".

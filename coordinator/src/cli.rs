@@ -98,10 +98,6 @@ pub struct RunArgs {
     /// No progress bar and no table on stdout.
     #[arg(long)]
     pub quiet: bool,
-    /// Directory holding separate `world` and `agent` binaries (default: this executable runs
-    /// them as hidden subcommands).
-    #[arg(long, value_name = "DIR")]
-    pub bin_dir: Option<PathBuf>,
     /// iceoryx2 prefix of this run's shared memory (default sw<pid>_; keep it short).
     #[arg(long)]
     pub prefix: Option<String>,

@@ -48,20 +48,8 @@ pub fn validate(cli: &RunArgs) -> Result<(Scenario, String, Launcher), CoordErro
         return Err(CoordError::BadInput(format!("--prefix `{prefix}`: use at most 32 characters [A-Za-z0-9_-]")));
     }
     swarm_msgs::run_config(&prefix).map_err(|e| CoordError::BadInput(format!("--prefix `{prefix}`: {e}")))?;
-    let launcher = match &cli.bin_dir {
-        Some(dir) => {
-            for bin in ["world", "agent"] {
-                if !dir.join(bin).is_file() {
-                    return Err(CoordError::BadInput(format!(
-                        "--bin-dir {}: no `{bin}` binary there (build with cargo build --release)",
-                        dir.display()
-                    )));
-                }
-            }
-            Launcher::BinDir(dir.clone())
-        }
-        None => Launcher::SelfExe(std::env::current_exe().map_err(|e| CoordError::BadInput(format!("cannot locate the executable: {e}")))?),
-    };
+    let exe = std::env::current_exe().map_err(|e| CoordError::BadInput(format!("cannot locate the executable: {e}")))?;
+    let launcher = Launcher::SelfExe(exe);
     Ok((scenario, prefix, launcher))
 }
 
