@@ -1,5 +1,5 @@
 //! Integrity of every wire message: protocol version, sender, sequence number, simulated time and
-//! a 64-bit FNV-1a checksum over the payload fields (field by field, so no `unsafe` byte view of
+//! a 64-bit checksum ([`Fnv64`], FNV-1a over words) over the payload fields (field by field, so no `unsafe` byte view of
 //! a `#[repr(C)]` struct is needed and padding never enters the sum).
 //!
 //! The checksum is checked first: it covers the version and sender fields, so a flipped bit
@@ -9,9 +9,12 @@
 use crate::{Command, Estimate, LinkHeader, Measurement, TickHeader, MAX_X};
 
 /// Protocol version carried by every message; a receiver rejects any other.
-pub const PROTOCOL_VERSION: u32 = 3;
+pub const PROTOCOL_VERSION: u32 = 4;
 
-/// FNV-1a, 64 bit: tiny, deterministic and good enough to catch bit flips (not an authenticator).
+/// A 64-bit word hash in the FNV-1a pattern: xor a whole word in, multiply by the FNV prime,
+/// rotate so high bits reach the low ones (a byte-wise FNV-1a cost 8 multiplies a word, and
+/// was a tenth of a run's CPU). Each step is a bijection of the state, so a change in any one
+/// word always changes the sum; a deterministic bit-flip detector, not an authenticator.
 #[derive(Debug, Clone, Copy)]
 pub struct Fnv64(u64);
 
@@ -22,17 +25,20 @@ impl Default for Fnv64 {
 }
 
 impl Fnv64 {
-    pub fn bytes(mut self, b: &[u8]) -> Self {
-        for &x in b {
-            self.0 = (self.0 ^ u64::from(x)).wrapping_mul(0x0000_0100_0000_01b3);
+    pub fn bytes(self, b: &[u8]) -> Self {
+        let mut h = self.u64(b.len() as u64);
+        for chunk in b.chunks(8) {
+            let mut w = [0u8; 8];
+            w[..chunk.len()].copy_from_slice(chunk);
+            h = h.u64(u64::from_le_bytes(w));
         }
-        self
+        h
     }
     pub fn u64(self, v: u64) -> Self {
-        self.bytes(&v.to_le_bytes())
+        Fnv64((self.0 ^ v).wrapping_mul(0x0000_0100_0000_01b3).rotate_left(29))
     }
     pub fn u32(self, v: u32) -> Self {
-        self.bytes(&v.to_le_bytes())
+        self.u64(u64::from(v))
     }
     /// Hashes the bit pattern, so -0.0 ≠ 0.0 and every NaN payload counts.
     pub fn f64(self, v: f64) -> Self {
@@ -276,9 +282,26 @@ mod tests {
     }
 
     #[test]
-    fn fnv_matches_the_reference_vector() {
-        // FNV-1a 64 of "a" (reference value of the algorithm's authors).
-        assert_eq!(Fnv64::default().bytes(b"a").finish(), 0xaf63_dc4c_8601_ec8c);
+    fn any_single_word_change_and_paired_sign_flips_change_the_sum() {
+        let words: Vec<u64> = (0..64u64).map(|i| i.wrapping_mul(0x9e37_79b9_7f4a_7c15)).collect();
+        let sum = |w: &[u64]| w.iter().fold(Fnv64::default(), |h, v| h.u64(*v)).finish();
+        let base = sum(&words);
+        for i in 0..words.len() {
+            for bit in [0, 1, 31, 52, 63] {
+                let mut w = words.clone();
+                w[i] ^= 1 << bit;
+                assert_ne!(sum(&w), base, "word {i} bit {bit}");
+            }
+        }
+        // Without the rotation, flipping bit 63 of two words cancels out (multiplication only
+        // carries upwards): two sign flips must be caught.
+        for (i, j) in [(0, 1), (3, 40), (10, 63)] {
+            let mut w = words.clone();
+            w[i] ^= 1 << 63;
+            w[j] ^= 1 << 63;
+            assert_ne!(sum(&w), base, "sign bits of words {i} and {j}");
+        }
+        assert_ne!(Fnv64::default().bytes(b"a").finish(), Fnv64::default().bytes(b"a\0").finish());
     }
 
     #[test]
