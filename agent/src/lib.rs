@@ -195,11 +195,15 @@ pub fn load_scenario(path: &PathBuf) -> Result<Scenario, AgentProcessError> {
 
 /// Runs agent `args.id` until the world's shutdown header.
 pub fn run(args: &AgentArgs) -> Result<u64, AgentProcessError> {
+    let start = Instant::now();
     let scenario = load_scenario(&args.scenario)?;
+    let parsed = start.elapsed();
     let mut core = AgentCore::new(&scenario, args.id)?;
+    let built = start.elapsed();
     let graph = Graph::from_spec(&scenario.graph);
     let edges = InEdges::new(&graph, args.id);
     let mut transport = Transport::open(&scenario, &graph, args)?;
+    tracing::debug!(agent = args.id, ?parsed, ?built, connected = ?start.elapsed(), "start-up");
     let mut guarded = GuardedStep::new(&scenario, &graph, args.id, args.rejoin.is_some());
     if args.rejoin.is_none() {
         transport.publish_estimate(&estimate_message(&core, 0, 0.0))?;

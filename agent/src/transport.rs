@@ -4,8 +4,16 @@
 //! in-edges are picked out and handed to the observer with the samples; the link faults of
 //! `[[faults]]` and the integrity filter act in `links` on what this layer hands over. The world
 //! tick and the weight vector are checked here too (a rejected one is counted and skipped). Every
-//! wait blocks in a WaitSet (world tick event, link-weight event, a 1 s interval for the orphan
-//! check).
+//! wait blocks in a WaitSet (world tick event, link-weight event, the in-neighbours' estimate
+//! events, a 1 s interval for the orphan check).
+//!
+//! Tick k is served once its world tick, its weights and the estimate valid at t_k of every
+//! expected in-neighbour are in. Expected: listed in the rosters of ticks k and k − 1 with the
+//! same incarnation (a rejoined neighbour publishes its first estimate one tick after it
+//! rejoins) and not given up by the world (`world/verdict`). The world does not wait for this
+//! agent between sync ticks, so agents pace each other through their estimates alone; the
+//! command notifies the world only at sync ticks, and the estimate event is raised once before
+//! each wait (a batch of ticks costs one wake-up downstream).
 
 use std::collections::{BTreeMap, VecDeque};
 use std::time::Duration;
@@ -20,8 +28,8 @@ use iceoryx2::waitset::WaitSetRunResult;
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
 use swarm_msgs::{
-    create_node, run_config, wait_until, AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RuntimeError,
-    TickHeader, Topology, LOOKAHEAD,
+    create_node, lookahead_for, run_config, wait_until, AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement,
+    RuntimeError, TickHeader, Topology, VerdictHeader,
 };
 use tracing::warn;
 
@@ -43,6 +51,7 @@ enum Next {
     Shutdown,
     NeedWeights,
     NeedTick,
+    NeedNeighbours,
 }
 
 /// All ports of one agent.
@@ -54,13 +63,28 @@ pub struct Transport {
     /// Taken by `serve` (the WaitSet borrows it while `self` is mutated).
     links_listener: Option<Listener<Ipc>>,
     estimate: Publisher<Ipc, Estimate, ()>,
+    estimate_notifier: Notifier<Ipc>,
+    /// Estimates published since the last notification.
+    unnotified: bool,
+    /// In-neighbour ids, in the order of `neighbours`.
+    in_ids: Vec<usize>,
     neighbours: Vec<Subscriber<Ipc, Estimate, ()>>,
+    /// Taken by `serve`, like `links_listener`.
+    neighbour_listeners: Vec<Listener<Ipc>>,
     neighbour_buf: Vec<VecDeque<Estimate>>,
+    verdicts: Subscriber<Ipc, [u32], VerdictHeader>,
+    last_verdict_seq: Option<u64>,
+    /// Per agent: the incarnation the world gave up on (0 = none).
+    given_up: Vec<u32>,
+    /// The roster of the last tick served (None before the first).
+    prev_roster: Option<Vec<u32>>,
+    scenario: Scenario,
     plan: Publisher<Ipc, AssumedPlan, ()>,
     command: Publisher<Ipc, Command, ()>,
     command_notifier: Notifier<Ipc>,
     health: Publisher<Ipc, [EdgeHealth], HealthHeader>,
-    weights: BTreeMap<u64, Vec<f64>>,
+    /// Weights and roster by tick.
+    weights: BTreeMap<u64, (Vec<f64>, Vec<u32>)>,
     /// World ticks: header, own state, and the whole slice when the agent is pinned (the
     /// pinning edge's fault injection re-checks the tick's checksum).
     pending: VecDeque<(TickHeader, Vec<f64>, Vec<Measurement>)>,
@@ -69,6 +93,8 @@ pub struct Transport {
     last_links_seq: Option<u64>,
     /// World ticks and weight vectors rejected by the integrity check.
     pub rejected: u64,
+    /// Wall time spent in the tick computation (observer + MPC), for the start-up/served log.
+    t_step: Duration,
     sent: u64,
     received: u64,
     parent: u32,
@@ -91,18 +117,23 @@ impl Transport {
     /// until every out-neighbour (and the coordinator) subscribed to this agent's estimates.
     pub fn open(scenario: &Scenario, graph: &Graph, args: &AgentArgs) -> Result<Self, RuntimeError> {
         let id = args.id;
-        let topo = Topology::from_edges(scenario.n_agents(), graph.edges().iter().map(|e| (e.from, e.to)), LOOKAHEAD);
+        let lookahead = lookahead_for(scenario.ticks_per_mpc());
+        let topo = Topology::from_edges(scenario.n_agents(), graph.edges().iter().map(|e| (e.from, e.to)), lookahead);
         let cfg = run_config(&args.prefix)?;
         let node = create_node::<Ipc>(&cfg, &format!("agent-{id}"))?;
         let links = ipc!("links subscriber", topo.links(&node)?.subscriber_builder().buffer_size(topo.buffer()).create())?;
         let links_listener = ipc!("links listener", topo.links_event(&node)?.listener_builder().create())?;
-        let mut neighbours = Vec::new();
-        for j in graph.in_neighbours(id) {
+        let (mut neighbours, mut neighbour_listeners) = (Vec::new(), Vec::new());
+        let in_ids = graph.in_neighbours(id);
+        for &j in &in_ids {
             neighbours
                 .push(ipc!("estimate subscriber", topo.estimate(&node, j)?.subscriber_builder().buffer_size(topo.buffer()).create())?);
+            neighbour_listeners.push(ipc!("estimate listener", topo.estimate_event(&node, j)?.listener_builder().create())?);
         }
+        let verdicts = ipc!("world/verdict subscriber", topo.world_verdict(&node)?.subscriber_builder().buffer_size(topo.buffer()).create())?;
         let est_svc = topo.estimate(&node, id)?;
         let estimate = ipc!("estimate publisher", est_svc.publisher_builder().create())?;
+        let estimate_notifier = ipc!("estimate notifier", topo.estimate_event(&node, id)?.notifier_builder().create())?;
         let plan = ipc!("plan publisher", topo.plan(&node, id)?.publisher_builder().create())?;
         let command = ipc!("command publisher", topo.command(&node, id)?.publisher_builder().create())?;
         let command_notifier = ipc!("command notifier", topo.command_event(&node)?.notifier_builder().create())?;
@@ -122,8 +153,17 @@ impl Transport {
             links,
             links_listener: Some(links_listener),
             estimate,
+            estimate_notifier,
+            unnotified: false,
+            in_ids,
             neighbours,
+            neighbour_listeners,
             neighbour_buf,
+            verdicts,
+            last_verdict_seq: None,
+            given_up: vec![0; scenario.n_agents()],
+            prev_roster: None,
+            scenario: scenario.clone(),
             plan,
             command,
             command_notifier,
@@ -134,6 +174,7 @@ impl Transport {
             last_tick_seq: None,
             last_links_seq: None,
             rejected: 0,
+            t_step: Duration::ZERO,
             sent: 0,
             received: 0,
             parent: std::os::unix::process::parent_id(),
@@ -146,6 +187,15 @@ impl Transport {
         ipc!("estimate connections", self.estimate.update_connections())?;
         ipc!("estimate send", self.estimate.send_copy(*est))?;
         self.sent += 1;
+        self.unnotified = true;
+        Ok(())
+    }
+
+    /// Wakes the out-neighbours once for every estimate published since the last call.
+    fn notify_estimates(&mut self) -> Result<(), RuntimeError> {
+        if std::mem::take(&mut self.unnotified) {
+            ipc!("estimate notify", self.estimate_notifier.notify())?;
+        }
         Ok(())
     }
 
@@ -159,41 +209,63 @@ impl Transport {
         mut on_tick: impl FnMut(&TickInput<'_>, &[Measurement]) -> Served,
     ) -> Result<u64, AgentProcessError> {
         let tick_listener = ipc!("world/tick listener", self.topo.world_tick_event(&self.node)?.listener_builder().create())?;
-        let tick_sub = ipc!("world/tick subscriber", self.topo.world_tick(&self.node)?.subscriber_builder().buffer_size(4).create())?;
+        let tick_sub = ipc!("world/tick subscriber", self.topo.world_tick(&self.node)?.subscriber_builder().buffer_size(self.topo.buffer()).create())?;
         let links_listener = self.links_listener.take().ok_or_else(|| RuntimeError::ipc("links listener", "serve called twice"))?;
-        // Two WaitSets: normally only the world tick wakes the agent; the link-weight event is
-        // attached only while a tick waits for its weights (the coordinator publishes them in
-        // batches, mostly long before they are needed).
-        let tick_only = ipc!("waitset", WaitSetBuilder::new().create::<Ipc>())?;
-        let on_both = ipc!("waitset", WaitSetBuilder::new().create::<Ipc>())?;
-        let _g1 = ipc!("waitset attach", tick_only.attach_notification(&tick_listener))?;
-        let _g2 = ipc!("waitset attach", tick_only.attach_interval(IDLE_CHECK))?;
-        let _g3 = ipc!("waitset attach", on_both.attach_notification(&tick_listener))?;
-        let _g4 = ipc!("waitset attach", on_both.attach_notification(&links_listener))?;
-        let _g5 = ipc!("waitset attach", on_both.attach_interval(IDLE_CHECK))?;
+        let neighbour_listeners = std::mem::take(&mut self.neighbour_listeners);
+        let waitset = ipc!("waitset", WaitSetBuilder::new().create::<Ipc>())?;
+        let _g1 = ipc!("waitset attach", waitset.attach_notification(&tick_listener))?;
+        let _g2 = ipc!("waitset attach", waitset.attach_notification(&links_listener))?;
+        let _g3 = ipc!("waitset attach", waitset.attach_interval(IDLE_CHECK))?;
+        let mut _neighbour_guards = Vec::with_capacity(neighbour_listeners.len());
+        for l in &neighbour_listeners {
+            _neighbour_guards.push(ipc!("waitset attach", waitset.attach_notification(l))?);
+        }
         if first_tick > 0 {
             // Rejoin hello: the coordinator lists this agent in the roster once it listens.
             self.publish_health(first_tick - 1, &[], 0)?;
         }
         let mut served = 0;
+        let (mut t_wait, mut wakes) = (Duration::ZERO, 0u64);
+        let t_start = std::time::Instant::now();
         loop {
             self.drain_ticks(&tick_sub)?;
             self.drain_weights()?;
+            self.drain_verdicts()?;
             while self.pending.front().is_some_and(|(h, _, _)| h.tick < first_tick && h.shutdown == 0) {
                 self.pending.pop_front();
             }
             self.weights.retain(|&t, _| t >= first_tick);
-            let waiting_for_weights = match self.serve_pending(&mut on_tick)? {
+            match self.serve_pending(first_tick, &mut on_tick)? {
                 Next::Served => {
                     served += 1;
                     continue;
                 }
-                Next::Shutdown => return Ok(served),
-                Next::NeedWeights => true,
-                Next::NeedTick => false,
-            };
-            let waitset = if waiting_for_weights { &on_both } else { &tick_only };
-            let r = ipc!("waitset", waitset.wait_and_process_once(|_| CallbackProgression::Continue))?;
+                Next::Shutdown => {
+                    self.notify_estimates()?;
+                    let t_step = self.t_step;
+                    tracing::debug!(agent = self.id, served, wakes, ?t_wait, ?t_step, total = ?t_start.elapsed(), "served");
+                    return Ok(served);
+                }
+                Next::NeedWeights | Next::NeedTick | Next::NeedNeighbours => {}
+            }
+            self.notify_estimates()?;
+            let w0 = std::time::Instant::now();
+            // Only the listeners that fired are drained (each try_wait is a syscall).
+            let (mut tick_fired, mut links_fired) = (false, false);
+            let mut neighbours_fired = vec![false; neighbour_listeners.len()];
+            let r = ipc!(
+                "waitset",
+                waitset.wait_and_process_once(|id| {
+                    tick_fired |= id.has_event_from(&_g1);
+                    links_fired |= id.has_event_from(&_g2);
+                    for (f, g) in neighbours_fired.iter_mut().zip(&_neighbour_guards) {
+                        *f |= id.has_event_from(g);
+                    }
+                    CallbackProgression::Continue
+                })
+            )?;
+            t_wait += w0.elapsed();
+            wakes += 1;
             if matches!(r, WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest) {
                 return Err(RuntimeError::Interrupted.into());
             }
@@ -202,26 +274,62 @@ impl Transport {
             }
             // Consume the wake-ups before draining again: a notification for data published
             // after this point stays pending and wakes the next wait at once, so none is lost.
-            ipc!("world/tick listener", tick_listener.try_wait(|_| {}))?;
-            ipc!("links listener", links_listener.try_wait(|_| {}))?;
+            if tick_fired {
+                ipc!("world/tick listener", tick_listener.try_wait(|_| {}))?;
+            }
+            if links_fired {
+                ipc!("links listener", links_listener.try_wait(|_| {}))?;
+            }
+            for (l, _) in neighbour_listeners.iter().zip(&neighbours_fired).filter(|(_, f)| **f) {
+                ipc!("estimate listener", l.try_wait(|_| {}))?;
+            }
         }
     }
 
-    /// Serves the oldest pending tick if its weights are in.
-    fn serve_pending(&mut self, on_tick: &mut impl FnMut(&TickInput<'_>, &[Measurement]) -> Served) -> Result<Next, RuntimeError> {
+    /// Serves the oldest pending tick if its weights and its in-neighbours' estimates are in.
+    fn serve_pending(
+        &mut self,
+        first_tick: u64,
+        on_tick: &mut impl FnMut(&TickInput<'_>, &[Measurement]) -> Served,
+    ) -> Result<Next, RuntimeError> {
         let Some((header, _, _)) = self.pending.front() else { return Ok(Next::NeedTick) };
         if header.shutdown != 0 {
             return Ok(Next::Shutdown);
         }
-        let Some(weights) = self.weights.remove(&header.tick) else { return Ok(Next::NeedWeights) };
+        let k = header.tick;
+        let Some((_, roster)) = self.weights.get(&k) else { return Ok(Next::NeedWeights) };
+        let expected = self.expected(roster, k == first_tick && first_tick > 0);
+        let Some(neighbours) = self.neighbour_estimates(k, &expected)? else { return Ok(Next::NeedNeighbours) };
+        let Some((weights, roster)) = self.weights.remove(&k) else { return Ok(Next::NeedWeights) };
         let Some((header, x, payload)) = self.pending.pop_front() else { return Ok(Next::NeedTick) };
-        let neighbours = self.neighbour_estimates(header.tick)?;
+        let s0 = std::time::Instant::now();
         let (output, health, isolated_ticks) =
             on_tick(&TickInput { header: &header, x: &x, weights: &weights, neighbours: &neighbours }, &payload);
-        self.publish_outputs(output)?;
-        self.publish_health(header.tick, &health, isolated_ticks)?;
-        self.weights.retain(|&t, _| t > header.tick);
+        self.t_step += s0.elapsed();
+        let notify_world = self.scenario.is_sync_tick(k) || k == first_tick;
+        self.publish_outputs(output, notify_world)?;
+        self.publish_health(k, &health, isolated_ticks)?;
+        self.weights.retain(|&t, _| t > k);
+        self.prev_roster = Some(roster);
         Ok(Next::Served)
+    }
+
+    /// Per in-neighbour: whether its estimate valid at the tick of `roster` must be waited for
+    /// (Some(true)), used if present without waiting (Some(false): a rejoining agent's first
+    /// tick, whose subscriptions may have missed it), or ignored (None: absent or given up).
+    fn expected(&self, roster: &[u32], rejoin_tick: bool) -> Vec<Option<bool>> {
+        self.in_ids
+            .iter()
+            .map(|&j| {
+                let r = roster.get(j - 1).copied().unwrap_or(0);
+                let continuing = self.prev_roster.as_ref().is_none_or(|p| p.get(j - 1) == Some(&r));
+                if r == 0 || !continuing || self.given_up[j - 1] == r {
+                    None
+                } else {
+                    Some(!rejoin_tick)
+                }
+            })
+            .collect()
     }
 
     fn publish_health(&mut self, tick: u64, health: &[EdgeHealth], isolated_ticks: u64) -> Result<(), RuntimeError> {
@@ -272,15 +380,36 @@ impl Transport {
                 continue;
             }
             self.last_links_seq = Some(h.seq);
-            self.weights.insert(h.tick, h.weights(s.payload()).to_vec());
+            let roster = (1..=h.n_agents as usize).map(|i| h.incarnation(s.payload(), i)).collect();
+            self.weights.insert(h.tick, (h.weights(s.payload()).to_vec(), roster));
         }
         Ok(())
     }
 
-    /// Each in-neighbour's estimate valid at t_k (always published before world tick k).
-    fn neighbour_estimates(&mut self, k: u64) -> Result<Vec<Option<Estimate>>, RuntimeError> {
+    fn drain_verdicts(&mut self) -> Result<(), RuntimeError> {
+        while let Some(s) = ipc!("world/verdict receive", self.verdicts.receive())? {
+            self.received += 1;
+            let h = *s.user_header();
+            if let Err(r) = h.check(s.payload(), self.last_verdict_seq) {
+                self.rejected += 1;
+                warn!(tick = h.tick, reason = r.name(), "verdict rejected");
+                continue;
+            }
+            self.last_verdict_seq = Some(h.seq);
+            for (g, v) in self.given_up.iter_mut().zip(s.payload()) {
+                if *v != 0 {
+                    *g = *v;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Each in-neighbour's estimate valid at t_k (None where not expected or not in), or None
+    /// while an expected one is still on its way.
+    fn neighbour_estimates(&mut self, k: u64, expected: &[Option<bool>]) -> Result<Option<Vec<Option<Estimate>>>, RuntimeError> {
         let mut out = Vec::with_capacity(self.neighbours.len());
-        for (sub, buf) in self.neighbours.iter().zip(self.neighbour_buf.iter_mut()) {
+        for ((sub, buf), exp) in self.neighbours.iter().zip(self.neighbour_buf.iter_mut()).zip(expected) {
             while let Some(s) = ipc!("estimate receive", sub.receive())? {
                 self.received += 1;
                 buf.push_back(*s);
@@ -289,12 +418,17 @@ impl Transport {
                 buf.pop_front();
             }
             // Integrity is checked downstream (links), after fault injection.
-            out.push(buf.front().filter(|e| e.tick == k).copied());
+            let got = buf.front().filter(|e| e.tick == k).copied();
+            match exp {
+                Some(true) if got.is_none() => return Ok(None),
+                Some(_) => out.push(got),
+                None => out.push(None),
+            }
         }
-        Ok(out)
+        Ok(Some(out))
     }
 
-    fn publish_outputs(&mut self, out: TickOutput) -> Result<(), RuntimeError> {
+    fn publish_outputs(&mut self, out: TickOutput, notify_world: bool) -> Result<(), RuntimeError> {
         if let Some(plan) = out.plan {
             let sample = ipc!("plan loan", self.plan.loan_uninit())?;
             ipc!("plan send", sample.write_payload(plan).send())?;
@@ -304,7 +438,9 @@ impl Transport {
         self.sent += 1;
         let command = Command { msgs_sent: self.sent, msgs_received: self.received, ..out.command }.sealed();
         ipc!("command send", self.command.send_copy(command))?;
-        ipc!("command notify", self.command_notifier.notify())?;
+        if notify_world {
+            ipc!("command notify", self.command_notifier.notify())?;
+        }
         Ok(())
     }
 }

@@ -1,8 +1,9 @@
 //! Metrics of the output contract, one row per agent per tick, streamed to `timeseries.csv` and
 //! `mpc.csv`, with the per-agent aggregates of `summary.json`.
 //!
-//! Floats are formatted with `{:.9e}` (t with `{:.6}`), so reruns with the same seed give
-//! byte-identical `timeseries.csv`.
+//! Floats are written as the shortest text that reads back to the same `f64` (`ryu`; t with
+//! `{:.6}`): exact, deterministic (reruns with the same seed give byte-identical files), and a
+//! tenth of the cost of a fixed-precision exponent format.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -17,6 +18,15 @@ use swarm_core::observer::matrix_from_row_major;
 use swarm_core::sliding::SlidingSurface;
 use swarm_core::Scenario;
 use swarm_msgs::{Command, Estimate, Measurement, TickHeader};
+
+/// Writes `,v` (shortest round-trip text; `,` alone for a missing entry).
+pub fn put(w: &mut impl Write, v: Option<f64>) -> std::io::Result<()> {
+    w.write_all(b",")?;
+    match v {
+        Some(v) => w.write_all(ryu::Buffer::new().format(v).as_bytes()),
+        None => Ok(()),
+    }
+}
 
 /// The four tracking errors of one agent at one tick.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -179,11 +189,17 @@ impl Collector {
             delta_err: dist(&DVector::from_column_slice(est.delta()), &a.displacement),
         };
         let viol = u_violation(u, &a.u_min, &a.u_max);
-        let mut line =
-            format!("{:.6},{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}", h.t, i + 1, err.form_err, err.xi_err, err.s_err, err.delta_err, viol);
-        (0..self.max_nx).for_each(|j| line.push_str(&m.x.get(j).filter(|_| j < a.nx).map_or(",".into(), |v| format!(",{v:.9e}"))));
-        (0..self.max_nu).for_each(|j| line.push_str(&u.get(j).map_or(",".into(), |v| format!(",{v:.9e}"))));
-        writeln!(self.ts, "{line}")?;
+        write!(self.ts, "{:.6},{}", h.t, i + 1)?;
+        for v in [err.form_err, err.xi_err, err.s_err, err.delta_err, viol] {
+            put(&mut self.ts, Some(v))?;
+        }
+        for j in 0..self.max_nx {
+            put(&mut self.ts, m.x.get(j).filter(|_| j < a.nx).copied())?;
+        }
+        for j in 0..self.max_nu {
+            put(&mut self.ts, u.get(j).copied())?;
+        }
+        self.ts.write_all(b"\n")?;
         if h.tick.checked_rem(self.ticks_per_mpc) == Some(0) {
             let s = a.surface.s(&x, xi0, &a.displacement);
             self.cost.add(h.t, stage_cost(&s, &self.q, u, &self.r), self.mpc_dt);
@@ -208,7 +224,9 @@ impl Collector {
         let status = MpcStatus::from_code(cmd.status);
         let name = status.map_or("unknown", MpcStatus::name);
         let solve_us = cmd.solve_ns as f64 / 1000.0;
-        writeln!(self.mpc, "{t:.6},{},{name},{solve_us:.3},{},{:.9e}", i + 1, cmd.iterations, cmd.cost)?;
+        write!(self.mpc, "{t:.6},{},{name},{solve_us:.3},{}", i + 1, cmd.iterations)?;
+        put(&mut self.mpc, Some(cmd.cost))?;
+        self.mpc.write_all(b"\n")?;
         let st = &mut self.stats[i];
         st.solves += 1;
         st.solve_us.push(solve_us);

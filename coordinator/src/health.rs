@@ -108,11 +108,11 @@ impl HealthLog {
                 1.0
             };
             let w = weights.get(pos).copied().unwrap_or(f64::NAN);
+            write!(self.csv, "{t:.6},{},{}", e.from, e.to)?;
+            crate::collect::put(&mut self.csv, Some(w))?;
             writeln!(
                 self.csv,
-                "{t:.6},{},{},{w:.9e},{},{},{},{},{},{},{health}",
-                e.from,
-                e.to,
+                ",{},{},{},{},{},{},{health}",
                 d.delivered,
                 d.dropped,
                 d.corrupt_injected,

@@ -14,7 +14,7 @@
 use serde_json::{json, Value};
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
-use swarm_msgs::{Estimate, Measurement, LOOKAHEAD, MAX_H, MAX_U, MAX_X};
+use swarm_msgs::{lookahead_for, Estimate, Measurement, MAX_H, MAX_U, MAX_X};
 
 use crate::CoordError;
 
@@ -69,7 +69,7 @@ pub fn shm_estimate(scenario: &Scenario) -> u64 {
     let m = scenario.n_agents() as u64;
     let graph = Graph::from_spec(&scenario.graph);
     let edges = graph.edges().len() as u64;
-    let per_sub = (LOOKAHEAD as u64 + 4) + 2;
+    let per_sub = (lookahead_for(scenario.ticks_per_mpc()) as u64 + 4) + 2;
     let sample = |payload: u64| 48 + payload;
     let tick = (m + 1) * per_sub * sample(152 + std::mem::size_of::<Measurement>() as u64 * m);
     let links = m * per_sub * sample(16 + 8 * edges);

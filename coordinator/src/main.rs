@@ -8,6 +8,10 @@ use clap::Parser;
 use coordinator::cli::{Cli, Command};
 use tracing_subscriber::EnvFilter;
 
+/// Every process of a run is this executable: one allocator for all of them.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn init_tracing() {
     let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("warn"));
     tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();

@@ -1,10 +1,12 @@
 //! The coordinator's side of the lockstep: link weights out, every sample in, rows finalized,
 //! children supervised.
 //!
-//! Row k is finalized when world tick k+1 (or the shutdown header after tick K) is seen: by then
-//! x(t_k), ξ₀(t_k), every estimate valid at t_k and every command of tick k have been published.
-//! After row k the weights of tick k+L+1 go out, which keeps every process at most L ticks ahead
-//! of the coordinator, so the (L+4)-sample subscriber buffers never overflow.
+//! Row k is finalized when world tick k+1 (or the shutdown header after tick K) is seen and every
+//! agent of the roster has sent its command of tick k (its estimate valid at t_k came before) or
+//! was given up by the world (`world/verdict`). After row k the weights of tick k+L+1 go out,
+//! which keeps every process at most L ticks ahead of the coordinator, so the (L+4)-sample
+//! subscriber buffers never overflow (L from `lookahead_for`: the world runs up to one MPC
+//! period ahead of the agents).
 //!
 //! Each weight vector carries the roster of its tick (who the world waits for); process faults
 //! of the scenario are executed at their tick (see `process_faults`).
@@ -25,8 +27,8 @@ use swarm_core::links::LinkSchedule;
 use swarm_core::Scenario;
 use swarm_msgs::topology::PubSub;
 use swarm_msgs::{
-    create_node, run_config, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RuntimeError, TickHeader, Topology,
-    LOOKAHEAD,
+    create_node, lookahead_for, run_config, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RuntimeError, TickHeader,
+    Topology, VerdictHeader,
 };
 
 use crate::children::{describe, Children, Role};
@@ -76,6 +78,13 @@ pub struct Counters {
 pub struct Session {
     m: usize,
     last: u64,
+    lookahead: u64,
+    verdicts: Subscriber<Ipc, [u32], VerdictHeader>,
+    last_verdict_seq: Option<u64>,
+    /// Per agent: the incarnation the world gave up on (0 = none).
+    verdict: Vec<u32>,
+    /// The roster of the last row written.
+    row_roster: Vec<u32>,
     hang_limit: Duration,
     scenario: Scenario,
     schedule: LinkSchedule,
@@ -122,13 +131,15 @@ impl Session {
     pub fn open(scenario: &Scenario, prefix: &str) -> Result<Self, RuntimeError> {
         let m = scenario.n_agents();
         let graph = Graph::from_spec(&scenario.graph);
-        let topo = Topology::from_edges(m, graph.edges().iter().map(|e| (e.from, e.to)), LOOKAHEAD);
+        let lookahead = lookahead_for(scenario.ticks_per_mpc());
+        let topo = Topology::from_edges(m, graph.edges().iter().map(|e| (e.from, e.to)), lookahead);
         let cfg = run_config(prefix)?;
         let node = create_node::<Ipc>(&cfg, "coordinator")?;
         // Install the SIGINT/SIGTERM handler now (iceoryx2 does it on the first wait).
         let _ = node.wait(Duration::ZERO);
         let tick_sub = ipc("world/tick subscriber", topo.world_tick(&node)?.subscriber_builder().buffer_size(topo.buffer()).create())?;
         let progress_listener = ipc("world/progress listener", topo.world_progress_event(&node)?.listener_builder().create())?;
+        let verdicts = ipc("world/verdict subscriber", topo.world_verdict(&node)?.subscriber_builder().buffer_size(topo.buffer()).create())?;
         let (estimates, commands, command_svcs) = agent_subscribers(&node, &topo)?;
         let links_svc = topo.links(&node)?;
         let links = ipc("links publisher", links_svc.publisher_builder().initial_max_slice_len(topo.n_edges + m).create())?;
@@ -148,6 +159,11 @@ impl Session {
         Ok(Session {
             m,
             last: scenario.ticks(),
+            lookahead: lookahead as u64,
+            verdicts,
+            last_verdict_seq: None,
+            verdict: vec![0; m],
+            row_roster: Vec::new(),
             // The world may wait one deadline for a hung agent before it moves on.
             hang_limit: Duration::from_secs_f64(2.0 * scenario.timing.tick_deadline + 1.0),
             scenario: scenario.clone(),
@@ -262,6 +278,18 @@ impl Session {
                 self.store.commands[i].insert(s.tick, *s);
             }
         }
+        while let Some(s) = ipc("world/verdict receive", self.verdicts.receive())? {
+            self.counters.received += 1;
+            let h = *s.user_header();
+            if h.check(s.payload(), self.last_verdict_seq).is_ok() {
+                self.last_verdict_seq = Some(h.seq);
+                for (g, v) in self.verdict.iter_mut().zip(s.payload()) {
+                    if *v != 0 {
+                        *g = *v;
+                    }
+                }
+            }
+        }
         for (i, sub) in self.health_subs.iter().enumerate() {
             while let Some(s) = ipc("health receive", sub.receive())? {
                 self.counters.received += 1;
@@ -279,6 +307,9 @@ impl Session {
         while self.next_row <= self.last {
             let k = self.next_row;
             let Some(wall_ns) = self.store.ticks.get(&(k + 1)).map(|(h, _)| h.wall_ns_prev) else { break };
+            if !self.row_complete(k) {
+                break;
+            }
             collector.tick_wall_us.push(wall_ns as f64 / 1000.0);
             let Some((header, measurements)) = self.store.ticks.remove(&k) else {
                 collector.lost += self.m as u64;
@@ -289,18 +320,32 @@ impl Session {
             let commands: Vec<Option<Command>> = self.store.commands.iter_mut().map(|c| c.remove(&k)).collect();
             let (weights, roster) = self.store.published.remove(&k).unwrap_or_default();
             collector.absent = self.absent_at(children, k, &roster, &estimates, &commands)?;
+            self.row_roster = roster.clone();
             let row = TickRow { header: &header, measurements: &measurements, estimates: &estimates, commands: &commands };
             collector.add(&row).map_err(|e| CoordError::Io { path: "timeseries.csv".into(), source: e })?;
             self.health_rows(k, header.t, &weights)?;
             self.store.estimates.iter_mut().for_each(|e| e.retain(|&t, _| t > k));
             self.store.commands.iter_mut().for_each(|c| c.retain(|&t, _| t > k));
             self.next_row += 1;
-            self.publish_weights(k + LOOKAHEAD as u64 + 1)?;
+            self.publish_weights(k + self.lookahead + 1)?;
             if let Some(bar) = bar {
                 bar.set_position(self.next_row);
             }
         }
         Ok(())
+    }
+
+    /// Whether every agent of tick k's roster sent its estimate valid at t_k (none on its first
+    /// tick) and its command of tick k, or was given up. Waiting for both keeps the estimate
+    /// queues as short as the command queues (an agent can run ahead while a drain is under way).
+    fn row_complete(&self, k: u64) -> bool {
+        let Some((_, roster)) = self.store.published.get(&k) else { return true };
+        (0..self.m).all(|i| {
+            let r = roster[i];
+            let first = self.row_roster.get(i).is_none_or(|&p| p != r);
+            let sent = self.store.commands[i].contains_key(&k) && (first || self.store.estimates[i].contains_key(&k));
+            r == 0 || sent || self.verdict[i] == r || self.faults.given_up[i] == Some(r)
+        })
     }
 
     /// Which agents have no row at tick k. An agent listed in the roster whose command is missing
@@ -401,7 +446,7 @@ impl Session {
             any = true;
         }
         if any {
-            self.publish_weights(self.next_row + LOOKAHEAD as u64)?;
+            self.publish_weights(self.next_row + self.lookahead)?;
         }
         Ok(any)
     }
@@ -441,7 +486,7 @@ impl Session {
     /// Runs the lockstep to its end (or to the first failure).
     pub fn run(&mut self, children: &mut Children, collector: &mut Collector, bar: Option<&ProgressBar>) -> Result<(), CoordError> {
         self.await_agents(children)?;
-        self.publish_weights(LOOKAHEAD as u64)?;
+        self.publish_weights(self.lookahead)?;
         let listener = self.progress_listener.take().ok_or_else(|| RuntimeError::ipc("world/progress listener", "run called twice"))?;
         let waitset = ipc("waitset", WaitSetBuilder::new().create::<Ipc>())?;
         let g_tick = ipc("waitset attach", waitset.attach_notification(&listener))?;

@@ -6,7 +6,7 @@
 //! anywhere counts as corruption. Receivers call the `check` methods and count each [`Reject`] reason per edge; a rejected
 //! sample never reaches the observer or the MPC.
 
-use crate::{Command, Estimate, LinkHeader, Measurement, TickHeader, MAX_X};
+use crate::{Command, Estimate, LinkHeader, Measurement, TickHeader, VerdictHeader, MAX_X};
 
 /// Protocol version carried by every message; a receiver rejects any other.
 pub const PROTOCOL_VERSION: u32 = 4;
@@ -140,6 +140,32 @@ impl Estimate {
         }
         if !(all_finite(self.xi()) && all_finite(self.s()) && all_finite(self.delta()) && self.t.is_finite()) {
             return Err(Reject::NonFinite);
+        }
+        check_seq(self.seq, last_seq)
+    }
+}
+
+impl VerdictHeader {
+    pub fn digest(&self, payload: &[u32]) -> u64 {
+        let h = Fnv64::default().u32(self.version).u64(self.seq).u64(self.tick).u32(self.n_agents);
+        payload.iter().fold(h, |h, v| h.u32(*v)).finish()
+    }
+
+    pub fn seal(&mut self, payload: &[u32]) {
+        self.version = PROTOCOL_VERSION;
+        self.n_agents = payload.len() as u32;
+        self.checksum = self.digest(payload);
+    }
+
+    pub fn check(&self, payload: &[u32], last_seq: Option<u64>) -> Result<(), Reject> {
+        if self.checksum != self.digest(payload) {
+            return Err(Reject::Checksum);
+        }
+        if self.version != PROTOCOL_VERSION {
+            return Err(Reject::Version);
+        }
+        if self.n_agents as usize != payload.len() {
+            return Err(Reject::Dimension);
         }
         check_seq(self.seq, last_seq)
     }

@@ -27,8 +27,8 @@ pub use agent_to_world::Command;
 pub use coordinator_to_agent::LinkHeader;
 pub use integrity::{Reject, PROTOCOL_VERSION};
 pub use runtime::{cleanup_prefix, create_node, leftovers, run_config, wait_until, RuntimeError};
-pub use topology::{Topology, LOOKAHEAD, PROGRESS_EVERY};
-pub use world_to_agent::{Measurement, TickHeader};
+pub use topology::{lookahead_for, Topology, LOOKAHEAD, PROGRESS_EVERY};
+pub use world_to_agent::{Measurement, TickHeader, VerdictHeader};
 
 use thiserror::Error;
 

@@ -7,8 +7,10 @@
 //! |---|---|---|
 //! | `world/tick` | pub/sub `[Measurement]` + [`TickHeader`] | world → M agents + coordinator |
 //! | `world/tick` | event | world → M agents |
-//! | `world/progress` | event | world → coordinator, every [`PROGRESS_EVERY`] ticks and at shutdown |
+//! | `world/progress` | event | world → coordinator, at every sync tick, before it waits for a roster, at shutdown |
+//! | `world/verdict` | pub/sub `[u32]` + [`VerdictHeader`] | world → M agents + coordinator (agents given up) |
 //! | `agent/{i}/estimate` | pub/sub [`Estimate`] | agent i → out-neighbours + coordinator |
+//! | `agent/{i}/estimate` | event | agent i → out-neighbours |
 //! | `agent/{i}/plan` | pub/sub [`AssumedPlan`] | agent i → out-neighbours + coordinator |
 //! | `agent/{i}/command` | pub/sub [`Command`] | agent i → world + coordinator |
 //! | `agents/command` | event | M agents → world |
@@ -18,7 +20,9 @@
 //!
 //! Every pub/sub service keeps safe overflow on (a slow reader never blocks a writer) and a
 //! per-subscriber buffer of up to `lookahead + 4` samples: the coordinator gates the run so that
-//! nobody is more than `lookahead` ticks ahead of it, hence nothing is ever overwritten.
+//! nobody is more than `lookahead` ticks ahead of it, hence nothing is ever overwritten. The
+//! world runs up to one MPC period ahead of the slowest agent (it waits for commands only at
+//! sync ticks), so the lookahead is at least that period: [`lookahead_for`].
 
 use std::fmt::Debug;
 use std::time::Duration;
@@ -27,7 +31,7 @@ use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::{event, publish_subscribe};
 
 use crate::runtime::RuntimeError;
-use crate::{AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, TickHeader};
+use crate::{AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, TickHeader, VerdictHeader};
 
 /// A publish/subscribe service handle.
 pub type PubSub<S, P, H = ()> = publish_subscribe::PortFactory<S, P, H>;
@@ -36,9 +40,15 @@ pub type Event<S> = event::PortFactory<S>;
 
 /// Default lookahead L of the link-weight schedule, ticks.
 pub const LOOKAHEAD: usize = 16;
-/// The world wakes the coordinator every this many ticks (must be well below [`LOOKAHEAD`]):
-/// the coordinator's work is batched and stays off the lockstep's critical path.
+/// The world wakes the coordinator at least every this many ticks (must be well below the
+/// lookahead): the coordinator's work is batched and stays off the critical path.
 pub const PROGRESS_EVERY: u64 = 4;
+
+/// The lookahead of a run whose MPC instants are `ticks_per_mpc` ticks apart: the world may be
+/// one MPC period ahead of the slowest agent, and must never wait for link weights then.
+pub fn lookahead_for(ticks_per_mpc: u64) -> usize {
+    LOOKAHEAD.max(ticks_per_mpc as usize + 4)
+}
 /// Samples a subscriber may hold at once (a "keep the newest" drain holds two for an instant).
 const BORROWED: usize = 2;
 /// Largest event id of every event service.
@@ -123,6 +133,30 @@ impl Topology {
     /// `agent/{i}/estimate` pub/sub.
     pub fn estimate<S: Service>(&self, node: &Node<S>, agent: usize) -> Result<PubSub<S, Estimate>, RuntimeError> {
         self.fixed::<S, Estimate>(node, &format!("agent/{agent}/estimate"), self.out_degree_of(agent) + 1)
+    }
+
+    /// `agent/{i}/estimate` event (wakes the out-neighbours waiting for agent i's estimate; a
+    /// restarted agent's notifier may meet its dead predecessor's, hence two).
+    pub fn estimate_event<S: Service>(&self, node: &Node<S>, agent: usize) -> Result<Event<S>, RuntimeError> {
+        self.event(node, &format!("agent/{agent}/estimate"), 2, self.out_degree_of(agent).max(1))
+    }
+
+    /// `world/verdict` pub/sub: which agents the world gave up on.
+    pub fn world_verdict<S: Service>(&self, node: &Node<S>) -> Result<PubSub<S, [u32], VerdictHeader>, RuntimeError> {
+        let name = service_name("world/verdict")?;
+        retry("world/verdict", || {
+            node.service_builder(&name)
+                .publish_subscribe::<[u32]>()
+                .user_header::<VerdictHeader>()
+                .max_publishers(1)
+                .max_subscribers(self.m + 1)
+                .max_nodes(self.max_nodes())
+                .subscriber_max_buffer_size(self.buffer())
+                .subscriber_max_borrowed_samples(BORROWED)
+                .history_size(0)
+                .enable_safe_overflow(true)
+                .open_or_create()
+        })
     }
 
     /// `agent/{i}/plan` pub/sub.
@@ -273,8 +307,10 @@ mod tests {
             t.command_event(node).expect("agents/command");
             t.links(node).expect("links");
             t.links_event(node).expect("links event");
+            t.world_verdict(node).expect("world/verdict");
             for i in 1..=t.m {
                 t.estimate(node, i).expect("estimate");
+                t.estimate_event(node, i).expect("estimate event");
                 t.plan(node, i).expect("plan");
                 t.command(node, i).expect("command");
                 t.health(node, i).expect("health");

@@ -52,3 +52,21 @@ pub struct Measurement {
     /// Input held over [t_{k−1}, t_k) (zero at k = 0).
     pub u_prev: [f64; MAX_U],
 }
+
+/// Header of a `world/verdict` sample: the world gave up on some agent (it missed the tick
+/// deadline although nothing it waits for was missing). Payload `[u32]`, one entry per agent
+/// (index = id − 1): the incarnation given up, 0 = none. Agents stop waiting for a given-up
+/// neighbour's estimates; the coordinator treats its missing rows as absent.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm.VerdictHeader.v1")]
+pub struct VerdictHeader {
+    /// The tick the world was waiting at.
+    pub tick: u64,
+    /// Sequence number (one per verdict, from 0).
+    pub seq: u64,
+    pub checksum: u64,
+    /// `integrity::PROTOCOL_VERSION`.
+    pub version: u32,
+    pub n_agents: u32,
+}

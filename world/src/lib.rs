@@ -1,10 +1,13 @@
 //! The world process: integrates every follower's plant and paces the lockstep.
 //!
 //! Per tick k = 0..=K: publish `TickHeader{k, t_k, ξ₀(t_k)}` + every x_i(t_k) on `world/tick` and
-//! notify; read the coordinator's roster of tick k (it rides on `links/weights`); block (WaitSet,
+//! notify; read the coordinator's roster of tick k (it rides on `links/weights`); integrate each
+//! agent over [t_k, t_{k+1}) with its input held. At sync ticks (`Scenario::is_sync_tick`: MPC
+//! instants and the last tick) and at an agent's first tick the world first blocks (WaitSet,
 //! deadline `timing.tick_deadline`) until the command of tick k of every agent present in the
-//! roster is in; integrate each agent over [t_k, t_{k+1}) with its input held. After tick K a
-//! header with `shutdown = 1` ends the run.
+//! roster is in; between them an agent's input cannot change ((6.16): it is held over δ), so the
+//! world uses the last one and runs ahead, up to one MPC period. After tick K a header with
+//! `shutdown = 1` ends the run.
 //!
 //! Degraded operation (issue 3): an agent absent from the roster (crashed, not yet rejoined), or
 //! one that missed the deadline (hung: from then on it is treated as crashed until a new
@@ -28,8 +31,8 @@ use swarm_core::plant::Plant;
 use swarm_core::scenario::MissingInput;
 use swarm_core::{Scenario, ScenarioError};
 use swarm_msgs::{
-    create_node, pack, run_config, wait_until, Command, LinkHeader, Measurement, RuntimeError, TickHeader, Topology, LOOKAHEAD, MAX_U,
-    PROGRESS_EVERY,
+    create_node, lookahead_for, pack, run_config, wait_until, Command, LinkHeader, Measurement, RuntimeError, TickHeader, Topology,
+    VerdictHeader, MAX_U, PROGRESS_EVERY,
 };
 use thiserror::Error;
 use tracing::{debug, info};
@@ -95,6 +98,7 @@ struct Ports<S: Service = ipc::Service> {
     command_listener: Listener<S>,
     links: Subscriber<S, [f64], LinkHeader>,
     links_listener: Listener<S>,
+    verdict: Publisher<S, [u32], VerdictHeader>,
 }
 
 fn open_ports<S: Service>(node: &Node<S>, topo: &Topology) -> Result<Ports<S>, RuntimeError> {
@@ -108,18 +112,24 @@ fn open_ports<S: Service>(node: &Node<S>, topo: &Topology) -> Result<Ports<S>, R
     let mut commands = Vec::with_capacity(topo.m);
     for i in 1..=topo.m {
         let svc = topo.command(node, i)?;
-        commands.push(svc.subscriber_builder().buffer_size(4).create().map_err(|e| RuntimeError::ipc("command subscriber", e))?);
+        commands.push(svc.subscriber_builder().buffer_size(topo.buffer()).create().map_err(|e| RuntimeError::ipc("command subscriber", e))?);
     }
     let command_listener =
         topo.command_event(node)?.listener_builder().create().map_err(|e| RuntimeError::ipc("agents/command listener", e))?;
     let links =
         topo.links(node)?.subscriber_builder().buffer_size(topo.buffer()).create().map_err(|e| RuntimeError::ipc("links subscriber", e))?;
     let links_listener = topo.links_event(node)?.listener_builder().create().map_err(|e| RuntimeError::ipc("links listener", e))?;
+    let verdict = topo
+        .world_verdict(node)?
+        .publisher_builder()
+        .initial_max_slice_len(topo.m)
+        .create()
+        .map_err(|e| RuntimeError::ipc("world/verdict publisher", e))?;
     // Ready when every agent (and the coordinator) listens: agents subscribe to world/tick last.
     wait_until(node, "all agents to subscribe to world/tick", STARTUP_TIMEOUT, || {
         tick_svc.dynamic_config().number_of_subscribers() > topo.m && tick_event.dynamic_config().number_of_listeners() >= topo.m
     })?;
-    Ok(Ports { tick, tick_notifier, progress_notifier, commands, command_listener, links, links_listener })
+    Ok(Ports { tick, tick_notifier, progress_notifier, commands, command_listener, links, links_listener, verdict })
 }
 
 /// The world's loop state.
@@ -137,6 +147,13 @@ struct World {
     last_command_seq: Vec<Option<u64>>,
     /// The incarnation of each agent the world gave up on (missed a deadline), 0 = none.
     gave_up: Vec<u32>,
+    verdicts_sent: u64,
+    /// The roster of the previous tick (an incarnation change is a sync point of that agent).
+    prev_roster: Vec<u32>,
+    /// Per agent: the last tick it sent a command for (its progress), this incarnation.
+    served: Vec<Option<u64>>,
+    /// In-neighbours of each agent (ids from 1), to tell a hung agent from one waiting for it.
+    in_neighbours: Vec<Vec<usize>>,
     /// Inputs applied with the missing-input policy, summed over agents.
     held_inputs: u64,
     /// Commands rejected by the integrity check.
@@ -173,7 +190,8 @@ impl World {
         sample.send().map_err(|e| RuntimeError::ipc("world/tick send", e))?;
         self.sent += 1;
         ports.tick_notifier.notify().map_err(|e| RuntimeError::ipc("world/tick notify", e))?;
-        if shutdown || k.checked_rem(PROGRESS_EVERY) == Some(0) {
+        // The rows up to the last sync tick can be final now (every command of it is in).
+        if shutdown || k.checked_rem(PROGRESS_EVERY) == Some(0) || (k > 0 && self.scenario.is_sync_tick(k - 1)) {
             ports.progress_notifier.notify().map_err(|e| RuntimeError::ipc("world/progress notify", e))?;
         }
         Ok(())
@@ -207,6 +225,8 @@ impl World {
             if now >= deadline {
                 return Err(RuntimeError::Timeout { what: format!("the roster of tick {k}"), secs: STARTUP_TIMEOUT.as_secs_f64() }.into());
             }
+            // The coordinator publishes rosters as rows become final: make sure it looks.
+            ports.progress_notifier.notify().map_err(|e| RuntimeError::ipc("world/progress notify", e))?;
             self.wait(ports, waitset, deadline - now)?;
         }
     }
@@ -223,48 +243,112 @@ impl World {
         Ok(())
     }
 
-    /// Blocks until the command of tick k of every agent expected by `roster` arrived (or the
-    /// deadline passed: the late ones are given up, i.e. treated as crashed); each agent is
-    /// integrated over [t_k, t_{k+1}) as soon as its command is in (when `advance`), which
-    /// overlaps the world's work with the agents still computing. The others get the
+    /// At a sync tick of an agent (see the module doc), blocks until its command of tick k
+    /// arrived, or the deadline passed and it is not merely waiting for a hung in-neighbour (it
+    /// is given up, i.e. treated as crashed, and a verdict says so). Each agent is integrated
+    /// over [t_k, t_{k+1}) as soon as its input is known (when `advance`), which overlaps the
+    /// world's work with the agents still computing. Absent and given-up agents get the
     /// missing-input policy.
     fn collect(&mut self, ports: &Ports, waitset: &WaitSet<ipc::Service>, roster: &[u32], k: u64, advance: bool) -> Result<(), WorldError> {
         let m = ports.commands.len();
-        let expected: Vec<bool> = (0..m).map(|i| roster.get(i).is_some_and(|&r| r != 0 && self.gave_up[i] != r)).collect();
+        for i in 0..m {
+            if roster.get(i) != self.prev_roster.get(i) {
+                self.served[i] = None;
+            }
+        }
+        let present = |w: &World, i: usize| roster.get(i).is_some_and(|&r| r != 0 && w.gave_up[i] != r);
+        let sync = self.scenario.is_sync_tick(k);
+        let wait: Vec<bool> = (0..m).map(|i| present(self, i) && (sync || roster.get(i) != self.prev_roster.get(i))).collect();
         let mut got = vec![false; m];
-        let deadline = Instant::now() + Duration::from_secs_f64(self.scenario.timing.tick_deadline);
-        loop {
-            for (i, sub) in ports.commands.iter().enumerate() {
-                while let Some(s) = sub.receive().map_err(|e| RuntimeError::ipc("command receive", e))? {
-                    self.received += 1;
-                    if let Err(r) = s.check(i + 1, self.last_command_seq[i]) {
-                        self.rejected += 1;
-                        tracing::warn!(agent = i + 1, tick = s.tick, reason = r.name(), "command rejected");
-                        continue;
-                    }
-                    self.last_command_seq[i] = Some(s.seq);
-                    if s.tick == k && expected[i] && !got[i] {
-                        got[i] = true;
-                        if advance {
-                            self.advance(i, &s.u);
-                        }
-                    }
+        for i in 0..m {
+            if present(self, i) && !wait[i] {
+                got[i] = true;
+                if advance {
+                    let u = self.u_prev[i];
+                    self.advance(i, &u);
                 }
             }
-            let missing: Vec<usize> = (0..m).filter(|&i| expected[i] && !got[i]).collect();
+        }
+        let mut deadline = Instant::now() + Duration::from_secs_f64(self.scenario.timing.tick_deadline);
+        let mut extensions = 0;
+        loop {
+            self.drain_commands(ports, k, &wait, &mut got, advance)?;
+            let missing: Vec<usize> = (0..m).filter(|&i| wait[i] && !got[i]).collect();
             let now = Instant::now();
-            if missing.is_empty() || now >= deadline {
-                for &i in &missing {
+            if !missing.is_empty() && now >= deadline {
+                let hung: Vec<usize> = missing.iter().copied().filter(|&i| extensions >= 3 || !self.blocked(i, roster)).collect();
+                for &i in &hung {
                     self.gave_up[i] = roster[i];
                     tracing::warn!(agent = i + 1, tick = k, "no command within the tick deadline: treated as crashed");
                 }
+                if !hung.is_empty() {
+                    self.publish_verdict(ports, k)?;
+                }
+                if hung.len() < missing.len() {
+                    // The others wait for the hung ones' estimates: the verdict frees them.
+                    extensions += 1;
+                    deadline = now + Duration::from_secs_f64(self.scenario.timing.tick_deadline);
+                    continue;
+                }
+            }
+            if missing.is_empty() || now >= deadline {
                 for i in (0..m).filter(|&i| !got[i]) {
                     self.hold(i, advance);
                 }
+                self.prev_roster = roster.to_vec();
                 return Ok(());
             }
             self.wait(ports, waitset, deadline - now)?;
         }
+    }
+
+    /// Reads every command that came in; takes tick k's from the agents it waits for.
+    fn drain_commands(&mut self, ports: &Ports, k: u64, wait: &[bool], got: &mut [bool], advance: bool) -> Result<(), WorldError> {
+        for (i, sub) in ports.commands.iter().enumerate() {
+            while let Some(s) = sub.receive().map_err(|e| RuntimeError::ipc("command receive", e))? {
+                self.received += 1;
+                if let Err(r) = s.check(i + 1, self.last_command_seq[i]) {
+                    self.rejected += 1;
+                    tracing::warn!(agent = i + 1, tick = s.tick, reason = r.name(), "command rejected");
+                    continue;
+                }
+                self.last_command_seq[i] = Some(s.seq);
+                self.served[i] = Some(s.tick);
+                if s.tick == k && wait[i] && !got[i] {
+                    got[i] = true;
+                    if advance {
+                        self.advance(i, &s.u);
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether agent i (index) is waiting for an in-neighbour that has not yet served the tick
+    /// before i's next one (so i's lateness is not its own).
+    fn blocked(&self, i: usize, roster: &[u32]) -> bool {
+        let next = self.served[i].map_or(0, |c| c + 1);
+        self.in_neighbours[i].iter().any(|&j| {
+            let j = j - 1;
+            let alive = roster.get(j).is_some_and(|&r| r != 0 && self.gave_up[j] != r);
+            alive && self.served[j].is_none_or(|c| c + 1 < next)
+        })
+    }
+
+    fn publish_verdict(&mut self, ports: &Ports, k: u64) -> Result<(), RuntimeError> {
+        let mut header = VerdictHeader { tick: k, seq: self.verdicts_sent, ..VerdictHeader::default() };
+        header.seal(&self.gave_up);
+        let _ = iceoryx2::port::update_connections::UpdateConnections::update_connections(&ports.verdict);
+        let mut sample = ports.verdict.loan_slice_uninit(self.gave_up.len()).map_err(|e| RuntimeError::ipc("world/verdict loan", e))?;
+        *sample.user_header_mut() = header;
+        sample.write_from_slice(&self.gave_up).send().map_err(|e| RuntimeError::ipc("world/verdict send", e))?;
+        self.verdicts_sent += 1;
+        self.sent += 1;
+        // Agents waiting for a given-up neighbour listen to the tick event.
+        ports.tick_notifier.notify().map_err(|e| RuntimeError::ipc("world/tick notify", e))?;
+        ports.progress_notifier.notify().map_err(|e| RuntimeError::ipc("world/progress notify", e))?;
+        Ok(())
     }
 
     /// Integrates an agent without a command of this tick with `[degraded].missing_input`.
@@ -295,7 +379,7 @@ impl World {
 pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
     let scenario = load_scenario(&args.scenario)?;
     let graph = Graph::from_spec(&scenario.graph);
-    let topo = Topology::from_edges(scenario.n_agents(), graph.edges().iter().map(|e| (e.from, e.to)), LOOKAHEAD);
+    let topo = Topology::from_edges(scenario.n_agents(), graph.edges().iter().map(|e| (e.from, e.to)), lookahead_for(scenario.ticks_per_mpc()));
     let cfg = run_config(&args.prefix)?;
     let node = create_node::<ipc::Service>(&cfg, "world")?;
     let ports = open_ports(&node, &topo)?;
@@ -317,6 +401,10 @@ pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
         last_links_seq: None,
         last_command_seq: vec![None; m],
         gave_up: vec![0; m],
+        verdicts_sent: 0,
+        prev_roster: Vec::new(),
+        served: vec![None; m],
+        in_neighbours: (1..=m).map(|i| graph.in_neighbours(i)).collect(),
         held_inputs: 0,
         rejected: 0,
         scenario,

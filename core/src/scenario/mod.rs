@@ -67,6 +67,12 @@ impl Scenario {
         (self.timing.mpc_dt / self.timing.comm_dt).round() as u64
     }
 
+    /// Whether the world waits for every agent's command at tick k: at MPC instants (between
+    /// them each agent holds its input, (6.16), so the world knows it) and at the last tick.
+    pub fn is_sync_tick(&self, k: u64) -> bool {
+        k.checked_rem(self.ticks_per_mpc().max(1)) == Some(0) || k >= self.ticks()
+    }
+
     /// MPC horizon steps N = T/δ.
     pub fn horizon_steps(&self) -> usize {
         (self.controller.horizon / self.timing.mpc_dt).round() as usize
