@@ -88,7 +88,7 @@ impl GuardedStep {
                 return Some(Frame::Pin(*input.header, payload.to_vec()));
             }
             let pos = edges.neighbours.iter().position(|&(j, _)| j == from)?;
-            input.neighbours.get(pos).copied().flatten().map(Frame::Estimate)
+            input.neighbours.get(pos).copied().flatten().map(|e| Frame::Estimate(Box::new(e)))
         });
         for (from, a) in accepted {
             match a {

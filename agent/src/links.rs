@@ -15,7 +15,8 @@ use swarm_msgs::{codec, EdgeHealth, Estimate, Measurement, Reject, TickHeader};
 /// A sample on its way over one edge.
 #[derive(Debug, Clone)]
 pub enum Frame {
-    Estimate(Estimate),
+    /// Boxed: an estimate is 1.4 kB and frames are queued and moved per edge.
+    Estimate(Box<Estimate>),
     /// The world tick as the leader's pinning edge carries it.
     Pin(TickHeader, Vec<Measurement>),
     /// Bytes the codec could not read back after corruption.
@@ -25,7 +26,7 @@ pub enum Frame {
 /// What came through an edge this tick.
 #[derive(Debug, Clone)]
 pub enum Accepted {
-    Estimate(Estimate),
+    Estimate(Box<Estimate>),
     /// Leader state ξ₀ valid at `tick`.
     Pin {
         tick: u64,
@@ -172,7 +173,7 @@ fn check(frame: &Frame, from: usize, id: usize, nx: usize, last: Option<u64>) ->
         Frame::Garbled => Err(Reject::Checksum),
         Frame::Estimate(est) => {
             est.check(from, nx, last)?;
-            Ok((est.seq, Accepted::Estimate(*est)))
+            Ok((est.seq, Accepted::Estimate(est.clone())))
         }
         Frame::Pin(h, payload) => {
             h.check(payload, last)?;
@@ -187,14 +188,14 @@ fn check(frame: &Frame, from: usize, id: usize, nx: usize, last: Option<u64>) ->
 /// Encodes, flips `bits` seeded bits of the frame, decodes: what a corrupted link delivers.
 pub fn corrupt(frame: &Frame, bits: u32, seed: u64) -> Frame {
     let encoded = match frame {
-        Frame::Estimate(e) => codec::encode(e),
+        Frame::Estimate(e) => codec::encode(e.as_ref()),
         Frame::Pin(h, p) => codec::encode(&(*h, p.clone())),
         Frame::Garbled => return Frame::Garbled,
     };
     let Ok(mut bytes) = encoded else { return Frame::Garbled };
     flip_bits(&mut bytes, bits, seed);
     match frame {
-        Frame::Estimate(_) => codec::decode::<Estimate>(&bytes).map_or(Frame::Garbled, Frame::Estimate),
+        Frame::Estimate(_) => codec::decode::<Estimate>(&bytes).map_or(Frame::Garbled, |e| Frame::Estimate(Box::new(e))),
         _ => codec::decode::<(TickHeader, Vec<Measurement>)>(&bytes).map_or(Frame::Garbled, |(h, p)| Frame::Pin(h, p)),
     }
 }

@@ -130,7 +130,8 @@ impl Transport {
                 .push(ipc!("estimate subscriber", topo.estimate(&node, j)?.subscriber_builder().buffer_size(topo.buffer()).create())?);
             neighbour_listeners.push(ipc!("estimate listener", topo.estimate_event(&node, j)?.listener_builder().create())?);
         }
-        let verdicts = ipc!("world/verdict subscriber", topo.world_verdict(&node)?.subscriber_builder().buffer_size(topo.buffer()).create())?;
+        let verdicts =
+            ipc!("world/verdict subscriber", topo.world_verdict(&node)?.subscriber_builder().buffer_size(topo.buffer()).create())?;
         let est_svc = topo.estimate(&node, id)?;
         let estimate = ipc!("estimate publisher", est_svc.publisher_builder().create())?;
         let estimate_notifier = ipc!("estimate notifier", topo.estimate_event(&node, id)?.notifier_builder().create())?;
@@ -209,7 +210,8 @@ impl Transport {
         mut on_tick: impl FnMut(&TickInput<'_>, &[Measurement]) -> Served,
     ) -> Result<u64, AgentProcessError> {
         let tick_listener = ipc!("world/tick listener", self.topo.world_tick_event(&self.node)?.listener_builder().create())?;
-        let tick_sub = ipc!("world/tick subscriber", self.topo.world_tick(&self.node)?.subscriber_builder().buffer_size(self.topo.buffer()).create())?;
+        let tick_sub =
+            ipc!("world/tick subscriber", self.topo.world_tick(&self.node)?.subscriber_builder().buffer_size(self.topo.buffer()).create())?;
         let links_listener = self.links_listener.take().ok_or_else(|| RuntimeError::ipc("links listener", "serve called twice"))?;
         let neighbour_listeners = std::mem::take(&mut self.neighbour_listeners);
         let waitset = ipc!("waitset", WaitSetBuilder::new().create::<Ipc>())?;

@@ -4,11 +4,15 @@
 //! Repeats are interleaved (repeat 1 of every N and mode, then repeat 2, ...) so a slow phase of a
 //! shared machine hits both modes alike. Definitions of every figure: docs/scaling/README.md.
 //!
-//! *Lockstep overhead* (issue 2): per tick k, the multi-process tick latency (the world's wall
-//! time from publishing tick k to having integrated every agent over it) minus the slowest
-//! agent's compute of that tick (`agent::step`, timed in the in-process run of the same repeat:
-//! same scenario, same seed, same arithmetic). It is what IPC, wake-ups and sharing 2 cores
-//! between the processes add to the critical path; quoted as p50 and mean over the ticks.
+//! *Sync period* (issue 2): the world waits for the agents only at sync ticks (MPC instants), so
+//! its per-tick wall time is tiny between them and carries a whole period's agent work at them.
+//! The lockstep's latency is therefore taken per MPC period δ: the world's wall time summed over
+//! the ticks of the period (p50/p99 over the periods).
+//!
+//! *Lockstep overhead*: per period, that latency minus the sum over its ticks of the slowest
+//! agent's compute (`agent::step`, timed in the in-process run of the same repeat: same scenario,
+//! same seed, same arithmetic), divided by the ticks of the period. It is what IPC, wake-ups and
+//! sharing 2 cores between the processes add per tick to the critical path; p50 and mean.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -67,9 +71,13 @@ pub struct Sample {
     pub simulated_s: f64,
     pub tick_p50_us: f64,
     pub tick_p99_us: f64,
+    /// Wall time per MPC period δ, p50 / p99, µs.
+    pub period_p50_us: f64,
+    pub period_p99_us: f64,
     pub solve_p50_us: f64,
     pub solve_p99_us: f64,
-    /// Lockstep overhead p50 / mean, µs (multi only, needs the in-process run of the repeat).
+    /// Lockstep overhead per tick, p50 / mean over the periods, µs (multi only, needs the
+    /// in-process run of the repeat).
     pub overhead_p50_us: Option<f64>,
     pub overhead_mean_us: Option<f64>,
     pub rss_coordinator_kb: u64,
@@ -87,6 +95,13 @@ pub struct Sample {
     pub cost_j: f64,
     #[serde(skip)]
     pub tick_wall_us: Vec<f64>,
+    #[serde(skip)]
+    pub ticks_per_mpc: usize,
+}
+
+/// Sums of `v` over consecutive chunks of `n` (the last one may be short; index 0 = tick 0).
+fn per_period(v: &[f64], n: usize) -> Vec<f64> {
+    v.chunks(n.max(1)).map(|c| c.iter().sum()).collect()
 }
 
 fn run_args(b: &BenchArgs, n: usize, out: PathBuf, prefix: String, in_process: bool) -> RunArgs {
@@ -117,6 +132,12 @@ fn common(s: &mut Sample, outcome: &crate::RunOutcome) {
     s.cost_j = f(&sum["cost"]["J"]);
     s.tail_form_err = bench_report::tail_form_err(&outcome.out_dir.join("timeseries.csv"), s.simulated_s - 10.0);
     s.tick_wall_us = outcome.tick_wall_us.clone();
+    let timing = &sum["scenario_resolved"]["timing"];
+    s.ticks_per_mpc = (f(&timing["mpc_dt"]) / f(&timing["comm_dt"])).round().max(1.0) as usize;
+    // Tick 0 carries the start-up wait of every agent: periods start at tick 1.
+    let periods = per_period(s.tick_wall_us.get(1..).unwrap_or(&[]), s.ticks_per_mpc);
+    s.period_p50_us = percentile(&periods, 50.0);
+    s.period_p99_us = percentile(&periods, 99.0);
 }
 
 fn own_peak_kb() -> u64 {
@@ -156,9 +177,12 @@ fn in_process(b: &BenchArgs, n: usize, r: usize, dir: PathBuf) -> Result<(Sample
     Ok((s, timing))
 }
 
-/// Per-tick multi-process latency minus the slowest agent's compute of that tick.
+/// Per MPC period: multi-process latency minus the slowest agent's compute, per tick.
 fn overhead(multi: &mut Sample, timing: &inprocess::InProcessTiming) {
-    let d: Vec<f64> = multi.tick_wall_us.iter().zip(&timing.compute_max_us).skip(1).map(|(w, c)| w - c).collect();
+    let n = multi.ticks_per_mpc;
+    let wall = per_period(multi.tick_wall_us.get(1..).unwrap_or(&[]), n);
+    let compute = per_period(timing.compute_max_us.get(1..).unwrap_or(&[]), n);
+    let d: Vec<f64> = wall.iter().zip(&compute).map(|(w, c)| (w - c) / n as f64).collect();
     if d.is_empty() {
         return;
     }

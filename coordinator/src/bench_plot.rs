@@ -97,12 +97,12 @@ pub fn svg(rows: &[Row]) -> String {
         ),
         panel(
             W,
-            "lockstep tick latency",
+            "lockstep latency per MPC period",
             "µs",
             &[
-                curve(rows, Mode::Multi, "multi p50", "#1f77b4", |r| r.tick_p50_us),
-                curve(rows, Mode::Multi, "multi p99", "#6baed6", |r| r.tick_p99_us),
-                curve(rows, Mode::InProcess, "in-process p50", "#d62728", |r| r.tick_p50_us),
+                curve(rows, Mode::Multi, "multi p50", "#1f77b4", |r| r.period_p50_us),
+                curve(rows, Mode::Multi, "multi p99", "#6baed6", |r| r.period_p99_us),
+                curve(rows, Mode::InProcess, "in-process p50", "#d62728", |r| r.period_p50_us),
             ],
         ),
         panel(

@@ -25,6 +25,8 @@ pub struct Row {
     pub real_time_factor: f64,
     pub tick_p50_us: f64,
     pub tick_p99_us: f64,
+    pub period_p50_us: f64,
+    pub period_p99_us: f64,
     pub solve_p50_us: f64,
     pub solve_p99_us: f64,
     pub overhead_p50_us: Option<f64>,
@@ -70,6 +72,8 @@ fn aggregate(mode: Mode, n: usize, s: &[&Sample]) -> Row {
         real_time_factor: sim / wall,
         tick_p50_us: m(&|x| x.tick_p50_us),
         tick_p99_us: m(&|x| x.tick_p99_us),
+        period_p50_us: m(&|x| x.period_p50_us),
+        period_p99_us: m(&|x| x.period_p99_us),
         solve_p50_us: m(&|x| x.solve_p50_us),
         solve_p99_us: m(&|x| x.solve_p99_us),
         overhead_p50_us: opt(&|x| x.overhead_p50_us),
@@ -141,14 +145,14 @@ impl Doc {
     /// The table of medians, Markdown.
     pub fn markdown(&self) -> String {
         let mut out = String::from(
-            "| mode | N | wall s | wall/sim s | RTF | tick p50 µs | tick p99 µs | solve p50 µs | solve p99 µs | overhead p50 µs | RSS total MB | RSS world MB | RSS agent MB | shm MB | msgs/s | multi/in-proc | max form_err last 10 s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+            "| mode | N | wall s | wall/sim s | RTF | δ-period p50 µs | δ-period p99 µs | solve p50 µs | solve p99 µs | overhead/tick p50 µs | RSS total MB | RSS world MB | RSS agent MB | shm MB | msgs/s | multi/in-proc | max form_err last 10 s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         );
         let o = |v: Option<f64>, p: usize| v.map_or("–".into(), |x| format!("{x:.p$}"));
         for r in &self.rows {
             let mode = if r.mode == Mode::Multi { "multi" } else { "in-proc" };
             out.push_str(&format!(
                 "| {mode} | {} | {:.3} | {:.4} | {:.1} | {:.0} | {:.0} | {:.0} | {:.0} | {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.0} | {} | {:.2e} |\n",
-                r.agents, r.wall_s, r.wall_per_sim_s, r.real_time_factor, r.tick_p50_us, r.tick_p99_us, r.solve_p50_us, r.solve_p99_us,
+                r.agents, r.wall_s, r.wall_per_sim_s, r.real_time_factor, r.period_p50_us, r.period_p99_us, r.solve_p50_us, r.solve_p99_us,
                 o(r.overhead_p50_us, 0), r.rss_total_mb, r.rss_world_mb, r.rss_agent_max_mb, r.shm_mb, r.messages_per_s,
                 o(r.wall_ratio_vs_in_process, 2), r.tail_form_err
             ));

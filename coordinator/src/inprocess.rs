@@ -123,9 +123,9 @@ pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector) -> Result<In
         let mut next = Vec::with_capacity(m);
         let mut commands = Vec::with_capacity(m);
         let (mut compute, mut slowest) = (0.0, 0.0f64);
-        for i in 0..m {
+        for (i, meas) in measurements.iter().enumerate() {
             let neighbours: Vec<Option<Estimate>> = swarm.edges[i].neighbours.iter().map(|&(j, _)| Some(swarm.current[j - 1])).collect();
-            let input = TickInput { header: &header, x: &measurements[i].x[..swarm.nx[i]], weights: &weights, neighbours: &neighbours };
+            let input = TickInput { header: &header, x: &meas.x[..swarm.nx[i]], weights: &weights, neighbours: &neighbours };
             let t0 = Instant::now();
             let out = agent::step(&mut swarm.cores[i], &swarm.edges[i], comm_dt, &input);
             let us = t0.elapsed().as_secs_f64() * 1e6;

@@ -52,7 +52,8 @@ fn ipc<T, E: std::fmt::Debug>(what: &str, r: Result<T, E>) -> Result<T, RuntimeE
 #[derive(Default)]
 struct Store {
     ticks: BTreeMap<u64, (TickHeader, Vec<Measurement>)>,
-    estimates: Vec<BTreeMap<u64, Estimate>>,
+    /// Boxed: an estimate is 1.4 kB, and a B-tree moves its values when nodes split.
+    estimates: Vec<BTreeMap<u64, Box<Estimate>>>,
     commands: Vec<BTreeMap<u64, Command>>,
     /// Highest command tick seen per agent.
     last_command: Vec<Option<u64>>,
@@ -139,7 +140,8 @@ impl Session {
         let _ = node.wait(Duration::ZERO);
         let tick_sub = ipc("world/tick subscriber", topo.world_tick(&node)?.subscriber_builder().buffer_size(topo.buffer()).create())?;
         let progress_listener = ipc("world/progress listener", topo.world_progress_event(&node)?.listener_builder().create())?;
-        let verdicts = ipc("world/verdict subscriber", topo.world_verdict(&node)?.subscriber_builder().buffer_size(topo.buffer()).create())?;
+        let verdicts =
+            ipc("world/verdict subscriber", topo.world_verdict(&node)?.subscriber_builder().buffer_size(topo.buffer()).create())?;
         let (estimates, commands, command_svcs) = agent_subscribers(&node, &topo)?;
         let links_svc = topo.links(&node)?;
         let links = ipc("links publisher", links_svc.publisher_builder().initial_max_slice_len(topo.n_edges + m).create())?;
@@ -265,7 +267,7 @@ impl Session {
         for (i, sub) in self.estimates.iter().enumerate() {
             while let Some(s) = ipc("estimate receive", sub.receive())? {
                 self.counters.received += 1;
-                self.store.estimates[i].insert(s.tick, *s);
+                self.store.estimates[i].insert(s.tick, Box::new(*s));
             }
         }
         for (i, sub) in self.commands.iter().enumerate() {
@@ -316,7 +318,7 @@ impl Session {
                 self.next_row += 1;
                 continue;
             };
-            let estimates: Vec<Option<Estimate>> = self.store.estimates.iter_mut().map(|e| e.remove(&k)).collect();
+            let estimates: Vec<Option<Estimate>> = self.store.estimates.iter_mut().map(|e| e.remove(&k).map(|b| *b)).collect();
             let commands: Vec<Option<Command>> = self.store.commands.iter_mut().map(|c| c.remove(&k)).collect();
             let (weights, roster) = self.store.published.remove(&k).unwrap_or_default();
             collector.absent = self.absent_at(children, k, &roster, &estimates, &commands)?;
@@ -485,7 +487,9 @@ impl Session {
 
     /// Runs the lockstep to its end (or to the first failure).
     pub fn run(&mut self, children: &mut Children, collector: &mut Collector, bar: Option<&ProgressBar>) -> Result<(), CoordError> {
+        let start = Instant::now();
         self.await_agents(children)?;
+        tracing::debug!(after = ?start.elapsed(), "every agent connected");
         self.publish_weights(self.lookahead)?;
         let listener = self.progress_listener.take().ok_or_else(|| RuntimeError::ipc("world/progress listener", "run called twice"))?;
         let waitset = ipc("waitset", WaitSetBuilder::new().create::<Ipc>())?;

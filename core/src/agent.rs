@@ -172,7 +172,7 @@ impl AgentCore {
     }
 
     pub fn is_mpc_instant(&self, k: u64) -> bool {
-        k % self.ticks_per_mpc == 0
+        k.is_multiple_of(self.ticks_per_mpc)
     }
 
     pub fn estimate(&self) -> &ObserverState {

@@ -134,11 +134,9 @@ impl LinkFaultPlan {
                 FaultKind::BurstDrop { loss_good, loss_bad, .. } => {
                     ev.dropped |= rng.random::<f64>() < if f.bad { loss_bad } else { loss_good };
                 }
-                FaultKind::Corrupt { p, bits } => {
-                    if rng.random::<f64>() < p {
-                        ev.corrupt_bits = bits.max(1);
-                        ev.corrupt_seed = rng.random();
-                    }
+                FaultKind::Corrupt { p, bits } if rng.random::<f64>() < p => {
+                    ev.corrupt_bits = bits.max(1);
+                    ev.corrupt_seed = rng.random();
                 }
                 FaultKind::Delay { ticks, jitter } => {
                     ev.delay = ev.delay.max(ticks + if jitter > 0 { rng.random_range(0..=jitter) } else { 0 })

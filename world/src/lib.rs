@@ -112,7 +112,8 @@ fn open_ports<S: Service>(node: &Node<S>, topo: &Topology) -> Result<Ports<S>, R
     let mut commands = Vec::with_capacity(topo.m);
     for i in 1..=topo.m {
         let svc = topo.command(node, i)?;
-        commands.push(svc.subscriber_builder().buffer_size(topo.buffer()).create().map_err(|e| RuntimeError::ipc("command subscriber", e))?);
+        commands
+            .push(svc.subscriber_builder().buffer_size(topo.buffer()).create().map_err(|e| RuntimeError::ipc("command subscriber", e))?);
     }
     let command_listener =
         topo.command_event(node)?.listener_builder().create().map_err(|e| RuntimeError::ipc("agents/command listener", e))?;
@@ -379,7 +380,8 @@ impl World {
 pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
     let scenario = load_scenario(&args.scenario)?;
     let graph = Graph::from_spec(&scenario.graph);
-    let topo = Topology::from_edges(scenario.n_agents(), graph.edges().iter().map(|e| (e.from, e.to)), lookahead_for(scenario.ticks_per_mpc()));
+    let topo =
+        Topology::from_edges(scenario.n_agents(), graph.edges().iter().map(|e| (e.from, e.to)), lookahead_for(scenario.ticks_per_mpc()));
     let cfg = run_config(&args.prefix)?;
     let node = create_node::<ipc::Service>(&cfg, "world")?;
     let ports = open_ports(&node, &topo)?;
