@@ -216,7 +216,6 @@ impl Transport {
         let neighbour_listeners = std::mem::take(&mut self.neighbour_listeners);
         let waitset = ipc!("waitset", WaitSetBuilder::new().create::<Ipc>())?;
         let _g1 = ipc!("waitset attach", waitset.attach_notification(&tick_listener))?;
-        let _g2 = ipc!("waitset attach", waitset.attach_notification(&links_listener))?;
         let _g3 = ipc!("waitset attach", waitset.attach_interval(IDLE_CHECK))?;
         let mut _neighbour_guards = Vec::with_capacity(neighbour_listeners.len());
         for l in &neighbour_listeners {
@@ -237,7 +236,7 @@ impl Transport {
                 self.pending.pop_front();
             }
             self.weights.retain(|&t, _| t >= first_tick);
-            match self.serve_pending(first_tick, &mut on_tick)? {
+            let need_weights = match self.serve_pending(first_tick, &mut on_tick)? {
                 Next::Served => {
                     served += 1;
                     continue;
@@ -248,9 +247,13 @@ impl Transport {
                     tracing::debug!(agent = self.id, served, wakes, ?t_wait, ?t_step, total = ?t_start.elapsed(), "served");
                     return Ok(served);
                 }
-                Next::NeedWeights | Next::NeedTick | Next::NeedNeighbours => {}
-            }
+                Next::NeedWeights => true,
+                Next::NeedTick | Next::NeedNeighbours => false,
+            };
             self.notify_estimates()?;
+            // The link weights come in batches far ahead of need: their event wakes the agent
+            // only while it waits for them.
+            let links_guard = if need_weights { Some(ipc!("waitset attach", waitset.attach_notification(&links_listener))?) } else { None };
             let w0 = std::time::Instant::now();
             // Only the listeners that fired are drained (each try_wait is a syscall).
             let (mut tick_fired, mut links_fired) = (false, false);
@@ -259,7 +262,7 @@ impl Transport {
                 "waitset",
                 waitset.wait_and_process_once(|id| {
                     tick_fired |= id.has_event_from(&_g1);
-                    links_fired |= id.has_event_from(&_g2);
+                    links_fired |= links_guard.as_ref().is_some_and(|g| id.has_event_from(g));
                     for (f, g) in neighbours_fired.iter_mut().zip(&_neighbour_guards) {
                         *f |= id.has_event_from(g);
                     }
@@ -279,7 +282,9 @@ impl Transport {
             if tick_fired {
                 ipc!("world/tick listener", tick_listener.try_wait(|_| {}))?;
             }
-            if links_fired {
+            drop(links_guard);
+            // Drained now and then while detached, so its socket never fills.
+            if links_fired || wakes.is_multiple_of(16) {
                 ipc!("links listener", links_listener.try_wait(|_| {}))?;
             }
             for (l, _) in neighbour_listeners.iter().zip(&neighbours_fired).filter(|(_, f)| **f) {

@@ -17,7 +17,20 @@ fn init_tracing() {
     tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
 }
 
+/// mimalloc backs its arenas with transparent huge pages where the kernel allows: every process
+/// of a run would then fault in and zero 2 MB pages it barely uses (at 100 agents the kernel's
+/// page clearing was the largest item of a profile). Small pages for this process and, inherited
+/// through fork and exec, for every child.
+#[allow(unsafe_code)]
+fn no_huge_pages() {
+    // SAFETY: prctl with PR_SET_THP_DISABLE takes plain integers and touches no memory of ours.
+    unsafe {
+        libc::prctl(libc::PR_SET_THP_DISABLE, 1, 0, 0, 0);
+    }
+}
+
 fn main() -> ExitCode {
+    no_huge_pages();
     let cli = Cli::parse();
     init_tracing();
     match cli.command {

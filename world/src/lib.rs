@@ -32,13 +32,17 @@ use swarm_core::scenario::MissingInput;
 use swarm_core::{Scenario, ScenarioError};
 use swarm_msgs::{
     create_node, lookahead_for, pack, run_config, wait_until, Command, LinkHeader, Measurement, RuntimeError, TickHeader, Topology,
-    VerdictHeader, MAX_U, PROGRESS_EVERY,
+    VerdictHeader, MAX_U,
 };
 use thiserror::Error;
 use tracing::{debug, info};
 
 /// How long the world waits for every agent to connect.
 pub const STARTUP_TIMEOUT: Duration = Duration::from_secs(30);
+/// Above this many agents per core the world wakes the agents once per burst of ticks, not every
+/// tick (measured on 2 cores: per-tick wakes are 10 % faster for ch6's 5 agents, bursts 25 %
+/// faster at 100 agents, equal at 10–20).
+const BURST_AGENTS_PER_CORE: usize = 8;
 /// Upper bound of the linger after the shutdown header (until every reader disconnected).
 const LINGER: Duration = Duration::from_secs(3);
 
@@ -149,6 +153,10 @@ struct World {
     /// The incarnation of each agent the world gave up on (missed a deadline), 0 = none.
     gave_up: Vec<u32>,
     verdicts_sent: u64,
+    /// Ticks published since the agents were last woken.
+    unnotified: std::cell::Cell<bool>,
+    /// Wake the agents once per burst of ticks rather than every tick (see `publish`).
+    burst: bool,
     /// The roster of the previous tick (an incarnation change is a sync point of that agent).
     prev_roster: Vec<u32>,
     /// Per agent: the last tick it sent a command for (its progress), this incarnation.
@@ -190,9 +198,19 @@ impl World {
         let sample = sample.write_from_fn(|i| payload[i]);
         sample.send().map_err(|e| RuntimeError::ipc("world/tick send", e))?;
         self.sent += 1;
-        ports.tick_notifier.notify().map_err(|e| RuntimeError::ipc("world/tick notify", e))?;
+        // With few agents per core, agents are woken every tick and run alongside the world. With
+        // many, the cores are busy anyway and every wake-up is pure cost: they are woken at the
+        // first tick after a sync tick (to start on the period's observer work) and then once
+        // before the world next waits (`wait`), so a burst of ticks costs one more wake-up.
+        let after_sync = k == 0 || self.scenario.is_sync_tick(k - 1);
+        if shutdown || after_sync || !self.burst {
+            ports.tick_notifier.notify().map_err(|e| RuntimeError::ipc("world/tick notify", e))?;
+            self.unnotified.set(false);
+        } else {
+            self.unnotified.set(true);
+        }
         // The rows up to the last sync tick can be final now (every command of it is in).
-        if shutdown || k.checked_rem(PROGRESS_EVERY) == Some(0) || (k > 0 && self.scenario.is_sync_tick(k - 1)) {
+        if shutdown || after_sync {
             ports.progress_notifier.notify().map_err(|e| RuntimeError::ipc("world/progress notify", e))?;
         }
         Ok(())
@@ -233,6 +251,9 @@ impl World {
     }
 
     fn wait(&self, ports: &Ports, waitset: &WaitSet<ipc::Service>, timeout: Duration) -> Result<(), WorldError> {
+        if self.unnotified.replace(false) {
+            ports.tick_notifier.notify().map_err(|e| RuntimeError::ipc("world/tick notify", e))?;
+        }
         let r = waitset
             .wait_and_process_once_with_timeout(|_| CallbackProgression::Continue, timeout)
             .map_err(|e| RuntimeError::ipc("waitset", e))?;
@@ -404,6 +425,8 @@ pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
         last_command_seq: vec![None; m],
         gave_up: vec![0; m],
         verdicts_sent: 0,
+        unnotified: std::cell::Cell::new(false),
+        burst: m > BURST_AGENTS_PER_CORE * std::thread::available_parallelism().map_or(1, |n| n.get()),
         prev_roster: Vec::new(),
         served: vec![None; m],
         in_neighbours: (1..=m).map(|i| graph.in_neighbours(i)).collect(),

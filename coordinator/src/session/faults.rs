@@ -1,0 +1,123 @@
+//! Process faults of the scenario executed at their tick, and the reports of children that hang
+//! or die.
+
+use super::*;
+
+impl Session {
+    /// Executes every process fault whose tick has come (see `process_faults` for the order).
+    pub(super) fn apply_process_faults(&mut self, children: &mut Children) -> Result<bool, CoordError> {
+        let mut any = false;
+        while let Some(ev) = self.faults.due(self.next_weights) {
+            let i = ev.agent;
+            let finished = ev.tick == 0 || self.store.last_command[i - 1].is_some_and(|c| c + 1 >= ev.tick);
+            let alive = children.agent(i).is_some();
+            match ev.fault {
+                ProcessFault::Crash | ProcessFault::Hang if alive && !finished => break,
+                ProcessFault::Crash if alive => {
+                    children.kill_agent(i);
+                    self.cleanup_dead_nodes();
+                    self.faults.incarnation[i - 1] = 0;
+                    self.faults.record(i, ev.tick, ev.fault, serde_json::json!({}));
+                }
+                ProcessFault::Hang if alive => {
+                    children.stop_agent(i);
+                    self.faults.stopped[i - 1] = Some(Instant::now());
+                    self.faults.record(i, ev.tick, ev.fault, serde_json::json!({}));
+                }
+                ProcessFault::Restart if alive && self.faults.stopped[i - 1].is_some() => break, // hang not detected yet
+                ProcessFault::Restart if !alive => {
+                    if self.store.latest_tick.is_none_or(|t| t < ev.tick) {
+                        break;
+                    }
+                    self.restart(children, i, ev.tick)?;
+                }
+                _ => {
+                    tracing::warn!(agent = i, tick = ev.tick, fault = ?ev.fault, "process fault skipped (the agent is not in a state it applies to)")
+                }
+            }
+            self.faults.done();
+            any = true;
+        }
+        if any {
+            self.publish_weights(self.next_row + self.lookahead)?;
+        }
+        Ok(any)
+    }
+
+    /// Starts agent `i` again at tick k: it serves from k+1 and is in the roster from k+1.
+    pub(super) fn restart(&mut self, children: &mut Children, i: usize, k: u64) -> Result<(), CoordError> {
+        self.cleanup_dead_nodes();
+        children.respawn_agent(i, k + 1).map_err(|e| CoordError::Failed(e.to_string()))?;
+        let start = Instant::now();
+        // The rejoined agent says hello (a health report of tick k) once it listens to world/tick.
+        while self.store.health[i - 1].range(k..).next().is_none() {
+            self.drain()?;
+            if let Some(n) = children.poll() {
+                return Err(self.child_failed(children, n));
+            }
+            if start.elapsed() > STARTUP_TIMEOUT {
+                return Err(CoordError::Failed(format!("restarted agent {i} did not connect within {} s", STARTUP_TIMEOUT.as_secs())));
+            }
+            self.node.wait(Duration::from_millis(1)).map_err(|_| CoordError::Interrupted)?;
+        }
+        self.store.health[i - 1].retain(|&t, _| t > k);
+        if let Some(log) = self.health.as_mut() {
+            log.restarted(i);
+        }
+        let n = self.faults.fates[i - 1].restarts + 2;
+        self.faults.rejoin_at[i - 1] = Some((k + 1, n));
+        self.faults.given_up[i - 1] = None;
+        self.faults.record(
+            i,
+            k,
+            ProcessFault::Restart,
+            serde_json::json!({ "first_tick": k + 1, "connect_s": start.elapsed().as_secs_f64() }),
+        );
+        Ok(())
+    }
+
+    pub(super) fn saw_shutdown(&self) -> bool {
+        self.store.latest_tick.is_some_and(|t| t > self.last)
+    }
+
+    /// Agents whose command of the pending tick is missing.
+    pub(super) fn missing_commands(&self) -> Vec<usize> {
+        let Some(p) = self.store.latest_tick else { return Vec::new() };
+        (0..self.m).filter(|&i| self.store.last_command[i].is_none_or(|c| c < p)).map(|i| i + 1).collect()
+    }
+
+    pub(super) fn hang_report(&self, children: &Children, limit: Duration) -> String {
+        let label = |role: Role| children.procs.iter().find(|p| p.role == role).map_or(role.to_string(), |p| p.label());
+        let secs = limit.as_secs_f64();
+        let Some(p) = self.store.latest_tick else {
+            return format!("{} hangs: no tick 0 within {secs:.1} s of start-up", label(Role::World));
+        };
+        let missing = self.missing_commands();
+        if missing.is_empty() {
+            return format!("{} hangs: every command of tick {p} is in but no tick {} within {secs:.1} s", label(Role::World), p + 1);
+        }
+        let names: Vec<String> = missing.iter().map(|&i| label(Role::Agent(i))).collect();
+        format!("{} hang(s): no command for tick {p} within {secs:.1} s", names.join(", "))
+    }
+
+    /// The failure report for child `i`, which just exited.
+    pub(super) fn child_failed(&self, children: &Children, i: usize) -> CoordError {
+        let p = &children.procs[i];
+        let Some(status) = p.status else { return CoordError::Failed(format!("{} ended", p.label())) };
+        if status.code() == Some(130)
+            || std::os::unix::process::ExitStatusExt::signal(&status) == Some(libc::SIGINT)
+            || self.node.wait(Duration::ZERO).is_err()
+        {
+            return CoordError::Interrupted;
+        }
+        let mut msg = format!("{} {} before the run ended", p.label(), describe(status));
+        if status.code() == Some(2) {
+            msg.push_str(" (it rejected the resolved scenario or its arguments: are the world/agent binaries stale? rebuild with `cargo build --release --workspace`)");
+        }
+        if p.role == Role::World && status.code() == Some(3) {
+            let names: Vec<String> = self.missing_commands().iter().map(|i| format!("agent {i}")).collect();
+            msg.push_str(&format!(" (tick deadline missed; no command from {})", names.join(", ")));
+        }
+        CoordError::Failed(msg)
+    }
+}
