@@ -73,7 +73,7 @@ pub fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
-/// Every shared-memory or /tmp/iceoryx2 entry of the prefix.
+/// Every shared-memory entry of the prefix (segments in /dev/shm, iceoryx2's root /dev/shm/swarm).
 pub fn leftovers(prefix: &str) -> Vec<PathBuf> {
     swarm_msgs::leftovers(prefix)
 }

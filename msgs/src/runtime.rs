@@ -9,6 +9,10 @@ use thiserror::Error;
 
 /// Where iceoryx2 keeps its shared-memory segments.
 pub const SHM_DIR: &str = "/dev/shm";
+/// iceoryx2's root directory of every run (node and service files, event sockets): on tmpfs, as
+/// the segments are. The default `/tmp/iceoryx2/` is on disk here, and its file creation and
+/// fsyncs cost a ch6 run 7 % of its wall time (median of 6 side by side).
+pub const ROOT_DIR: &str = "/dev/shm/swarm/";
 
 /// What can go wrong in the transport layer of a process.
 #[derive(Debug, Error)]
@@ -29,13 +33,15 @@ impl RuntimeError {
 
 /// The iceoryx2 config of a run: defaults with the run's own prefix, so concurrent runs and
 /// tests never share a service. Keep the prefix short (event sockets live under
-/// `/tmp/iceoryx2/<prefix>…` and Unix socket paths are limited to ~107 bytes).
+/// [`ROOT_DIR`]`<prefix>…` and Unix socket paths are limited to ~107 bytes).
 pub fn run_config(prefix: &str) -> Result<Config, RuntimeError> {
     let mut cfg = Config::default();
     cfg.global.prefix = FileName::new(prefix.as_bytes()).map_err(|e| RuntimeError::ipc(format!("prefix `{prefix}`"), e))?;
     // A node that cleans up dead siblings while they are mid-teardown falls back to the global
     // config (and warns "No config file was loaded"); the coordinator cleans up dead nodes itself.
     cfg.global.node.cleanup_dead_nodes_on_destruction = false;
+    let root = iceoryx2::prelude::Path::new(ROOT_DIR.as_bytes()).map_err(|e| RuntimeError::ipc(format!("root path `{ROOT_DIR}`"), e))?;
+    cfg.global.set_root_path(&root);
     Ok(cfg)
 }
 
@@ -57,10 +63,9 @@ pub fn wait_until<S: Service>(node: &Node<S>, what: &str, timeout: Duration, mut
     Ok(())
 }
 
-/// iceoryx2's root directory (`/tmp/iceoryx2` by default).
+/// iceoryx2's root directory of a run ([`ROOT_DIR`]).
 pub fn root_dir() -> PathBuf {
-    let cfg = Config::default();
-    PathBuf::from(String::from_utf8_lossy(cfg.global.root_path().as_bytes()).into_owned())
+    PathBuf::from(ROOT_DIR)
 }
 
 /// Every file or directory of this prefix in /dev/shm and under the iceoryx2 root.
