@@ -360,7 +360,7 @@ impl Transport {
         while let Some(s) = ipc!("world/tick receive", sub.receive())? {
             self.received += 1;
             let header = *s.user_header();
-            if let Err(r) = header.check(s.payload(), self.last_tick_seq) {
+            if let Err(r) = header.check_entry(s.payload(), self.id - 1, self.last_tick_seq) {
                 self.rejected += 1;
                 warn!(tick = header.tick, reason = r.name(), "world tick rejected");
                 continue;

@@ -84,7 +84,7 @@ impl WorldState {
     }
 
     fn measurements(&self) -> Vec<Measurement> {
-        self.plant.states.iter().zip(&self.u_prev).map(|(x, u)| Measurement { x: pack(x.as_slice()), u_prev: *u }).collect()
+        self.plant.states.iter().zip(&self.u_prev).map(|(x, u)| Measurement { x: pack(x.as_slice()), u_prev: *u, checksum: 0 }).collect()
     }
 
     fn advance(&mut self, i: usize, u: &[f64; MAX_U]) {

@@ -171,8 +171,15 @@ impl VerdictHeader {
     }
 }
 
+impl Measurement {
+    /// Checksum of entry `index` of the world tick with sequence number `seq`.
+    pub fn digest(&self, seq: u64, index: usize) -> u64 {
+        Fnv64::default().u64(seq).u64(index as u64).f64s(&self.x).f64s(&self.u_prev).finish()
+    }
+}
+
 impl TickHeader {
-    /// Checksum over the header fields (except `checksum`) and every measurement.
+    /// Checksum over the header fields (except `checksum`) and every measurement's checksum.
     pub fn digest(&self, payload: &[Measurement]) -> u64 {
         let h = Fnv64::default()
             .u32(self.version)
@@ -188,16 +195,37 @@ impl TickHeader {
             .u32(self.n_agents)
             .u32(self.nx)
             .f64s(&self.xi0);
-        payload.iter().fold(h, |h, m| h.f64s(&m.x).f64s(&m.u_prev)).finish()
+        payload.iter().fold(h, |h, m| h.u64(m.checksum)).finish()
     }
 
-    pub fn seal(&mut self, payload: &[Measurement]) {
+    /// Stamps every entry's checksum, then the header's.
+    pub fn seal(&mut self, payload: &mut [Measurement]) {
         self.version = PROTOCOL_VERSION;
+        for (i, m) in payload.iter_mut().enumerate() {
+            m.checksum = m.digest(self.seq, i);
+        }
         self.checksum = self.digest(payload);
     }
 
-    /// Receiver check of a world tick (the leader data of every pinning edge rides on it).
+    /// Receiver check of the header and of entry `index` only (an agent reads nothing else).
+    pub fn check_entry(&self, payload: &[Measurement], index: usize, last_seq: Option<u64>) -> Result<(), Reject> {
+        self.check_header(payload, last_seq)?;
+        match payload.get(index) {
+            Some(m) if m.checksum == m.digest(self.seq, index) => Ok(()),
+            Some(_) => Err(Reject::Checksum),
+            None => Err(Reject::Dimension),
+        }
+    }
+
+    /// Receiver check of a whole world tick (the leader data of every pinning edge rides on it).
     pub fn check(&self, payload: &[Measurement], last_seq: Option<u64>) -> Result<(), Reject> {
+        if payload.iter().enumerate().any(|(i, m)| m.checksum != m.digest(self.seq, i)) {
+            return Err(Reject::Checksum);
+        }
+        self.check_header(payload, last_seq)
+    }
+
+    fn check_header(&self, payload: &[Measurement], last_seq: Option<u64>) -> Result<(), Reject> {
         if self.checksum != self.digest(payload) {
             return Err(Reject::Checksum);
         }
@@ -346,6 +374,26 @@ mod tests {
         let old = Estimate { version: 1, ..e };
         let old = Estimate { checksum: old.digest(), ..old };
         assert_eq!(old.check(2, 2, None), Err(Reject::Version));
+    }
+
+    #[test]
+    fn an_agent_checks_the_header_and_its_own_entry() {
+        let mut payload = vec![Measurement::default(); 3];
+        payload[1].x[0] = 2.0;
+        let mut h = TickHeader { tick: 4, seq: 4, n_agents: 3, nx: 2, ..TickHeader::default() };
+        h.seal(&mut payload);
+        assert_eq!(h.check(&payload, None), Ok(()));
+        assert_eq!(h.check_entry(&payload, 1, None), Ok(()));
+        let mut other = payload.clone();
+        other[2].x[3] = 1e-9;
+        assert_eq!(h.check_entry(&other, 1, None), Ok(()), "entry 2 is not agent 2's business");
+        assert_eq!(h.check_entry(&other, 2, None), Err(Reject::Checksum));
+        assert_eq!(h.check(&other, None), Err(Reject::Checksum));
+        let mut forged = payload.clone();
+        forged[2].x[3] = 1e-9;
+        forged[2].checksum = forged[2].digest(h.seq, 2);
+        assert_eq!(h.check_entry(&forged, 1, None), Err(Reject::Checksum), "the header covers every entry's checksum");
+        assert_eq!(h.check_entry(&payload, 3, None), Err(Reject::Dimension));
     }
 
     #[test]

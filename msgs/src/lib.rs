@@ -101,7 +101,7 @@ mod tests {
     fn wire_sizes_and_alignment_are_stable() {
         use std::mem::{align_of, size_of};
         assert_eq!(size_of::<TickHeader>(), 184);
-        assert_eq!(size_of::<Measurement>(), 128);
+        assert_eq!(size_of::<Measurement>(), 136);
         assert_eq!(size_of::<Estimate>(), 1408);
         assert_eq!(size_of::<AssumedPlan>(), 24 + 8 * MAX_H * (MAX_X + MAX_U));
         assert_eq!(size_of::<Command>(), 112);

@@ -10,7 +10,7 @@ use crate::{MAX_U, MAX_X};
 /// Header of world tick `tick`: simulated time, leader state and the world's own bookkeeping.
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]
-#[type_name("swarm.TickHeader.v3")]
+#[type_name("swarm.TickHeader.v4")]
 pub struct TickHeader {
     /// Communication tick k (K + 1 for the shutdown header).
     pub tick: u64,
@@ -24,7 +24,7 @@ pub struct TickHeader {
     pub world_received: u64,
     /// Sequence number (one header per tick, from 0).
     pub seq: u64,
-    /// FNV-1a over the header and every measurement (`integrity`).
+    /// Checksum over the header fields and every measurement's own checksum (`integrity`).
     pub checksum: u64,
     /// Ticks so far on which the world applied `[degraded].missing_input` to some agent
     /// (summed over agents).
@@ -45,12 +45,15 @@ pub struct TickHeader {
 /// True state of one agent at t_k.
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]
-#[type_name("swarm.Measurement.v3")]
+#[type_name("swarm.Measurement.v4")]
 pub struct Measurement {
     /// x_i(t_k), first nx entries.
     pub x: [f64; MAX_X],
     /// Input held over [t_{k−1}, t_k) (zero at k = 0).
     pub u_prev: [f64; MAX_U],
+    /// Checksum of this entry (tick's seq, index, x, u_prev): an agent checks the header and its
+    /// own entry only, O(1) instead of O(N) per tick (`integrity`).
+    pub checksum: u64,
 }
 
 /// Header of a `world/verdict` sample: the world gave up on some agent (it missed the tick

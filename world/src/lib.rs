@@ -186,11 +186,11 @@ impl World {
             held_inputs: self.held_inputs,
             ..TickHeader::default()
         };
-        let payload: Vec<Measurement> = (0..self.plant.states.len())
-            .map(|i| Measurement { x: pack(self.plant.states[i].as_slice()), u_prev: self.u_prev[i] })
+        let mut payload: Vec<Measurement> = (0..self.plant.states.len())
+            .map(|i| Measurement { x: pack(self.plant.states[i].as_slice()), u_prev: self.u_prev[i], checksum: 0 })
             .collect();
         let mut header = header;
-        header.seal(&payload);
+        header.seal(&mut payload);
         // A restarted agent subscribes late: connect it before sending.
         let _ = iceoryx2::port::update_connections::UpdateConnections::update_connections(&ports.tick);
         let mut sample = ports.tick.loan_slice_uninit(self.plant.states.len()).map_err(|e| RuntimeError::ipc("world/tick loan", e))?;
