@@ -104,20 +104,7 @@ impl Topology {
 
     /// `world/tick` pub/sub.
     pub fn world_tick<S: Service>(&self, node: &Node<S>) -> Result<PubSub<S, [Measurement], TickHeader>, RuntimeError> {
-        let name = service_name("world/tick")?;
-        retry("world/tick", || {
-            node.service_builder(&name)
-                .publish_subscribe::<[Measurement]>()
-                .user_header::<TickHeader>()
-                .max_publishers(1)
-                .max_subscribers(self.m + 1)
-                .max_nodes(self.max_nodes())
-                .subscriber_max_buffer_size(self.buffer())
-                .subscriber_max_borrowed_samples(BORROWED)
-                .history_size(0)
-                .enable_safe_overflow(true)
-                .open_or_create()
-        })
+        self.sliced::<S, Measurement, TickHeader>(node, "world/tick", self.m + 1)
     }
 
     /// `world/tick` event (wakes the agents).
@@ -143,20 +130,7 @@ impl Topology {
 
     /// `world/verdict` pub/sub: which agents the world gave up on.
     pub fn world_verdict<S: Service>(&self, node: &Node<S>) -> Result<PubSub<S, [u32], VerdictHeader>, RuntimeError> {
-        let name = service_name("world/verdict")?;
-        retry("world/verdict", || {
-            node.service_builder(&name)
-                .publish_subscribe::<[u32]>()
-                .user_header::<VerdictHeader>()
-                .max_publishers(1)
-                .max_subscribers(self.m + 1)
-                .max_nodes(self.max_nodes())
-                .subscriber_max_buffer_size(self.buffer())
-                .subscriber_max_borrowed_samples(BORROWED)
-                .history_size(0)
-                .enable_safe_overflow(true)
-                .open_or_create()
-        })
+        self.sliced::<S, u32, VerdictHeader>(node, "world/verdict", self.m + 1)
     }
 
     /// `agent/{i}/plan` pub/sub.
@@ -176,20 +150,7 @@ impl Topology {
 
     /// `links/weights` pub/sub.
     pub fn links<S: Service>(&self, node: &Node<S>) -> Result<PubSub<S, [f64], LinkHeader>, RuntimeError> {
-        let name = service_name("links/weights")?;
-        retry("links/weights", || {
-            node.service_builder(&name)
-                .publish_subscribe::<[f64]>()
-                .user_header::<LinkHeader>()
-                .max_publishers(1)
-                .max_subscribers(self.m + 1)
-                .max_nodes(self.max_nodes())
-                .subscriber_max_buffer_size(self.buffer())
-                .subscriber_max_borrowed_samples(BORROWED)
-                .history_size(0)
-                .enable_safe_overflow(true)
-                .open_or_create()
-        })
+        self.sliced::<S, f64, LinkHeader>(node, "links/weights", self.m + 1)
     }
 
     /// `links/weights` event.
@@ -199,13 +160,23 @@ impl Topology {
 
     /// `agent/{i}/health` pub/sub (the receiving transport's per-edge counters).
     pub fn health<S: Service>(&self, node: &Node<S>, agent: usize) -> Result<PubSub<S, [EdgeHealth], HealthHeader>, RuntimeError> {
-        let name = service_name(&format!("agent/{agent}/health"))?;
-        retry("agent/health", || {
-            node.service_builder(&name)
-                .publish_subscribe::<[EdgeHealth]>()
-                .user_header::<HealthHeader>()
+        self.sliced::<S, EdgeHealth, HealthHeader>(node, &format!("agent/{agent}/health"), 1)
+    }
+
+    /// A slice service with a user header, one publisher, the run's QoS.
+    fn sliced<S: Service, T: Debug + ZeroCopySend + 'static, H: Debug + ZeroCopySend + 'static>(
+        &self,
+        node: &Node<S>,
+        name: &str,
+        subscribers: usize,
+    ) -> Result<PubSub<S, [T], H>, RuntimeError> {
+        let service = service_name(name)?;
+        retry(name, || {
+            node.service_builder(&service)
+                .publish_subscribe::<[T]>()
+                .user_header::<H>()
                 .max_publishers(1)
-                .max_subscribers(1)
+                .max_subscribers(subscribers)
                 .max_nodes(self.max_nodes())
                 .subscriber_max_buffer_size(self.buffer())
                 .subscriber_max_borrowed_samples(BORROWED)
