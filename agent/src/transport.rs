@@ -403,11 +403,7 @@ impl Transport {
                 continue;
             }
             self.last_verdict_seq = Some(h.seq);
-            for (g, v) in self.given_up.iter_mut().zip(s.payload()) {
-                if *v != 0 {
-                    *g = *v;
-                }
-            }
+            VerdictHeader::merge_into(s.payload(), &mut self.given_up);
         }
         Ok(())
     }

@@ -27,7 +27,7 @@ pub use agent_to_world::Command;
 pub use coordinator_to_agent::LinkHeader;
 pub use integrity::{Reject, PROTOCOL_VERSION};
 pub use runtime::{cleanup_prefix, create_node, leftovers, run_config, wait_until, RuntimeError};
-pub use topology::{lookahead_for, Topology, LOOKAHEAD, PROGRESS_EVERY};
+pub use topology::{lookahead_for, Topology, LOOKAHEAD};
 pub use world_to_agent::{Measurement, TickHeader, VerdictHeader};
 
 use thiserror::Error;

@@ -40,9 +40,6 @@ pub type Event<S> = event::PortFactory<S>;
 
 /// Default lookahead L of the link-weight schedule, ticks.
 pub const LOOKAHEAD: usize = 16;
-/// The world wakes the coordinator at least every this many ticks (must be well below the
-/// lookahead): the coordinator's work is batched and stays off the critical path.
-pub const PROGRESS_EVERY: u64 = 4;
 
 /// The lookahead of a run whose MPC instants are `ticks_per_mpc` ticks apart: the world may be
 /// one MPC period ahead of the slowest agent, and must never wait for link weights then.
@@ -112,7 +109,7 @@ impl Topology {
         self.event(node, "world/tick", 1, self.m)
     }
 
-    /// `world/progress` event (wakes the coordinator every [`PROGRESS_EVERY`] ticks).
+    /// `world/progress` event (wakes the coordinator after every sync tick, before the world waits for a roster, at shutdown).
     pub fn world_progress_event<S: Service>(&self, node: &Node<S>) -> Result<Event<S>, RuntimeError> {
         self.event(node, "world/progress", 1, 1)
     }

@@ -73,3 +73,15 @@ pub struct VerdictHeader {
     pub version: u32,
     pub n_agents: u32,
 }
+
+impl VerdictHeader {
+    /// Adds a verdict's given-up incarnations to `given_up` (one entry per agent; 0 = none, and
+    /// a verdict never takes one back).
+    pub fn merge_into(payload: &[u32], given_up: &mut [u32]) {
+        for (g, v) in given_up.iter_mut().zip(payload) {
+            if *v != 0 {
+                *g = *v;
+            }
+        }
+    }
+}

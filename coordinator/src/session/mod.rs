@@ -288,11 +288,7 @@ impl Session {
             let h = *s.user_header();
             if h.check(s.payload(), self.last_verdict_seq).is_ok() {
                 self.last_verdict_seq = Some(h.seq);
-                for (g, v) in self.verdict.iter_mut().zip(s.payload()) {
-                    if *v != 0 {
-                        *g = *v;
-                    }
-                }
+                VerdictHeader::merge_into(s.payload(), &mut self.verdict);
             }
         }
         for (i, sub) in self.health_subs.iter().enumerate() {
