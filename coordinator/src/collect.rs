@@ -28,6 +28,31 @@ pub fn put(w: &mut impl Write, v: Option<f64>) -> std::io::Result<()> {
     }
 }
 
+/// Writes `,n`.
+pub fn put_int(w: &mut impl Write, n: impl itoa::Integer) -> std::io::Result<()> {
+    w.write_all(b",")?;
+    w.write_all(itoa::Buffer::new().format(n).as_bytes())
+}
+
+/// The `{:.6}` text of a tick's time, formatted once for all the rows of the tick.
+#[derive(Debug, Default)]
+pub struct TimeText {
+    t: Option<f64>,
+    text: String,
+}
+
+impl TimeText {
+    pub fn get(&mut self, t: f64) -> &[u8] {
+        if self.t != Some(t) {
+            use std::fmt::Write as _;
+            self.text.clear();
+            let _ = write!(self.text, "{t:.6}");
+            self.t = Some(t);
+        }
+        self.text.as_bytes()
+    }
+}
+
 /// The four tracking errors of one agent at one tick.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Errors {
@@ -96,13 +121,14 @@ pub struct Collector {
     pub absent: Vec<bool>,
     /// Rows skipped because the agent was absent.
     pub absent_rows: u64,
+    time: TimeText,
 }
 
 /// One tick's inputs to the metrics.
 pub struct TickRow<'a> {
     pub header: &'a TickHeader,
     pub measurements: &'a [Measurement],
-    pub estimates: &'a [Option<Estimate>],
+    pub estimates: &'a [Option<&'a Estimate>],
     pub commands: &'a [Option<Command>],
 }
 
@@ -149,6 +175,7 @@ impl Collector {
             tick_wall_us: Vec::new(),
             absent: vec![false; scenario.n_agents()],
             absent_rows: 0,
+            time: TimeText::default(),
         })
     }
 
@@ -189,7 +216,8 @@ impl Collector {
             delta_err: dist(&DVector::from_column_slice(est.delta()), &a.displacement),
         };
         let viol = u_violation(u, &a.u_min, &a.u_max);
-        write!(self.ts, "{:.6},{}", h.t, i + 1)?;
+        self.ts.write_all(self.time.get(h.t))?;
+        put_int(&mut self.ts, i + 1)?;
         for v in [err.form_err, err.xi_err, err.s_err, err.delta_err, viol] {
             put(&mut self.ts, Some(v))?;
         }

@@ -4,6 +4,7 @@
 //! Agents report cumulative counters per process life; a restarted agent starts from zero, so
 //! totals are summed from per-tick increments (a counter that went down restarted).
 
+use std::collections::HashMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -12,6 +13,8 @@ use serde_json::{json, Value};
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
 use swarm_msgs::EdgeHealth;
+
+use crate::collect::{put, put_int, TimeText};
 
 /// Totals of one edge over the run.
 #[derive(Debug, Clone, Default)]
@@ -74,19 +77,31 @@ pub struct HealthLog {
     last_isolated: Vec<u64>,
     /// Ticks each agent had no row because it was absent (crashed, hung, not yet rejoined).
     pub absent_ticks: Vec<u64>,
+    /// Position of edge (from, to) in `edges` (and in a weight vector).
+    index: HashMap<(usize, usize), usize>,
+    time: TimeText,
 }
 
 impl HealthLog {
     pub fn create(scenario: &Scenario, out_dir: &Path) -> std::io::Result<Self> {
-        let edges = Graph::from_spec(&scenario.graph)
+        let edges: Vec<EdgeTotals> = Graph::from_spec(&scenario.graph)
             .edges()
             .iter()
             .map(|e| EdgeTotals { from: e.from, to: e.to, ..EdgeTotals::default() })
             .collect();
+        let index = edges.iter().enumerate().map(|(n, e)| ((e.from, e.to), n)).collect();
         let mut csv = BufWriter::new(File::create(out_dir.join("links.csv"))?);
         writeln!(csv, "t,from,to,weight,delivered,dropped,corrupted,rejected,stale,left_out,health")?;
         let m = scenario.n_agents();
-        Ok(HealthLog { edges, csv, isolated_ticks: vec![0; m], last_isolated: vec![0; m], absent_ticks: vec![0; m] })
+        Ok(HealthLog {
+            edges,
+            csv,
+            isolated_ticks: vec![0; m],
+            last_isolated: vec![0; m],
+            absent_ticks: vec![0; m],
+            index,
+            time: TimeText::default(),
+        })
     }
 
     /// One agent's report after tick k: `weights` are that tick's edge weights.
@@ -95,31 +110,28 @@ impl HealthLog {
         self.isolated_ticks[i] += delta(isolated_ticks, self.last_isolated[i]);
         self.last_isolated[i] = isolated_ticks;
         for h in report {
-            let Some(pos) = self.edges.iter().position(|e| e.from == h.from as usize && e.to == h.to as usize) else { continue };
+            let Some(&pos) = self.index.get(&(h.from as usize, h.to as usize)) else { continue };
             let e = &mut self.edges[pos];
             let d = increment(h, &e.last);
             e.last = *h;
             add(&mut e.sum, &d);
-            let health = if d.left_out > 0 {
-                0.0
+            let health: &[u8] = if d.left_out > 0 {
+                b",0\n"
             } else if d.stale_used > 0 {
-                0.5
+                b",0.5\n"
             } else {
-                1.0
+                b",1\n"
             };
             let w = weights.get(pos).copied().unwrap_or(f64::NAN);
-            write!(self.csv, "{t:.6},{},{}", e.from, e.to)?;
-            crate::collect::put(&mut self.csv, Some(w))?;
-            writeln!(
-                self.csv,
-                ",{},{},{},{},{},{},{health}",
-                d.delivered,
-                d.dropped,
-                d.corrupt_injected,
-                d.corrupt_rejected + d.duplicate + d.stale_seq + d.non_finite + d.malformed,
-                d.stale_used,
-                d.left_out
-            )?;
+            self.csv.write_all(self.time.get(t))?;
+            put_int(&mut self.csv, e.from)?;
+            put_int(&mut self.csv, e.to)?;
+            put(&mut self.csv, Some(w))?;
+            let rejected = d.corrupt_rejected + d.duplicate + d.stale_seq + d.non_finite + d.malformed;
+            for n in [d.delivered, d.dropped, d.corrupt_injected, rejected, d.stale_used, d.left_out] {
+                put_int(&mut self.csv, n)?;
+            }
+            self.csv.write_all(health)?;
         }
         Ok(())
     }

@@ -137,7 +137,7 @@ pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector) -> Result<In
             next.push(out.estimate);
             commands.push(Some(out.command));
         }
-        let estimates: Vec<Option<Estimate>> = swarm.current.iter().copied().map(Some).collect();
+        let estimates: Vec<Option<&Estimate>> = swarm.current.iter().map(Some).collect();
         collector
             .add(&TickRow { header: &header, measurements: &measurements, estimates: &estimates, commands: &commands })
             .map_err(|e| CoordError::Io { path: "timeseries.csv".into(), source: e })?;

@@ -37,9 +37,16 @@ impl RuntimeError {
 pub fn run_config(prefix: &str) -> Result<Config, RuntimeError> {
     let mut cfg = Config::default();
     cfg.global.prefix = FileName::new(prefix.as_bytes()).map_err(|e| RuntimeError::ipc(format!("prefix `{prefix}`"), e))?;
-    // A node that cleans up dead siblings while they are mid-teardown falls back to the global
-    // config (and warns "No config file was loaded"); the coordinator cleans up dead nodes itself.
+    // The coordinator cleans up dead nodes itself (after a kill, before a restart), so no node
+    // needs to look for dead siblings:
+    // - on destruction: a node that cleans up siblings mid-teardown falls back to the global
+    //   config (and warns "No config file was loaded");
+    // - on creation and on every service open: the check reads and parses the details of every
+    //   node of the service, O(N) per open and O(N²) per run. It was 1.5 s of start-up at
+    //   N = 100 and about 40 % of an agent's port opening at N = 5.
     cfg.global.node.cleanup_dead_nodes_on_destruction = false;
+    cfg.global.node.cleanup_dead_nodes_on_creation = false;
+    cfg.global.service.cleanup_dead_nodes_on_open = false;
     let root = iceoryx2::prelude::Path::new(ROOT_DIR.as_bytes()).map_err(|e| RuntimeError::ipc(format!("root path `{ROOT_DIR}`"), e))?;
     cfg.global.set_root_path(&root);
     Ok(cfg)

@@ -22,7 +22,8 @@ impl Session {
                 self.next_row += 1;
                 continue;
             };
-            let estimates: Vec<Option<Estimate>> = self.store.estimates.iter_mut().map(|e| e.remove(&k).map(|b| *b)).collect();
+            let estimates: Vec<Option<Box<Estimate>>> = self.store.estimates.iter_mut().map(|e| e.remove(&k)).collect();
+            let estimates: Vec<Option<&Estimate>> = estimates.iter().map(|e| e.as_deref()).collect();
             let commands: Vec<Option<Command>> = self.store.commands.iter_mut().map(|c| c.remove(&k)).collect();
             let (weights, roster) = self.store.published.remove(&k).unwrap_or_default();
             collector.absent = self.absent_at(children, k, &roster, &estimates, &commands)?;
@@ -30,8 +31,8 @@ impl Session {
             let row = TickRow { header: &header, measurements: &measurements, estimates: &estimates, commands: &commands };
             collector.add(&row).map_err(|e| CoordError::Io { path: "timeseries.csv".into(), source: e })?;
             self.health_rows(k, header.t, &weights)?;
-            self.store.estimates.iter_mut().for_each(|e| e.retain(|&t, _| t > k));
-            self.store.commands.iter_mut().for_each(|c| c.retain(|&t, _| t > k));
+            self.store.estimates.iter_mut().for_each(|e| drop_through(e, k));
+            self.store.commands.iter_mut().for_each(|c| drop_through(c, k));
             self.next_row += 1;
             if let Some(bar) = bar {
                 bar.set_position(self.next_row);
@@ -43,14 +44,17 @@ impl Session {
     }
 
     /// Whether every agent of tick k's roster sent its estimate valid at t_k (none on its first
-    /// tick) and its command of tick k, or was given up. Waiting for both keeps the estimate
+    /// tick), its command and its link health of tick k, or was given up. Waiting for both keeps the estimate
     /// queues as short as the command queues (an agent can run ahead while a drain is under way).
     pub(super) fn row_complete(&self, k: u64) -> bool {
         let Some((_, roster)) = self.store.published.get(&k) else { return true };
         (0..self.m).all(|i| {
             let r = roster[i];
             let first = self.row_roster.get(i).is_none_or(|&p| p != r);
-            let sent = self.store.commands[i].contains_key(&k) && (first || self.store.estimates[i].contains_key(&k));
+            // Health comes after the command: without it the tick's links.csv rows would be
+            // lost (a later report means it was rejected).
+            let health = self.store.health[i].range(k..).next().is_some();
+            let sent = self.store.commands[i].contains_key(&k) && (first || self.store.estimates[i].contains_key(&k)) && health;
             r == 0 || sent || self.verdict[i] == r || self.faults.given_up[i] == Some(r)
         })
     }
@@ -62,7 +66,7 @@ impl Session {
         children: &mut Children,
         k: u64,
         roster: &[u32],
-        estimates: &[Option<Estimate>],
+        estimates: &[Option<&Estimate>],
         commands: &[Option<Command>],
     ) -> Result<Vec<bool>, CoordError> {
         let mut absent = vec![false; self.m];
@@ -113,8 +117,15 @@ impl Session {
             if let Some((iso, edges)) = reports.remove(&k) {
                 log.add(t, i + 1, iso, &edges, weights).map_err(|e| CoordError::Io { path: "links.csv".into(), source: e })?;
             }
-            reports.retain(|&t, _| t > k);
+            drop_through(reports, k);
         }
         Ok(())
+    }
+}
+
+/// Removes the entries of ticks ≤ k (the map's oldest).
+fn drop_through<V>(map: &mut BTreeMap<u64, V>, k: u64) {
+    while map.first_key_value().is_some_and(|(&t, _)| t <= k) {
+        map.pop_first();
     }
 }
