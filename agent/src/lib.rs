@@ -190,7 +190,7 @@ pub(crate) fn plan_message(id: usize, nx: usize, nu: usize, p: &swarm_core::agen
 /// Reads and validates a resolved scenario file.
 pub fn load_scenario(path: &PathBuf) -> Result<Scenario, AgentProcessError> {
     let text = std::fs::read_to_string(path).map_err(|source| AgentProcessError::Read { path: path.clone(), source })?;
-    Ok(Scenario::from_toml_str(&text, &[])?)
+    Ok(Scenario::from_file_text(path, &text)?)
 }
 
 /// Runs agent `args.id` until the world's shutdown header.

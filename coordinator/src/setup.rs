@@ -71,7 +71,8 @@ pub fn check_wire_capacity(scenario: &Scenario) -> Result<(), CoordError> {
     Ok(())
 }
 
-/// Validates, then creates the output directory and writes `scenario.resolved.toml`.
+/// Validates, then creates the output directory and writes `scenario.resolved.toml` (and its
+/// JSON twin for the child processes).
 pub fn prepare(cli: &RunArgs) -> Result<Prepared, CoordError> {
     let (scenario, prefix, launcher) = validate(cli)?;
     let out_dir = match &cli.out {
@@ -79,8 +80,12 @@ pub fn prepare(cli: &RunArgs) -> Result<Prepared, CoordError> {
         None => Path::new("runs").join(format!("{}-{}", scenario.name, utc_stamp(SystemTime::now()))),
     };
     std::fs::create_dir_all(&out_dir).map_err(|e| CoordError::io(&out_dir, e))?;
-    let scenario_path = out_dir.join("scenario.resolved.toml");
-    std::fs::write(&scenario_path, scenario.to_toml()).map_err(|e| CoordError::io(&scenario_path, e))?;
+    let toml_path = out_dir.join("scenario.resolved.toml");
+    std::fs::write(&toml_path, scenario.to_toml()).map_err(|e| CoordError::io(&toml_path, e))?;
+    // The children read the same scenario as JSON (parsed ~10x faster than TOML; see
+    // `Scenario::from_json_str`).
+    let scenario_path = out_dir.join("scenario.resolved.json");
+    std::fs::write(&scenario_path, scenario.to_json()).map_err(|e| CoordError::io(&scenario_path, e))?;
     let scenario_path = scenario_path.canonicalize().map_err(|e| CoordError::io(&scenario_path, e))?;
     Ok(Prepared { scenario, out_dir, scenario_path, prefix, launcher })
 }

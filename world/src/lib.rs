@@ -90,7 +90,7 @@ pub struct WorldReport {
 /// Reads and validates a resolved scenario file.
 pub fn load_scenario(path: &PathBuf) -> Result<Scenario, WorldError> {
     let text = std::fs::read_to_string(path).map_err(|source| WorldError::Read { path: path.clone(), source })?;
-    Ok(Scenario::from_toml_str(&text, &[])?)
+    Ok(Scenario::from_file_text(path, &text)?)
 }
 
 /// The world's ports.
