@@ -14,6 +14,9 @@ pub const SHM_DIR: &str = "/dev/shm";
 /// fsyncs cost a ch6 run 7 % of its wall time (median of 6 side by side).
 pub const ROOT_DIR: &str = "/dev/shm/swarm/";
 
+/// Expired publisher connections a subscriber keeps (see `run_config`).
+pub const EXPIRED_CONNECTIONS: usize = 8;
+
 /// What can go wrong in the transport layer of a process.
 #[derive(Debug, Error)]
 pub enum RuntimeError {
@@ -47,6 +50,11 @@ pub fn run_config(prefix: &str) -> Result<Config, RuntimeError> {
     cfg.global.node.cleanup_dead_nodes_on_destruction = false;
     cfg.global.node.cleanup_dead_nodes_on_creation = false;
     cfg.global.service.cleanup_dead_nodes_on_open = false;
+    // Slots for the connections of publishers that went away with samples unread. Every service
+    // of a run has one publisher, replaced only when its agent restarts; the default of 128
+    // made each subscriber's creation zero ~100 kB of fresh pages (16 % of an agent's start-up
+    // CPU at N = 100).
+    cfg.defaults.publish_subscribe.subscriber_expired_connection_buffer = EXPIRED_CONNECTIONS;
     let root = iceoryx2::prelude::Path::new(ROOT_DIR.as_bytes()).map_err(|e| RuntimeError::ipc(format!("root path `{ROOT_DIR}`"), e))?;
     cfg.global.set_root_path(&root);
     Ok(cfg)

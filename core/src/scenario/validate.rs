@@ -245,11 +245,13 @@ impl Scenario {
         }
         for (i, row) in g.adjacency.iter().enumerate() {
             finite_vec(&format!("graph.adjacency[{i}]"), row, m)?;
-            for (j, w) in row.iter().enumerate() {
+            // The field name is formatted only on failure: N² entries (10⁴ at N = 100, in every
+            // process) made this loop most of a generated scenario's validation.
+            for (j, w) in row.iter().enumerate().filter(|(_, w)| !(w.is_finite() && **w >= 0.0)) {
                 non_negative(&format!("graph.adjacency[{i}][{j}]"), *w)?;
-                if i == j && *w != 0.0 {
-                    return Err(ScenarioError::invalid(format!("graph.adjacency[{i}][{i}]"), *w, "self-loops are not allowed"));
-                }
+            }
+            if let Some(&w) = row.get(i).filter(|w| **w != 0.0) {
+                return Err(ScenarioError::invalid(format!("graph.adjacency[{i}][{i}]"), w, "self-loops are not allowed"));
             }
         }
         finite_vec("graph.pinning", &g.pinning, m)?;
