@@ -16,7 +16,7 @@ use swarm_core::Scenario;
 use swarm_msgs::{EdgeHealth, Measurement, FLAG_ISOLATED, MAX_X};
 
 use crate::links::{Accepted, Frame, InLinks};
-use crate::{command_message, estimate_message, plan_message, InEdges, TickInput, TickOutput};
+use crate::{command_message, estimate_unsealed, plan_message, InEdges, TickInput, TickOutput};
 
 /// The agent's receive-side state across ticks.
 pub struct GuardedStep {
@@ -74,7 +74,7 @@ impl GuardedStep {
             self.links.note_use(*j, false, true);
         }
         self.isolated_ticks += u64::from(report.isolated);
-        let mut estimate = estimate_message(core, k + 1, (k + 1) as f64 * self.comm_dt);
+        let mut estimate = estimate_unsealed(core, k + 1, (k + 1) as f64 * self.comm_dt);
         if report.isolated {
             estimate.flags |= FLAG_ISOLATED;
         }

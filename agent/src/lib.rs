@@ -121,8 +121,13 @@ pub fn step(core: &mut AgentCore, edges: &InEdges, comm_dt: f64, input: &TickInp
     TickOutput { plan, estimate, command: command_message(core, k, &out, solve_ns) }
 }
 
-/// The current observer state as a wire estimate valid at t_tick.
+/// The current observer state as a sealed wire estimate valid at t_tick.
 pub fn estimate_message(core: &AgentCore, tick: u64, t: f64) -> Estimate {
+    estimate_unsealed(core, tick, t).sealed()
+}
+
+/// [`estimate_message`] before its checksum (for a caller that sets flags first).
+pub(crate) fn estimate_unsealed(core: &AgentCore, tick: u64, t: f64) -> Estimate {
     let st = core.estimate();
     let nx = st.xi.len().min(MAX_X);
     let mut s = [0.0; MAX_X * MAX_X];
@@ -144,7 +149,6 @@ pub fn estimate_message(core: &AgentCore, tick: u64, t: f64) -> Estimate {
         delta: pack(st.delta.as_slice()),
         ..Estimate::default()
     }
-    .sealed()
 }
 
 pub(crate) fn command_message(core: &AgentCore, k: u64, out: &ControlOutput, solve_ns: u64) -> Command {

@@ -76,15 +76,21 @@ pub struct Transport {
     last_verdict_seq: Option<u64>,
     /// Per agent: the incarnation the world gave up on (0 = none).
     given_up: Vec<u32>,
-    /// The roster of the last tick served (None before the first).
+    /// The in-neighbours' roster entries of the last tick served (None before the first).
     prev_roster: Option<Vec<u32>>,
     scenario: Scenario,
     plan: Publisher<Ipc, AssumedPlan, ()>,
     command: Publisher<Ipc, Command, ()>,
     command_notifier: Notifier<Ipc>,
     health: Publisher<Ipc, [EdgeHealth], HealthHeader>,
-    /// Weights and roster by tick.
+    /// By tick: the weights of the in-edges (`in_edge_index` order) and the roster entries of
+    /// the in-neighbours (`in_ids` order). Only these are kept: the whole vector is O(N) per
+    /// tick, and copying it was 4 % of an agent's CPU at N = 100.
     weights: BTreeMap<u64, (Vec<f64>, Vec<u32>)>,
+    /// Edge indices (in `Graph::edges()`) of this agent's in-edges, the pinning edge included.
+    in_edge_index: Vec<usize>,
+    /// A whole weight vector for `TickInput` (zero but at the in-edges of the tick served).
+    weights_scratch: Vec<f64>,
     /// World ticks: header, own state, and the whole slice when the agent is pinned (the
     /// pinning edge's fault injection re-checks the tick's checksum).
     pending: VecDeque<(TickHeader, Vec<f64>, Vec<Measurement>)>,
@@ -147,6 +153,8 @@ impl Transport {
         ipc!("estimate connections", estimate.update_connections())?;
         let nx = scenario.agents[id - 1].x0.len();
         let neighbour_buf = vec![VecDeque::new(); neighbours.len()];
+        let in_edges = crate::InEdges::new(graph, id);
+        let in_edge_index = in_edges.neighbours.iter().map(|&(_, e)| e).chain(in_edges.pin).collect();
         Ok(Transport {
             id,
             nx,
@@ -170,6 +178,8 @@ impl Transport {
             command_notifier,
             health,
             weights: BTreeMap::new(),
+            in_edge_index,
+            weights_scratch: vec![0.0; graph.edges().len()],
             pending: VecDeque::new(),
             pinned: graph.pinning[id - 1] > 0.0,
             last_tick_seq: None,
@@ -309,9 +319,12 @@ impl Transport {
         let Some(neighbours) = self.neighbour_estimates(k, &expected)? else { return Ok(Next::NeedNeighbours) };
         let Some((weights, roster)) = self.weights.remove(&k) else { return Ok(Next::NeedWeights) };
         let Some((header, x, payload)) = self.pending.pop_front() else { return Ok(Next::NeedTick) };
+        for (&e, &w) in self.in_edge_index.iter().zip(&weights) {
+            self.weights_scratch[e] = w;
+        }
         let s0 = std::time::Instant::now();
         let (output, health, isolated_ticks) =
-            on_tick(&TickInput { header: &header, x: &x, weights: &weights, neighbours: &neighbours }, &payload);
+            on_tick(&TickInput { header: &header, x: &x, weights: &self.weights_scratch, neighbours: &neighbours }, &payload);
         self.t_step += s0.elapsed();
         let notify_world = self.scenario.is_sync_tick(k) || k == first_tick;
         self.publish_outputs(output, notify_world)?;
@@ -321,15 +334,17 @@ impl Transport {
         Ok(Next::Served)
     }
 
-    /// Per in-neighbour: whether its estimate valid at the tick of `roster` must be waited for
-    /// (Some(true)), used if present without waiting (Some(false): a rejoining agent's first
-    /// tick, whose subscriptions may have missed it), or ignored (None: absent or given up).
+    /// Per in-neighbour: whether its estimate valid at the tick of `roster` (the in-neighbours'
+    /// entries) must be waited for (Some(true)), used if present without waiting (Some(false): a
+    /// rejoining agent's first tick, whose subscriptions may have missed it), or ignored (None:
+    /// absent or given up).
     fn expected(&self, roster: &[u32], rejoin_tick: bool) -> Vec<Option<bool>> {
         self.in_ids
             .iter()
-            .map(|&j| {
-                let r = roster.get(j - 1).copied().unwrap_or(0);
-                let continuing = self.prev_roster.as_ref().is_none_or(|p| p.get(j - 1) == Some(&r));
+            .enumerate()
+            .map(|(n, &j)| {
+                let r = roster.get(n).copied().unwrap_or(0);
+                let continuing = self.prev_roster.as_ref().is_none_or(|p| p.get(n) == Some(&r));
                 if r == 0 || !continuing || self.given_up[j - 1] == r {
                     None
                 } else {
@@ -386,9 +401,16 @@ impl Transport {
                 warn!(tick = h.tick, reason = r.name(), "link weights rejected");
                 continue;
             }
+            let all = h.weights(s.payload());
+            if all.len() != self.weights_scratch.len() || h.n_agents as usize != self.given_up.len() {
+                self.rejected += 1;
+                warn!(tick = h.tick, edges = all.len(), agents = h.n_agents, "link weights of another graph rejected");
+                continue;
+            }
             self.last_links_seq = Some(h.seq);
-            let roster = (1..=h.n_agents as usize).map(|i| h.incarnation(s.payload(), i)).collect();
-            self.weights.insert(h.tick, (h.weights(s.payload()).to_vec(), roster));
+            let weights = self.in_edge_index.iter().map(|&e| all[e]).collect();
+            let roster = self.in_ids.iter().map(|&j| h.incarnation(s.payload(), j)).collect();
+            self.weights.insert(h.tick, (weights, roster));
         }
         Ok(())
     }
