@@ -303,7 +303,8 @@ pub struct SolverSpec {
     /// Iteration limit. Default 50.
     #[serde(default = "d_iter")]
     pub max_iter: u32,
-    /// Time limit per solve, s. Default 0.05 (a quarter of δ = 0.2 s).
+    /// Wall-clock time limit per solve, s. Default 0.15 (below δ = 0.2 s; `max_iter` bounds a
+    /// solve long before, so only a preempted process reaches it).
     #[serde(default = "d_tlim")]
     pub time_limit: f64,
     /// clarabel's iterative refinement of the KKT solves. Default true.
@@ -322,7 +323,7 @@ fn d_iter() -> u32 {
     50
 }
 fn d_tlim() -> f64 {
-    0.05
+    0.15
 }
 
 impl Default for SolverSpec {
