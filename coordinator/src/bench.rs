@@ -41,7 +41,7 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 3)]
     pub repeat: usize,
     /// Output directory of bench.json, bench.csv, bench.svg.
-    #[arg(long, value_name = "DIR", default_value = "docs/scaling")]
+    #[arg(long, value_name = "DIR", default_value = "docs/scaling/swarm")]
     pub out: PathBuf,
     /// Scenario overrides, as for a run (repeatable).
     #[arg(long = "set", value_name = "PATH=VALUE")]
