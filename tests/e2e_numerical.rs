@@ -27,7 +27,7 @@ fn numerical_example_converges_and_cleans_up() {
     ]);
     let output = run(cmd, Duration::from_secs(120));
     assert!(output.status.success(), "coordinator failed: {:?}\n{}", output.status, text(&output.stderr));
-    for f in ["timeseries.csv", "mpc.csv", "summary.json", "scenario.resolved.toml", "pids.json"] {
+    for f in ["timeseries.csv", "mpc.csv", "summary.json", "scenario.resolved.toml", "scenario.resolved.json", "pids.json"] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let summary: serde_json::Value =

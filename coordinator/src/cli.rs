@@ -8,8 +8,8 @@ use clap::{Args, Parser, Subcommand};
 /// world process, talking over iceoryx2 shared memory in lockstep.
 ///
 /// The scenario file is validated (with every --set applied) before anything is started. Outputs
-/// go to --out (default runs/<scenario>-<UTC timestamp>/): scenario.resolved.toml,
-/// timeseries.csv, mpc.csv, summary.json, pids.json.
+/// go to --out (default runs/<scenario>-<UTC timestamp>/): scenario.resolved.toml (and .json,
+/// what the children read), timeseries.csv, mpc.csv, links.csv, summary.json, pids.json.
 ///
 /// Exit codes: 0 run completed cleanly, 3 run completed degraded (a process fault of the
 /// scenario removed an agent, or receivers rejected data), 1 run failed (a process died or hung
