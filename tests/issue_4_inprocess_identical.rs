@@ -8,13 +8,14 @@ use std::time::Duration;
 
 use support::*;
 
-fn timeseries(graph: &str, agents: &str, duration: &str, in_process: bool) -> Vec<u8> {
-    let (out, prefix) = unique(if in_process { "ipi" } else { "ipm" });
+/// `threads`: None = the multi-process run, Some(t) = --in-process with t agent threads.
+fn timeseries(graph: &str, agents: &str, duration: &str, threads: Option<&str>) -> Vec<u8> {
+    let (out, prefix) = unique(if threads.is_some() { "ipi" } else { "ipm" });
     let out_s = out.to_string_lossy().into_owned();
     let mut args =
         vec!["--agents", agents, "--graph", graph, "--duration", duration, "--seed", "11", "--quiet", "--out", &out_s, "--prefix", &prefix];
-    if in_process {
-        args.push("--in-process");
+    if let Some(t) = threads {
+        args.extend(["--in-process", "--threads", t]);
     }
     let output = run(coordinator(&args), Duration::from_secs(300));
     assert!(output.status.success(), "coordinator {args:?} failed: {:?}\n{}", output.status, text(&output.stderr));
@@ -31,8 +32,8 @@ fn timeseries(graph: &str, agents: &str, duration: &str, in_process: bool) -> Ve
 }
 
 fn assert_identical(graph: &str, agents: &str, duration: &str, rows: usize) {
-    let multi = timeseries(graph, agents, duration, false);
-    let single = timeseries(graph, agents, duration, true);
+    let multi = timeseries(graph, agents, duration, None);
+    let single = timeseries(graph, agents, duration, Some("2"));
     let lines = multi.iter().filter(|&&b| b == b'\n').count();
     assert_eq!(lines, rows + 1, "{graph}: unexpected number of rows");
     if multi != single {
@@ -51,4 +52,11 @@ fn ch6_in_process_equals_multi_process() {
 #[test]
 fn generated_swarm_of_10_in_process_equals_multi_process() {
     assert_identical("configs/swarm.toml", "10", "3", 301 * 10);
+}
+
+#[test]
+fn in_process_bytes_do_not_depend_on_the_thread_count() {
+    let one = timeseries("configs/swarm.toml", "7", "1", Some("1"));
+    let three = timeseries("configs/swarm.toml", "7", "1", Some("3"));
+    assert!(one == three, "--threads 1 and --threads 3 wrote different timeseries.csv");
 }

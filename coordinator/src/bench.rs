@@ -116,6 +116,7 @@ fn run_args(b: &BenchArgs, n: usize, out: PathBuf, prefix: String, in_process: b
         quiet: true,
         prefix: Some(prefix),
         in_process,
+        threads: None,
     }
 }
 
@@ -169,7 +170,7 @@ fn multi(b: &BenchArgs, n: usize, r: usize, dir: PathBuf) -> Result<Sample, Coor
 fn in_process(b: &BenchArgs, n: usize, r: usize, dir: PathBuf) -> Result<(Sample, inprocess::InProcessTiming), CoordError> {
     let p = crate::setup::prepare(&run_args(b, n, dir, format!("bi{}_", std::process::id()), true))?;
     reset_own_peak();
-    let (outcome, timing) = inprocess::run_prepared(&p)?;
+    let (outcome, timing) = inprocess::run_prepared(&p, inprocess::default_threads())?;
     let mut s = Sample { agents: n, repeat: r, ..Sample::default() };
     common(&mut s, &outcome);
     s.rss_coordinator_kb = own_peak_kb();

@@ -101,10 +101,13 @@ pub struct RunArgs {
     /// iceoryx2 prefix of this run's shared memory (default sw<pid>_; keep it short).
     #[arg(long)]
     pub prefix: Option<String>,
-    /// Run every agent in this process (deterministic single-thread lockstep, same agent code,
-    /// same outputs; timeseries.csv is byte-identical to the multi-process run).
+    /// Run every agent in this process (deterministic lockstep on agent threads, same agent
+    /// code, same outputs; timeseries.csv is byte-identical to the multi-process run).
     #[arg(long)]
     pub in_process: bool,
+    /// Agent threads of --in-process (agents dealt round-robin; default: one per core).
+    #[arg(long, value_name = "N", requires = "in_process", value_parser = clap::value_parser!(usize))]
+    pub threads: Option<usize>,
 }
 
 impl RunArgs {

@@ -1,7 +1,9 @@
 //! `coordinator --in-process`: the same run with every agent in this process, as the baseline of
 //! the multi-process lockstep.
 //!
-//! One deterministic loop over the ticks, with the world's and the agents' code unchanged: the
+//! One deterministic lockstep over the ticks, with the agents on worker threads (one per core
+//! by default, `--threads`; agents dealt round-robin, inputs and outputs over crossbeam
+//! channels) and the world's and the agents' code unchanged: the
 //! plant (`swarm_core::plant::Plant`) and the leader as in `world`, each agent's tick through
 //! `agent::step` (observer + LMPC of `swarm_core::agent::AgentCore`, weights picked by
 //! `agent::InEdges` as in the agent's transport), the weights from `LinkSchedule`. The lockstep
@@ -11,9 +13,10 @@
 //! the multi-process run, so `timeseries.csv` is byte-identical for the same scenario and seed
 //! (asserted by `tests/issue_4_inprocess_identical.rs`).
 
+use std::sync::Arc;
 use std::time::Instant;
 
-use agent::{InEdges, TickInput};
+use agent::{InEdges, TickInput, TickOutput};
 use swarm_core::agent::{AgentCore, AgentError};
 use swarm_core::graph::Graph;
 use swarm_core::leader::Leader;
@@ -39,28 +42,56 @@ pub struct InProcessTiming {
     pub compute_max_us: Vec<f64>,
 }
 
-/// Every agent of the run with what its transport would hold.
-struct Swarm {
+/// One worker thread's agents with what their transports would hold.
+struct Worker {
+    /// Agent ids (from 1), ascending.
+    ids: Vec<usize>,
     cores: Vec<AgentCore>,
     edges: Vec<InEdges>,
     nx: Vec<usize>,
-    /// Estimates valid at the current tick (published at the end of the previous one).
+}
+
+/// What every worker reads at tick k: the world tick, the weights, and every agent's estimate
+/// valid at t_k (published at the end of tick k − 1).
+struct TickShared {
+    header: TickHeader,
+    measurements: Vec<Measurement>,
+    weights: Vec<f64>,
     current: Vec<Estimate>,
 }
 
-impl Swarm {
-    fn new(scenario: &Scenario) -> Result<Self, AgentError> {
-        let graph = Graph::from_spec(&scenario.graph);
-        let m = scenario.n_agents();
-        let cores = (1..=m).map(|i| AgentCore::new(scenario, i)).collect::<Result<Vec<_>, _>>()?;
-        let current = cores.iter().map(|c| agent::estimate_message(c, 0, 0.0)).collect();
-        Ok(Swarm {
-            edges: (1..=m).map(|i| InEdges::new(&graph, i)).collect(),
-            nx: scenario.agents.iter().map(|a| a.x0.len()).collect(),
-            cores,
-            current,
-        })
+/// One agent's tick: (agent id, outputs, compute µs).
+type AgentTick = (usize, TickOutput, f64);
+
+impl Worker {
+    fn tick(&mut self, shared: &TickShared, comm_dt: f64) -> Vec<AgentTick> {
+        let mut out = Vec::with_capacity(self.ids.len());
+        for (n, &i) in self.ids.iter().enumerate() {
+            let neighbours: Vec<Option<Estimate>> = self.edges[n].neighbours.iter().map(|&(j, _)| Some(shared.current[j - 1])).collect();
+            let meas = &shared.measurements[i - 1];
+            let input = TickInput { header: &shared.header, x: &meas.x[..self.nx[n]], weights: &shared.weights, neighbours: &neighbours };
+            let t0 = Instant::now();
+            let output = agent::step(&mut self.cores[n], &self.edges[n], comm_dt, &input);
+            out.push((i, output, t0.elapsed().as_secs_f64() * 1e6));
+        }
+        out
     }
+}
+
+/// Deals agents 1..=m round-robin to `threads` workers.
+fn workers(scenario: &Scenario, threads: usize) -> Result<Vec<Worker>, AgentError> {
+    let graph = Graph::from_spec(&scenario.graph);
+    let m = scenario.n_agents();
+    let threads = threads.clamp(1, m.max(1));
+    let mut out: Vec<Worker> = (0..threads).map(|_| Worker { ids: Vec::new(), cores: Vec::new(), edges: Vec::new(), nx: Vec::new() }).collect();
+    for i in 1..=m {
+        let w = &mut out[(i - 1) % threads];
+        w.ids.push(i);
+        w.cores.push(AgentCore::new(scenario, i)?);
+        w.edges.push(InEdges::new(&graph, i));
+        w.nx.push(scenario.agents[i - 1].x0.len());
+    }
+    Ok(out)
 }
 
 /// The world's side: plant, leader, held inputs.
@@ -94,8 +125,16 @@ impl WorldState {
     }
 }
 
-/// Runs every tick of `scenario`, feeding `collector` exactly as the coordinator's session does.
-pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector) -> Result<InProcessTiming, CoordError> {
+/// The default number of agent threads: one per core.
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Runs every tick of `scenario` with the agents on `threads` worker threads, feeding
+/// `collector` exactly as the coordinator's session does. Each tick's agent steps are
+/// independent (every input is of t_k), so the workers run them in parallel; the rows are then
+/// assembled in agent order, so the bytes do not depend on the thread count or scheduling.
+pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector, threads: usize) -> Result<InProcessTiming, CoordError> {
     if !scenario.faults.is_empty() {
         // Drops, delays, corruption, crashes and hangs act in the transports and processes this
         // mode does not have; only the seed's link-weight faults ([links]) are reproduced.
@@ -104,50 +143,79 @@ pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector) -> Result<In
             scenario.faults.len()
         )));
     }
-    let mut swarm = Swarm::new(scenario).map_err(|e| CoordError::BadInput(e.to_string()))?;
+    let workers = workers(scenario, threads).map_err(|e| CoordError::BadInput(e.to_string()))?;
     let m = scenario.n_agents();
     let mut world = WorldState {
         plant: Plant::new(scenario),
         leader: Leader::new(&scenario.leader, scenario.timing.comm_dt),
         u_prev: vec![[0.0; MAX_U]; m],
     };
+    let mut current = vec![Estimate::default(); m];
+    for w in &workers {
+        for (n, &i) in w.ids.iter().enumerate() {
+            current[i - 1] = agent::estimate_message(&w.cores[n], 0, 0.0);
+        }
+    }
     let mut schedule = LinkSchedule::new(scenario);
     let (last, comm_dt) = (scenario.ticks(), scenario.timing.comm_dt);
-    let mut timing = InProcessTiming::default();
-    let start = Instant::now();
-    for k in 0..=last {
-        let tick_start = Instant::now();
-        let header = world.header(scenario, k);
-        let measurements = world.measurements();
-        let weights = schedule.weights_at(scenario.tick_time(k));
-        let mut next = Vec::with_capacity(m);
-        let mut commands = Vec::with_capacity(m);
-        let (mut compute, mut slowest) = (0.0, 0.0f64);
-        for (i, meas) in measurements.iter().enumerate() {
-            let neighbours: Vec<Option<Estimate>> = swarm.edges[i].neighbours.iter().map(|&(j, _)| Some(swarm.current[j - 1])).collect();
-            let input = TickInput { header: &header, x: &meas.x[..swarm.nx[i]], weights: &weights, neighbours: &neighbours };
-            let t0 = Instant::now();
-            let out = agent::step(&mut swarm.cores[i], &swarm.edges[i], comm_dt, &input);
-            let us = t0.elapsed().as_secs_f64() * 1e6;
-            compute += us;
-            slowest = slowest.max(us);
-            if k < last {
-                world.advance(i, &out.command.u);
-            }
-            next.push(out.estimate);
-            commands.push(Some(out.command));
+    std::thread::scope(|scope| {
+        let (done_tx, done_rx) = crossbeam::channel::unbounded::<Vec<AgentTick>>();
+        let mut inputs = Vec::with_capacity(workers.len());
+        for mut w in workers {
+            let (tx, rx) = crossbeam::channel::bounded::<Arc<TickShared>>(1);
+            let done = done_tx.clone();
+            inputs.push(tx);
+            scope.spawn(move || {
+                for shared in rx {
+                    if done.send(w.tick(&shared, comm_dt)).is_err() {
+                        return;
+                    }
+                }
+            });
         }
-        let estimates: Vec<Option<&Estimate>> = swarm.current.iter().map(Some).collect();
-        collector
-            .add(&TickRow { header: &header, measurements: &measurements, estimates: &estimates, commands: &commands })
-            .map_err(|e| CoordError::Io { path: "timeseries.csv".into(), source: e })?;
-        swarm.current = next;
-        collector.tick_wall_us.push(tick_start.elapsed().as_secs_f64() * 1e6);
-        timing.compute_us.push(compute);
-        timing.compute_max_us.push(slowest);
-    }
-    timing.wall = start.elapsed().as_secs_f64();
-    Ok(timing)
+        let mut timing = InProcessTiming::default();
+        let start = Instant::now();
+        for k in 0..=last {
+            let tick_start = Instant::now();
+            let shared = Arc::new(TickShared {
+                header: world.header(scenario, k),
+                measurements: world.measurements(),
+                weights: schedule.weights_at(scenario.tick_time(k)),
+                current: std::mem::take(&mut current),
+            });
+            for tx in &inputs {
+                tx.send(Arc::clone(&shared)).map_err(|_| CoordError::Failed("an in-process agent thread stopped".into()))?;
+            }
+            let mut outs: Vec<AgentTick> = Vec::with_capacity(m);
+            for _ in 0..inputs.len() {
+                outs.extend(done_rx.recv().map_err(|_| CoordError::Failed("an in-process agent thread stopped".into()))?);
+            }
+            outs.sort_by_key(|(i, _, _)| *i);
+            let (mut compute, mut slowest) = (0.0, 0.0f64);
+            let mut commands = Vec::with_capacity(m);
+            let mut next = Vec::with_capacity(m);
+            for (i, out, us) in outs {
+                compute += us;
+                slowest = slowest.max(us);
+                if k < last {
+                    world.advance(i - 1, &out.command.u);
+                }
+                next.push(out.estimate);
+                commands.push(Some(out.command));
+            }
+            let estimates: Vec<Option<&Estimate>> = shared.current.iter().map(Some).collect();
+            collector
+                .add(&TickRow { header: &shared.header, measurements: &shared.measurements, estimates: &estimates, commands: &commands })
+                .map_err(|e| CoordError::Io { path: "timeseries.csv".into(), source: e })?;
+            current = next;
+            collector.tick_wall_us.push(tick_start.elapsed().as_secs_f64() * 1e6);
+            timing.compute_us.push(compute);
+            timing.compute_max_us.push(slowest);
+        }
+        timing.wall = start.elapsed().as_secs_f64();
+        drop(inputs); // ends the workers
+        Ok(timing)
+    })
 }
 
 /// `coordinator --in-process ...`: validate, run in this process, write the same outputs.
@@ -156,7 +224,7 @@ pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
     if !cli.quiet {
         eprintln!("in-process: {}", crate::limits::header(&p.scenario, None));
     }
-    let (outcome, _) = run_prepared(&p)?;
+    let (outcome, _) = run_prepared(&p, cli.threads.unwrap_or_else(default_threads))?;
     if cli.report {
         report::render(&outcome.out_dir, &report::Options::default())
             .map_err(|e| CoordError::Failed(format!("the run completed but its report failed: {e}")))?;
@@ -165,9 +233,9 @@ pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
 }
 
 /// Runs a prepared scenario in this process and writes `timeseries.csv`, `mpc.csv`, `summary.json`.
-pub fn run_prepared(p: &Prepared) -> Result<(RunOutcome, InProcessTiming), CoordError> {
+pub fn run_prepared(p: &Prepared, threads: usize) -> Result<(RunOutcome, InProcessTiming), CoordError> {
     let mut collector = Collector::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?;
-    let timing = run_lockstep(&p.scenario, &mut collector)?;
+    let timing = run_lockstep(&p.scenario, &mut collector, threads)?;
     collector.flush().map_err(|e| CoordError::io(&p.out_dir, e))?;
     let t = summary::Timing { wall: timing.wall, simulated: p.scenario.tick_time(p.scenario.ticks()) };
     let mut doc = summary::summary(&p.scenario, "in-process", &collector, &Counters::default(), t);
