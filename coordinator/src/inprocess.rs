@@ -78,6 +78,24 @@ impl Worker {
     }
 }
 
+/// How long a thread polls for the next hand-off before it blocks. The threads are at most one
+/// per core and their shares of a tick take about as long, so the wait is short; a blocking
+/// wait costs a wake-up of ~0.1 ms on this VM (as much as a tick's work at N = 20).
+const SPIN: std::time::Duration = std::time::Duration::from_micros(200);
+
+/// `rx.recv()` after polling it for up to [`SPIN`].
+fn recv_soon<T>(rx: &crossbeam::channel::Receiver<T>) -> Result<T, crossbeam::channel::RecvError> {
+    let start = Instant::now();
+    loop {
+        match rx.try_recv() {
+            Ok(v) => return Ok(v),
+            Err(crossbeam::channel::TryRecvError::Disconnected) => return Err(crossbeam::channel::RecvError),
+            Err(crossbeam::channel::TryRecvError::Empty) if start.elapsed() < SPIN => std::hint::spin_loop(),
+            Err(crossbeam::channel::TryRecvError::Empty) => return rx.recv(),
+        }
+    }
+}
+
 /// Deals agents 1..=m round-robin to `threads` workers.
 fn workers(scenario: &Scenario, threads: usize) -> Result<Vec<Worker>, AgentError> {
     let graph = Graph::from_spec(&scenario.graph);
@@ -158,15 +176,19 @@ pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector, threads: usi
     }
     let mut schedule = LinkSchedule::new(scenario);
     let (last, comm_dt) = (scenario.ticks(), scenario.timing.comm_dt);
+    let mut workers = workers.into_iter();
+    // The first share runs on this thread (with one thread, no hand-off at all); the others on
+    // scoped threads.
+    let Some(mut own) = workers.next() else { return Err(CoordError::BadInput("a scenario without agents".into())) };
     std::thread::scope(|scope| {
         let (done_tx, done_rx) = crossbeam::channel::unbounded::<Vec<AgentTick>>();
-        let mut inputs = Vec::with_capacity(workers.len());
+        let mut inputs = Vec::new();
         for mut w in workers {
             let (tx, rx) = crossbeam::channel::bounded::<Arc<TickShared>>(1);
             let done = done_tx.clone();
             inputs.push(tx);
             scope.spawn(move || {
-                for shared in rx {
+                while let Ok(shared) = recv_soon(&rx) {
                     if done.send(w.tick(&shared, comm_dt)).is_err() {
                         return;
                     }
@@ -186,9 +208,9 @@ pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector, threads: usi
             for tx in &inputs {
                 tx.send(Arc::clone(&shared)).map_err(|_| CoordError::Failed("an in-process agent thread stopped".into()))?;
             }
-            let mut outs: Vec<AgentTick> = Vec::with_capacity(m);
+            let mut outs: Vec<AgentTick> = own.tick(&shared, comm_dt);
             for _ in 0..inputs.len() {
-                outs.extend(done_rx.recv().map_err(|_| CoordError::Failed("an in-process agent thread stopped".into()))?);
+                outs.extend(recv_soon(&done_rx).map_err(|_| CoordError::Failed("an in-process agent thread stopped".into()))?);
             }
             outs.sort_by_key(|(i, _, _)| *i);
             let (mut compute, mut slowest) = (0.0, 0.0f64);
