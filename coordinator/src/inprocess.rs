@@ -101,7 +101,8 @@ fn workers(scenario: &Scenario, threads: usize) -> Result<Vec<Worker>, AgentErro
     let graph = Graph::from_spec(&scenario.graph);
     let m = scenario.n_agents();
     let threads = threads.clamp(1, m.max(1));
-    let mut out: Vec<Worker> = (0..threads).map(|_| Worker { ids: Vec::new(), cores: Vec::new(), edges: Vec::new(), nx: Vec::new() }).collect();
+    let mut out: Vec<Worker> =
+        (0..threads).map(|_| Worker { ids: Vec::new(), cores: Vec::new(), edges: Vec::new(), nx: Vec::new() }).collect();
     for i in 1..=m {
         let w = &mut out[(i - 1) % threads];
         w.ids.push(i);
