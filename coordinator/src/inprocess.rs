@@ -43,6 +43,7 @@ pub struct InProcessTiming {
 }
 
 /// One worker thread's agents with what their transports would hold.
+#[derive(Default)]
 struct Worker {
     /// Agent ids (from 1), ascending.
     ids: Vec<usize>,
@@ -101,8 +102,7 @@ fn workers(scenario: &Scenario, threads: usize) -> Result<Vec<Worker>, AgentErro
     let graph = Graph::from_spec(&scenario.graph);
     let m = scenario.n_agents();
     let threads = threads.clamp(1, m.max(1));
-    let mut out: Vec<Worker> =
-        (0..threads).map(|_| Worker { ids: Vec::new(), cores: Vec::new(), edges: Vec::new(), nx: Vec::new() }).collect();
+    let mut out: Vec<Worker> = (0..threads).map(|_| Worker::default()).collect();
     for i in 1..=m {
         let w = &mut out[(i - 1) % threads];
         w.ids.push(i);
