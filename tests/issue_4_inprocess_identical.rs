@@ -33,11 +33,11 @@ fn timeseries(graph: &str, agents: &str, duration: &str, threads: Option<&str>) 
 
 fn assert_identical(graph: &str, agents: &str, duration: &str, rows: usize) {
     let multi = timeseries(graph, agents, duration, None);
-    let single = timeseries(graph, agents, duration, Some("2"));
+    let in_process = timeseries(graph, agents, duration, Some("2"));
     let lines = multi.iter().filter(|&&b| b == b'\n').count();
     assert_eq!(lines, rows + 1, "{graph}: unexpected number of rows");
-    if multi != single {
-        let (a, b) = (text(&multi), text(&single));
+    if multi != in_process {
+        let (a, b) = (text(&multi), text(&in_process));
         let first = a.lines().zip(b.lines()).position(|(x, y)| x != y);
         panic!("{graph} --agents {agents}: in-process and multi-process timeseries.csv differ (first differing line {first:?})");
     }

@@ -97,6 +97,10 @@ fn recv_soon<T>(rx: &crossbeam::channel::Receiver<T>) -> Result<T, crossbeam::ch
     }
 }
 
+fn stopped() -> CoordError {
+    CoordError::Failed("an in-process agent thread stopped".into())
+}
+
 /// Deals agents 1..=m round-robin to `threads` workers.
 fn workers(scenario: &Scenario, threads: usize) -> Result<Vec<Worker>, AgentError> {
     let graph = Graph::from_spec(&scenario.graph);
@@ -182,12 +186,13 @@ pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector, threads: usi
     // scoped threads.
     let Some(mut own) = workers.next() else { return Err(CoordError::BadInput("a scenario without agents".into())) };
     std::thread::scope(|scope| {
-        let (done_tx, done_rx) = crossbeam::channel::unbounded::<Vec<AgentTick>>();
-        let mut inputs = Vec::new();
+        // A channel pair per worker: a worker that panics drops its sender, so the wait for its
+        // share ends in an error instead of blocking for ever.
+        let mut links = Vec::new();
         for mut w in workers {
             let (tx, rx) = crossbeam::channel::bounded::<Arc<TickShared>>(1);
-            let done = done_tx.clone();
-            inputs.push(tx);
+            let (done, done_rx) = crossbeam::channel::bounded::<Vec<AgentTick>>(1);
+            links.push((tx, done_rx));
             scope.spawn(move || {
                 while let Ok(shared) = recv_soon(&rx) {
                     if done.send(w.tick(&shared, comm_dt)).is_err() {
@@ -206,12 +211,12 @@ pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector, threads: usi
                 weights: schedule.weights_at(scenario.tick_time(k)),
                 current: std::mem::take(&mut current),
             });
-            for tx in &inputs {
-                tx.send(Arc::clone(&shared)).map_err(|_| CoordError::Failed("an in-process agent thread stopped".into()))?;
+            for (tx, _) in &links {
+                tx.send(Arc::clone(&shared)).map_err(|_| stopped())?;
             }
             let mut outs: Vec<AgentTick> = own.tick(&shared, comm_dt);
-            for _ in 0..inputs.len() {
-                outs.extend(recv_soon(&done_rx).map_err(|_| CoordError::Failed("an in-process agent thread stopped".into()))?);
+            for (_, done_rx) in &links {
+                outs.extend(recv_soon(done_rx).map_err(|_| stopped())?);
             }
             outs.sort_by_key(|(i, _, _)| *i);
             let (mut compute, mut slowest) = (0.0, 0.0f64);
@@ -236,7 +241,7 @@ pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector, threads: usi
             timing.compute_max_us.push(slowest);
         }
         timing.wall = start.elapsed().as_secs_f64();
-        drop(inputs); // ends the workers
+        drop(links); // ends the workers
         Ok(timing)
     })
 }

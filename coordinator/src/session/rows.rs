@@ -44,8 +44,9 @@ impl Session {
     }
 
     /// Whether every agent of tick k's roster sent its estimate valid at t_k (none on its first
-    /// tick), its command and its link health of tick k, or was given up. Waiting for both keeps the estimate
-    /// queues as short as the command queues (an agent can run ahead while a drain is under way).
+    /// tick), its command and its link health of tick k, or was given up. Waiting for all three
+    /// keeps the estimate queues as short as the command queues (an agent can run ahead while a
+    /// drain is under way) and no links.csv row is lost.
     pub(super) fn row_complete(&self, k: u64) -> bool {
         let Some((_, roster)) = self.store.published.get(&k) else { return true };
         (0..self.m).all(|i| {
