@@ -28,6 +28,8 @@ pub use transport::Transport;
 pub struct AgentArgs {
     pub scenario: PathBuf,
     pub prefix: String,
+    /// The run's private iceoryx2 root.
+    pub root: PathBuf,
     /// Agent id, from 1.
     pub id: usize,
     /// A restarted agent: the first tick it serves (it seeds its estimates from its

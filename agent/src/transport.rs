@@ -125,7 +125,7 @@ impl Transport {
         let id = args.id;
         let lookahead = lookahead_for(scenario.ticks_per_mpc());
         let topo = Topology::from_edges(scenario.n_agents(), graph.edges().iter().map(|e| (e.from, e.to)), lookahead);
-        let cfg = run_config(&args.prefix)?;
+        let cfg = run_config(&args.prefix, &args.root)?;
         let node = create_node::<Ipc>(&cfg, &format!("agent-{id}"))?;
         let links = ipc!("links subscriber", topo.links(&node)?.subscriber_builder().buffer_size(topo.buffer()).create())?;
         let links_listener = ipc!("links listener", topo.links_event(&node)?.listener_builder().create())?;

@@ -1,7 +1,7 @@
 //! The run's child processes: spawn, supervise, stop.
 
 use std::os::unix::process::ExitStatusExt;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::{Child, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
@@ -47,7 +47,7 @@ impl Proc {
 pub struct Children {
     pub procs: Vec<Proc>,
     /// How to start an agent again (restart faults).
-    respawn: Option<(Launcher, PathBuf, String)>,
+    respawn: Option<ChildEnv>,
 }
 
 /// How children are started: this executable, with the hidden subcommands `world` and `agent`,
@@ -64,6 +64,53 @@ impl Launcher {
         let mut cmd = std::process::Command::new(exe);
         cmd.arg(role);
         (cmd, format!("{} {role}", exe.display()))
+    }
+}
+
+/// What every child of a run is started with.
+#[derive(Debug, Clone)]
+pub struct ChildEnv {
+    pub launcher: Launcher,
+    /// The resolved scenario (JSON).
+    pub scenario: PathBuf,
+    pub prefix: String,
+    /// The run's private iceoryx2 root.
+    pub root: PathBuf,
+    /// The run's lock (`swarm_msgs::RunLock::raw_fd`): every child keeps it open, so the prefix
+    /// stays taken until the last process of the run is gone.
+    pub lock_fd: i32,
+}
+
+impl ChildEnv {
+    /// The command of a child (`"world"` or `"agent"`) with the run's arguments. In the child,
+    /// before exec: the lock descriptor is kept open across exec, and the kernel is asked to
+    /// send SIGTERM when the coordinator dies, however it dies (a SIGKILL or the OOM killer
+    /// leaves no chance to stop the children); a child whose coordinator died before that
+    /// request exits at once.
+    #[allow(unsafe_code)]
+    fn command(&self, role: &str) -> (std::process::Command, String) {
+        use std::os::unix::process::CommandExt;
+        let (mut cmd, shown) = self.launcher.command(role);
+        cmd.arg("--scenario").arg(&self.scenario).arg("--prefix").arg(&self.prefix).arg("--root").arg(&self.root);
+        cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::inherit());
+        let (fd, parent) = (self.lock_fd, std::process::id() as libc::pid_t);
+        // SAFETY: the closure runs between fork and exec and calls only async-signal-safe
+        // functions (fcntl, prctl, getppid, _exit) on plain integers.
+        unsafe {
+            cmd.pre_exec(move || {
+                if fd >= 0 && libc::fcntl(fd, libc::F_SETFD, 0) != 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+                if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM as libc::c_ulong, 0, 0, 0) != 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+                if libc::getppid() != parent {
+                    libc::_exit(4);
+                }
+                Ok(())
+            });
+        }
+        (cmd, shown)
     }
 }
 
@@ -100,20 +147,14 @@ fn send_signal(pid: u32, sig: i32) {
 }
 
 impl Children {
-    /// Spawns the world and M agents with the resolved scenario and the run's prefix.
-    pub fn spawn(launcher: &Launcher, scenario: &Path, prefix: &str, m: usize) -> std::io::Result<Self> {
-        let mut children = Children { procs: Vec::new(), respawn: Some((launcher.clone(), scenario.to_path_buf(), prefix.to_string())) };
-        let base = |role: &str| {
-            let (mut cmd, shown) = launcher.command(role);
-            cmd.arg("--scenario").arg(scenario).arg("--prefix").arg(prefix);
-            cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::inherit());
-            (cmd, shown)
-        };
-        let (mut world, shown) = base("world");
+    /// Spawns the world and M agents of the run.
+    pub fn spawn(env: &ChildEnv, m: usize) -> std::io::Result<Self> {
+        let mut children = Children { procs: Vec::new(), respawn: Some(env.clone()) };
+        let (mut world, shown) = env.command("world");
         let world = world.spawn().map_err(|e| std::io::Error::new(e.kind(), format!("cannot start {shown}: {e}")));
         children.procs.push(Proc { role: Role::World, child: world?, status: None, retired: false });
         for i in 1..=m {
-            let (mut cmd, shown) = base("agent");
+            let (mut cmd, shown) = env.command("agent");
             match cmd.arg("--id").arg(i.to_string()).spawn() {
                 Ok(child) => children.procs.push(Proc { role: Role::Agent(i), child, status: None, retired: false }),
                 Err(e) => {
@@ -149,17 +190,9 @@ impl Children {
 
     /// Process fault: starts agent `i` again, serving from tick `first_tick` (`--rejoin`).
     pub fn respawn_agent(&mut self, i: usize, first_tick: u64) -> std::io::Result<()> {
-        let Some((launcher, scenario, prefix)) = self.respawn.clone() else { return Err(std::io::Error::other("nothing to respawn from")) };
-        let (mut cmd, shown) = launcher.command("agent");
-        cmd.arg("--scenario")
-            .arg(&scenario)
-            .arg("--prefix")
-            .arg(&prefix)
-            .arg("--id")
-            .arg(i.to_string())
-            .arg("--rejoin")
-            .arg(first_tick.to_string());
-        cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::inherit());
+        let Some(env) = &self.respawn else { return Err(std::io::Error::other("nothing to respawn from")) };
+        let (mut cmd, shown) = env.command("agent");
+        cmd.arg("--id").arg(i.to_string()).arg("--rejoin").arg(first_tick.to_string());
         let child = cmd.spawn().map_err(|e| std::io::Error::new(e.kind(), format!("cannot restart {shown}: {e}")))?;
         self.procs.push(Proc { role: Role::Agent(i), child, status: None, retired: false });
         Ok(())

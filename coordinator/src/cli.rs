@@ -47,6 +47,9 @@ pub enum Command {
     /// (wall time, real-time factor, tick latency, MPC solve time, memory, shared memory,
     /// messages) and write bench.json, bench.csv and bench.svg/png to --out.
     Bench(crate::bench::BenchArgs),
+    /// List this user's runs in shared memory and remove what dead ones left (segments, the
+    /// private iceoryx2 root, the prefix lock); live runs are listed and left alone.
+    Clean,
     /// The world process (started by the coordinator itself).
     #[command(hide = true)]
     World {
@@ -54,6 +57,9 @@ pub enum Command {
         scenario: PathBuf,
         #[arg(long)]
         prefix: String,
+        /// The run's private iceoryx2 root.
+        #[arg(long)]
+        root: PathBuf,
     },
     /// An agent process (started by the coordinator itself).
     #[command(hide = true)]
@@ -62,6 +68,9 @@ pub enum Command {
         scenario: PathBuf,
         #[arg(long)]
         prefix: String,
+        /// The run's private iceoryx2 root.
+        #[arg(long)]
+        root: PathBuf,
         #[arg(long)]
         id: usize,
         /// Restarted agent (process fault): the first tick it serves.
@@ -98,7 +107,8 @@ pub struct RunArgs {
     /// No progress bar and no table on stdout.
     #[arg(long)]
     pub quiet: bool,
-    /// iceoryx2 prefix of this run's shared memory (default sw<pid>_; keep it short).
+    /// iceoryx2 prefix of this run's shared memory (default sw<pid>x<random>_; keep it short).
+    /// A prefix held by a live run is refused.
     #[arg(long)]
     pub prefix: Option<String>,
     /// Run every agent in this process (deterministic lockstep on agent threads, same agent

@@ -23,10 +23,10 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
-use swarm_msgs::RuntimeError;
+use swarm_msgs::{RunLock, RuntimeError};
 use thiserror::Error;
 
-use children::Children;
+use children::{ChildEnv, Children};
 use cli::RunArgs;
 use collect::Collector;
 use session::Session;
@@ -95,10 +95,15 @@ fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), CoordError> 
 }
 
 /// Runs the lockstep with the children started; stops them on any failure.
-fn supervise(p: &Prepared, session: &mut Session, collector: &mut Collector, quiet: bool) -> Result<(Children, f64), CoordError> {
+fn supervise(
+    p: &Prepared,
+    env: &ChildEnv,
+    session: &mut Session,
+    collector: &mut Collector,
+    quiet: bool,
+) -> Result<(Children, f64), CoordError> {
     let start = Instant::now();
-    let mut children =
-        Children::spawn(&p.launcher, &p.scenario_path, &p.prefix, p.scenario.n_agents()).map_err(|e| CoordError::Failed(e.to_string()))?;
+    let mut children = Children::spawn(env, p.scenario.n_agents()).map_err(|e| CoordError::Failed(e.to_string()))?;
     write_json(&p.out_dir.join("pids.json"), &children.pids_json(&p.prefix))?;
     let bar = progress_bar(p.scenario.ticks() + 1, quiet);
     let result = session.run(&mut children, collector, bar.as_ref());
@@ -125,14 +130,21 @@ pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
     if cli.in_process {
         return inprocess::run(cli);
     }
-    let p = setup::prepare(cli)?;
-    let pre = limits::preflight(&p.scenario)?;
-    if !cli.quiet {
-        eprintln!("{}", limits::header(&p.scenario, Some(&pre)));
-    }
-    let result = run_prepared(&p, cli.quiet);
-    let removed = swarm_msgs::cleanup_prefix(&p.prefix);
-    tracing::debug!(removed, prefix = %p.prefix, "removed leftovers");
+    let (scenario, prefix, launcher) = setup::validate(cli)?;
+    let pre = limits::preflight(&scenario)?;
+    // The prefix is taken (or refused) before anything is written.
+    let mut lock = RunLock::acquire(&prefix, None).map_err(|e| CoordError::BadInput(e.to_string()))?;
+    let result = setup::write_inputs(cli, scenario, prefix, launcher).and_then(|p| {
+        lock.set_out_dir(&p.out_dir).map_err(|e| CoordError::Failed(e.to_string()))?;
+        if !cli.quiet {
+            eprintln!("{}", limits::header(&p.scenario, Some(&pre)));
+        }
+        run_prepared(&p, &lock, cli.quiet)
+    });
+    // Every child is reaped by now (`Children` stops and reaps on every path out).
+    let prefix = lock.record().prefix.clone();
+    let removed = lock.release();
+    tracing::debug!(removed, prefix, "removed the run's shared memory");
     let outcome = result?;
     if cli.report {
         report::render(&outcome.out_dir, &report::Options::default())
@@ -141,11 +153,20 @@ pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
     Ok(outcome)
 }
 
-fn run_prepared(p: &Prepared, quiet: bool) -> Result<RunOutcome, CoordError> {
+fn run_prepared(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome, CoordError> {
     let mut collector = Collector::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?;
-    let mut session = Session::open(&p.scenario, &p.prefix)?;
+    let mut session = Session::open(&p.scenario, &p.prefix, lock.root())?;
+    let restricted = lock.restrict_modes();
+    tracing::debug!(restricted, "segments made private");
+    let env = ChildEnv {
+        launcher: p.launcher.clone(),
+        scenario: p.scenario_path.clone(),
+        prefix: p.prefix.clone(),
+        root: lock.root().to_path_buf(),
+        lock_fd: lock.raw_fd(),
+    };
     session.health = Some(health::HealthLog::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?);
-    let outcome = supervise(p, &mut session, &mut collector, quiet);
+    let outcome = supervise(p, &env, &mut session, &mut collector, quiet);
     session.cleanup_dead_nodes();
     let counters = session.counters;
     let mut health_log = session.health.take();

@@ -53,16 +53,17 @@ fn main() -> ExitCode {
                 ExitCode::from(e.exit_code())
             }
         },
-        Some(Command::World { scenario, prefix }) => {
+        Some(Command::Clean) => clean(),
+        Some(Command::World { scenario, prefix, root }) => {
             let _span = tracing::info_span!("world").entered();
-            match world::run(&world::WorldArgs { scenario, prefix }) {
+            match world::run(&world::WorldArgs { scenario, prefix, root }) {
                 Ok(_) => ExitCode::SUCCESS,
                 Err(e) => child_exit("world", e.exit_code() as u8, &e),
             }
         }
-        Some(Command::Agent { scenario, prefix, id, rejoin }) => {
+        Some(Command::Agent { scenario, prefix, root, id, rejoin }) => {
             let _span = tracing::info_span!("agent", id).entered();
-            match agent::run(&agent::AgentArgs { scenario, prefix, id, rejoin }) {
+            match agent::run(&agent::AgentArgs { scenario, prefix, root, id, rejoin }) {
                 Ok(_) => ExitCode::SUCCESS,
                 Err(e) => child_exit(&format!("agent {id}"), e.exit_code() as u8, &e),
             }
@@ -86,6 +87,24 @@ fn run(cli: &Cli) -> ExitCode {
             ExitCode::from(e.exit_code())
         }
     }
+}
+
+/// `coordinator clean`: one line per run of this user found in shared memory.
+fn clean() -> ExitCode {
+    let found = swarm_msgs::ownership::clean_dead_runs();
+    if found.is_empty() {
+        println!("no runs of this user in {}", swarm_msgs::ownership::SHM_DIR);
+    }
+    for run in &found {
+        let prefix = run.record.as_ref().map_or("?", |r| r.prefix.as_str());
+        let pid = run.record.as_ref().map_or(0, |r| r.coordinator);
+        if run.alive {
+            println!("live  {prefix}  coordinator pid {pid}: left alone");
+        } else {
+            println!("dead  {prefix}  coordinator pid {pid}: removed {} entries", run.removed);
+        }
+    }
+    ExitCode::SUCCESS
 }
 
 fn render(run_dir: &std::path::Path, out: Option<std::path::PathBuf>) -> ExitCode {

@@ -43,11 +43,13 @@ pub fn validate(cli: &RunArgs) -> Result<(Scenario, String, Launcher), CoordErro
         )));
     }
     check_wire_capacity(&scenario)?;
-    let prefix = cli.prefix.clone().unwrap_or_else(|| format!("sw{}_", std::process::id()));
+    // The default has a random part: nobody can claim the next run's names in advance.
+    let prefix = cli.prefix.clone().unwrap_or_else(|| format!("sw{}x{}_", std::process::id(), swarm_msgs::ownership::random_tag()));
     if prefix.len() > 32 || !prefix.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
         return Err(CoordError::BadInput(format!("--prefix `{prefix}`: use at most 32 characters [A-Za-z0-9_-]")));
     }
-    swarm_msgs::run_config(&prefix).map_err(|e| CoordError::BadInput(format!("--prefix `{prefix}`: {e}")))?;
+    swarm_msgs::run_config(&prefix, Path::new(swarm_msgs::ownership::SHM_DIR))
+        .map_err(|e| CoordError::BadInput(format!("--prefix `{prefix}`: {e}")))?;
     let exe = std::env::current_exe().map_err(|e| CoordError::BadInput(format!("cannot locate the executable: {e}")))?;
     let launcher = Launcher::SelfExe(exe);
     Ok((scenario, prefix, launcher))
@@ -75,6 +77,11 @@ pub fn check_wire_capacity(scenario: &Scenario) -> Result<(), CoordError> {
 /// JSON twin for the child processes).
 pub fn prepare(cli: &RunArgs) -> Result<Prepared, CoordError> {
     let (scenario, prefix, launcher) = validate(cli)?;
+    write_inputs(cli, scenario, prefix, launcher)
+}
+
+/// Creates the output directory of a validated run and writes the resolved scenario into it.
+pub fn write_inputs(cli: &RunArgs, scenario: Scenario, prefix: String, launcher: Launcher) -> Result<Prepared, CoordError> {
     let out_dir = match &cli.out {
         Some(d) => d.clone(),
         None => Path::new("runs").join(format!("{}-{}", scenario.name, utc_stamp(SystemTime::now()))),

@@ -17,6 +17,7 @@ pub mod agent_to_world;
 pub mod codec;
 pub mod coordinator_to_agent;
 pub mod integrity;
+pub mod ownership;
 pub mod runtime;
 pub mod topology;
 pub mod world_to_agent;
@@ -26,7 +27,8 @@ pub use agent_to_coordinator::{EdgeHealth, HealthHeader};
 pub use agent_to_world::Command;
 pub use coordinator_to_agent::LinkHeader;
 pub use integrity::{Reject, PROTOCOL_VERSION};
-pub use runtime::{cleanup_prefix, create_node, leftovers, run_config, wait_until, RuntimeError};
+pub use ownership::{leftovers, RunLock};
+pub use runtime::{create_node, run_config, wait_until, RuntimeError};
 pub use topology::{lookahead_for, Topology, LOOKAHEAD};
 pub use world_to_agent::{Measurement, TickHeader, VerdictHeader};
 

@@ -1,18 +1,14 @@
-//! Per-run iceoryx2 configuration, blocking waits for start-up, and cleanup by prefix.
+//! Per-run iceoryx2 configuration and blocking waits for start-up (what a run owns, and its
+//! clean-up: [`crate::ownership`]).
 
 use std::fmt::Debug;
-use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use iceoryx2::prelude::*;
-use thiserror::Error;
 
-/// Where iceoryx2 keeps its shared-memory segments.
-pub const SHM_DIR: &str = "/dev/shm";
-/// iceoryx2's root directory of every run (node and service files, event sockets): on tmpfs, as
-/// the segments are. The default `/tmp/iceoryx2/` is on disk here, and its file creation and
-/// fsyncs cost a ch6 run 7 % of its wall time (median of 6 side by side).
-pub const ROOT_DIR: &str = "/dev/shm/swarm/";
+/// Where iceoryx2 keeps its shared-memory segments (see [`crate::ownership`]).
+pub use crate::ownership::SHM_DIR;
+use thiserror::Error;
 
 /// Expired publisher connections a subscriber keeps (see `run_config`).
 pub const EXPIRED_CONNECTIONS: usize = 8;
@@ -34,10 +30,12 @@ impl RuntimeError {
     }
 }
 
-/// The iceoryx2 config of a run: defaults with the run's own prefix, so concurrent runs and
-/// tests never share a service. Keep the prefix short (event sockets live under
-/// [`ROOT_DIR`]`<prefix>…` and Unix socket paths are limited to ~107 bytes).
-pub fn run_config(prefix: &str) -> Result<Config, RuntimeError> {
+/// The iceoryx2 config of a run: defaults with the run's own prefix and its private root
+/// directory (node and service files, event sockets; on tmpfs, as the segments are: under
+/// `/tmp` file creation and fsyncs cost a ch6 run 7 % of its wall time), so concurrent runs and
+/// tests never share a service. Keep prefix and root short (event sockets live in
+/// `<root>/<prefix>…` and Unix socket paths are limited to ~107 bytes).
+pub fn run_config(prefix: &str, root: &std::path::Path) -> Result<Config, RuntimeError> {
     let mut cfg = Config::default();
     cfg.global.prefix = FileName::new(prefix.as_bytes()).map_err(|e| RuntimeError::ipc(format!("prefix `{prefix}`"), e))?;
     // The coordinator cleans up dead nodes itself (after a kill, before a restart), so no node
@@ -55,7 +53,12 @@ pub fn run_config(prefix: &str) -> Result<Config, RuntimeError> {
     // made each subscriber's creation zero ~100 kB of fresh pages (16 % of an agent's start-up
     // CPU at N = 100).
     cfg.defaults.publish_subscribe.subscriber_expired_connection_buffer = EXPIRED_CONNECTIONS;
-    let root = iceoryx2::prelude::Path::new(ROOT_DIR.as_bytes()).map_err(|e| RuntimeError::ipc(format!("root path `{ROOT_DIR}`"), e))?;
+    let shown = root.display();
+    let mut text = root.to_string_lossy().into_owned();
+    if !text.ends_with('/') {
+        text.push('/');
+    }
+    let root = iceoryx2::prelude::Path::new(text.as_bytes()).map_err(|e| RuntimeError::ipc(format!("root path `{shown}`"), e))?;
     cfg.global.set_root_path(&root);
     Ok(cfg)
 }
@@ -78,67 +81,15 @@ pub fn wait_until<S: Service>(node: &Node<S>, what: &str, timeout: Duration, mut
     Ok(())
 }
 
-/// iceoryx2's root directory of a run ([`ROOT_DIR`]).
-pub fn root_dir() -> PathBuf {
-    PathBuf::from(ROOT_DIR)
-}
-
-/// Every file or directory of this prefix in /dev/shm and under the iceoryx2 root.
-pub fn leftovers(prefix: &str) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    collect(Path::new(SHM_DIR), prefix, false, &mut out);
-    collect(&root_dir(), prefix, true, &mut out);
-    out
-}
-
-fn collect(dir: &Path, prefix: &str, recursive: bool, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else { return };
-    for entry in entries.flatten() {
-        let path = entry.path();
-        let name = entry.file_name();
-        if name.to_string_lossy().contains(prefix) {
-            out.push(path);
-        } else if recursive && entry.file_type().map(|t| t.is_dir()).unwrap_or(false) {
-            collect(&path, prefix, true, out);
-        }
-    }
-}
-
-/// Removes every leftover of a run (after all its processes ended and dead-node cleanup ran).
-/// Returns how many entries were removed.
-pub fn cleanup_prefix(prefix: &str) -> usize {
-    let mut removed = 0;
-    for path in leftovers(prefix) {
-        let res = if path.is_dir() { std::fs::remove_dir_all(&path) } else { std::fs::remove_file(&path) };
-        match res {
-            Ok(()) => removed += 1,
-            Err(e) => tracing::warn!(path = %path.display(), error = %e, "cannot remove leftover"),
-        }
-    }
-    removed
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn config_carries_the_prefix() {
-        let cfg = run_config("sw42_").expect("config");
+    fn config_carries_the_prefix_and_root() {
+        let cfg = run_config("sw42_", std::path::Path::new("/dev/shm/swarm-0-abc")).expect("config");
         assert_eq!(cfg.global.prefix.as_bytes(), b"sw42_");
-        assert!(run_config("bad/prefix").is_err());
-    }
-
-    #[test]
-    fn cleanup_removes_a_run_and_nothing_else() {
-        let prefix = format!("tc{}_", std::process::id());
-        let cfg = run_config(&prefix).expect("config");
-        {
-            let node = create_node::<ipc::Service>(&cfg, "t").expect("node");
-            let t = crate::Topology::new(1, vec![0], 4);
-            let _svc = t.command(&node, 1).expect("svc");
-        }
-        cleanup_prefix(&prefix);
-        assert!(leftovers(&prefix).is_empty(), "{:?}", leftovers(&prefix));
+        assert_eq!(cfg.global.root_path().as_bytes(), b"/dev/shm/swarm-0-abc/");
+        assert!(run_config("bad/prefix", std::path::Path::new("/dev/shm/x")).is_err());
     }
 }

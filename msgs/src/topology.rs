@@ -264,7 +264,8 @@ mod tests {
 
     #[test]
     fn two_nodes_open_every_service_with_identical_qos() {
-        let cfg = run_config(&format!("tq{}_", std::process::id())).expect("config");
+        let lock = crate::RunLock::acquire(&format!("tq{}_", std::process::id()), None).expect("lock");
+        let cfg = run_config(&lock.record().prefix, lock.root()).expect("config");
         let a = NodeBuilder::new().config(&cfg).create::<local::Service>().expect("node a");
         let b = NodeBuilder::new().config(&cfg).create::<local::Service>().expect("node b");
         let t = topo();
@@ -289,11 +290,14 @@ mod tests {
         let tick = t.world_tick(&b).expect("tick");
         assert_eq!(tick.static_config().max_subscribers(), 6);
         assert_eq!(tick.static_config().subscriber_max_buffer_size(), LOOKAHEAD + 4);
+        drop((est, tick, a, b));
+        lock.release();
     }
 
     #[test]
     fn a_subscriber_sees_a_published_tick() {
-        let cfg = run_config(&format!("tp{}_", std::process::id())).expect("config");
+        let lock = crate::RunLock::acquire(&format!("tp{}_", std::process::id()), None).expect("lock");
+        let cfg = run_config(&lock.record().prefix, lock.root()).expect("config");
         let node = NodeBuilder::new().config(&cfg).create::<local::Service>().expect("node");
         let t = topo();
         let svc = t.world_tick(&node).expect("svc");
@@ -305,5 +309,7 @@ mod tests {
         let got = sub.receive().expect("receive").expect("a sample");
         assert_eq!(got.user_header().tick, 7);
         assert_eq!(got.payload()[3].x[0], 3.0);
+        drop((got, sub, publisher, svc, node));
+        lock.release();
     }
 }

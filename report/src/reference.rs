@@ -67,7 +67,7 @@ pub fn closed_loop_costs(run: &Run, leader: &LeaderTrace) -> Vec<AgentCost> {
             let mut cost = AgentCost::default();
             for (k, &t) in tr.t.iter().enumerate() {
                 let tick = (t / s.timing.comm_dt).round() as u64;
-                if tick % per_mpc != 0 || k >= leader.t.len() {
+                if !tick.is_multiple_of(per_mpc) || k >= leader.t.len() {
                     continue;
                 }
                 let x = DVector::from_iterator(tr.x.len(), tr.x.iter().map(|c| c[k]));

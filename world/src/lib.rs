@@ -53,6 +53,8 @@ pub struct WorldArgs {
     pub scenario: PathBuf,
     /// iceoryx2 prefix of the run.
     pub prefix: String,
+    /// The run's private iceoryx2 root.
+    pub root: PathBuf,
 }
 
 #[derive(Debug, Error)]
@@ -403,7 +405,7 @@ pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
     let graph = Graph::from_spec(&scenario.graph);
     let topo =
         Topology::from_edges(scenario.n_agents(), graph.edges().iter().map(|e| (e.from, e.to)), lookahead_for(scenario.ticks_per_mpc()));
-    let cfg = run_config(&args.prefix)?;
+    let cfg = run_config(&args.prefix, &args.root)?;
     let node = create_node::<ipc::Service>(&cfg, "world")?;
     let ports = open_ports(&node, &topo)?;
     let waitset = WaitSetBuilder::new().create::<ipc::Service>().map_err(|e| RuntimeError::ipc("waitset", e))?;

@@ -132,12 +132,12 @@ fn agent_subscribers(node: &Node<Ipc>, topo: &Topology) -> Result<AgentPorts, Ru
 
 impl Session {
     /// Creates every service of the run and the coordinator's ports, before any child exists.
-    pub fn open(scenario: &Scenario, prefix: &str) -> Result<Self, RuntimeError> {
+    pub fn open(scenario: &Scenario, prefix: &str, root: &std::path::Path) -> Result<Self, RuntimeError> {
         let m = scenario.n_agents();
         let graph = Graph::from_spec(&scenario.graph);
         let lookahead = lookahead_for(scenario.ticks_per_mpc());
         let topo = Topology::from_edges(m, graph.edges().iter().map(|e| (e.from, e.to)), lookahead);
-        let cfg = run_config(prefix)?;
+        let cfg = run_config(prefix, root)?;
         let node = create_node::<Ipc>(&cfg, "coordinator")?;
         // Install the SIGINT/SIGTERM handler now (iceoryx2 does it on the first wait).
         let _ = node.wait(Duration::ZERO);
