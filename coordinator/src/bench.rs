@@ -114,6 +114,7 @@ fn run_args(b: &BenchArgs, n: usize, out: PathBuf, prefix: String, in_process: b
         duration: b.duration,
         out: Some(out),
         quiet: true,
+        force: false,
         prefix: Some(prefix),
         in_process,
         threads: None,

@@ -101,9 +101,14 @@ pub struct RunArgs {
     /// Simulated duration in seconds (same as --set duration=D).
     #[arg(long)]
     pub duration: Option<f64>,
-    /// Output directory (created with its parents).
+    /// Output directory (created with its parents); it must be new or empty, and no other run
+    /// may be writing into it.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Reuse a non-empty --out: the earlier run's outputs (timeseries.csv, mpc.csv, links.csv,
+    /// summary.json, pids.json, scenario.resolved.*, report/) are removed first; nothing else is.
+    #[arg(long)]
+    pub force: bool,
     /// No progress bar and no table on stdout.
     #[arg(long)]
     pub quiet: bool,

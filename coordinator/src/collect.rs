@@ -86,6 +86,8 @@ pub struct AgentStats {
     pub msgs_sent: u64,
     pub msgs_received: u64,
     pub rows: u64,
+    /// Rows with a non-finite error or input (`f64::max` would hide a NaN in `worst`).
+    pub non_finite_rows: u64,
 }
 
 /// What the coordinator knows about one agent for its metrics (the truth, not the agent's view).
@@ -237,6 +239,8 @@ impl Collector {
             st.initial = err;
         }
         st.rows += 1;
+        let finite = [err.form_err, err.xi_err, err.s_err, err.delta_err, viol].iter().chain(u.iter()).all(|v| v.is_finite());
+        st.non_finite_rows += u64::from(!finite);
         st.last = err;
         st.worst = st.worst.max(err);
         st.max_u_violation = st.max_u_violation.max(viol);

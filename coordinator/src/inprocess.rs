@@ -252,7 +252,9 @@ pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
     if !cli.quiet {
         eprintln!("in-process: {}", crate::limits::header(&p.scenario, None));
     }
-    let (outcome, _) = run_prepared(&p, cli.threads.unwrap_or_else(default_threads))?;
+    let result = run_prepared(&p, cli.threads.unwrap_or_else(default_threads));
+    crate::ensure_summary(&p, result.as_ref().err());
+    let (outcome, _) = result?;
     if cli.report {
         report::render(&outcome.out_dir, &report::Options::default())
             .map_err(|e| CoordError::Failed(format!("the run completed but its report failed: {e}")))?;
@@ -269,6 +271,7 @@ pub fn run_prepared(p: &Prepared, threads: usize) -> Result<(RunOutcome, InProce
     let mut doc = summary::summary(&p.scenario, "in-process", &collector, &Counters::default(), t);
     doc["mode"] = serde_json::json!("in-process");
     doc["graph"] = crate::limits::graph_report(&p.scenario);
+    summary::set_status(&mut doc, None);
     write_json(&p.out_dir.join("summary.json"), &doc)?;
     let outcome = RunOutcome {
         out_dir: p.out_dir.clone(),

@@ -7,11 +7,13 @@ pub mod bench;
 pub mod bench_plot;
 pub mod bench_report;
 pub mod children;
+pub mod clean;
 pub mod cli;
 pub mod collect;
 pub mod health;
 pub mod inprocess;
 pub mod limits;
+pub mod out_dir;
 pub mod probe;
 pub mod process_faults;
 pub mod session;
@@ -139,7 +141,9 @@ pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
         if !cli.quiet {
             eprintln!("{}", limits::header(&p.scenario, Some(&pre)));
         }
-        run_prepared(&p, &lock, cli.quiet)
+        let result = run_prepared(&p, &lock, cli.quiet);
+        ensure_summary(&p, result.as_ref().err());
+        result
     });
     // Every child is reaped by now (`Children` stops and reaps on every path out).
     let prefix = lock.record().prefix.clone();
@@ -151,6 +155,16 @@ pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
             .map_err(|e| CoordError::Failed(format!("the run completed but its report failed: {e}")))?;
     }
     Ok(outcome)
+}
+
+/// A run that failed before its collector could write one still gets a `summary.json`.
+pub(crate) fn ensure_summary(p: &Prepared, error: Option<&CoordError>) {
+    let path = p.out_dir.join("summary.json");
+    if let (Some(e), false) = (error, path.exists()) {
+        if let Err(w) = write_json(&path, &summary::incomplete(&p.scenario, &p.prefix, e)) {
+            tracing::warn!(error = %w, "cannot write the summary of a failed run");
+        }
+    }
 }
 
 fn run_prepared(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome, CoordError> {
@@ -166,6 +180,7 @@ fn run_prepared(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome,
         lock_fd: lock.raw_fd(),
     };
     session.health = Some(health::HealthLog::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?);
+    let started = Instant::now();
     let outcome = supervise(p, &env, &mut session, &mut collector, quiet);
     session.cleanup_dead_nodes();
     let counters = session.counters;
@@ -176,13 +191,21 @@ fn run_prepared(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome,
     let faults = summary::faults_json(&p.scenario, &session, &collector, health_log.as_ref());
     drop(session);
     collector.flush().map_err(|e| CoordError::io(&p.out_dir, e))?;
-    let (_children, wall) = outcome?;
-    let timing = summary::Timing { wall, simulated: p.scenario.tick_time(p.scenario.ticks()) };
+    // Every way out writes a summary; a partial run's covers the rows it finalised.
+    let (wall, simulated) = match &outcome {
+        Ok((_, wall)) => (*wall, p.scenario.tick_time(p.scenario.ticks())),
+        Err(_) => {
+            (started.elapsed().as_secs_f64(), (collector.tick_wall_us.len() as u64).checked_sub(1).map_or(0.0, |k| p.scenario.tick_time(k)))
+        }
+    };
+    let timing = summary::Timing { wall, simulated };
     let mut summary = summary::summary(&p.scenario, &p.prefix, &collector, &counters, timing);
     summary["graph"] = limits::graph_report(&p.scenario);
     let fault_lines = summary::faults_table(&faults);
     summary["faults"] = faults;
+    summary::set_status(&mut summary, outcome.as_ref().err());
     write_json(&p.out_dir.join("summary.json"), &summary)?;
+    let _children = outcome?;
     Ok(RunOutcome {
         out_dir: p.out_dir.clone(),
         table: summary::table(&collector, timing) + &fault_lines,

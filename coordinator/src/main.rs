@@ -79,8 +79,8 @@ fn run(cli: &Cli) -> ExitCode {
                 print!("{}", outcome.table);
                 println!("outputs: {}", outcome.out_dir.display());
             }
-            // 0 clean, 3 degraded (summary.json faults.outcome).
-            ExitCode::from(outcome.summary["faults"]["outcome"]["exit_code"].as_u64().unwrap_or(0) as u8)
+            // 0 completed, 3 degraded (summary.json status and faults.outcome).
+            ExitCode::from(outcome.summary["exit_code"].as_u64().unwrap_or(0) as u8)
         }
         Err(e) => {
             eprintln!("coordinator: {e}");
@@ -91,19 +91,7 @@ fn run(cli: &Cli) -> ExitCode {
 
 /// `coordinator clean`: one line per run of this user found in shared memory.
 fn clean() -> ExitCode {
-    let found = swarm_msgs::ownership::clean_dead_runs();
-    if found.is_empty() {
-        println!("no runs of this user in {}", swarm_msgs::ownership::SHM_DIR);
-    }
-    for run in &found {
-        let prefix = run.record.as_ref().map_or("?", |r| r.prefix.as_str());
-        let pid = run.record.as_ref().map_or(0, |r| r.coordinator);
-        if run.alive {
-            println!("live  {prefix}  coordinator pid {pid}: left alone");
-        } else {
-            println!("dead  {prefix}  coordinator pid {pid}: removed {} entries", run.removed);
-        }
-    }
+    print!("{}", coordinator::clean::run());
     ExitCode::SUCCESS
 }
 

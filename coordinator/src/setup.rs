@@ -9,6 +9,7 @@ use swarm_msgs::check_capacity;
 
 use crate::children::Launcher;
 use crate::cli::RunArgs;
+use crate::out_dir::OutDir;
 use crate::CoordError;
 
 /// A validated run, ready to start.
@@ -16,6 +17,8 @@ use crate::CoordError;
 pub struct Prepared {
     pub scenario: Scenario,
     pub out_dir: PathBuf,
+    /// The claimed (locked) output directory.
+    pub out: OutDir,
     pub scenario_path: PathBuf,
     pub prefix: String,
     pub launcher: Launcher,
@@ -86,7 +89,7 @@ pub fn write_inputs(cli: &RunArgs, scenario: Scenario, prefix: String, launcher:
         Some(d) => d.clone(),
         None => Path::new("runs").join(format!("{}-{}", scenario.name, utc_stamp(SystemTime::now()))),
     };
-    std::fs::create_dir_all(&out_dir).map_err(|e| CoordError::io(&out_dir, e))?;
+    let out = OutDir::claim(&out_dir, cli.force)?;
     let toml_path = out_dir.join("scenario.resolved.toml");
     std::fs::write(&toml_path, scenario.to_toml()).map_err(|e| CoordError::io(&toml_path, e))?;
     // The children read the same scenario as JSON (parsed ~10x faster than TOML; see
@@ -94,7 +97,7 @@ pub fn write_inputs(cli: &RunArgs, scenario: Scenario, prefix: String, launcher:
     let scenario_path = out_dir.join("scenario.resolved.json");
     std::fs::write(&scenario_path, scenario.to_json()).map_err(|e| CoordError::io(&scenario_path, e))?;
     let scenario_path = scenario_path.canonicalize().map_err(|e| CoordError::io(&scenario_path, e))?;
-    Ok(Prepared { scenario, out_dir, scenario_path, prefix, launcher })
+    Ok(Prepared { scenario, out_dir, out, scenario_path, prefix, launcher })
 }
 
 /// `20250101T120000Z` (UTC, no dependency on a date crate).

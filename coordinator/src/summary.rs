@@ -119,12 +119,24 @@ pub fn faults_json(scenario: &Scenario, session: &Session, c: &Collector, health
     let agents = session.faults.json(&isolated, &absent, &session.held);
     let rejected = health.map_or(0, HealthLog::rejected);
     let removed = session.faults.any_removed();
-    let mut reasons = Vec::new();
+    let mut reasons: Vec<String> = Vec::new();
     if removed {
-        reasons.push("a process fault removed an agent");
+        reasons.push("a process fault removed an agent".into());
     }
     if rejected > 0 {
-        reasons.push("receivers rejected data");
+        reasons.push("receivers rejected data".into());
+    }
+    let non_finite: u64 = c.stats.iter().map(|s| s.non_finite_rows).sum();
+    if non_finite > 0 || !c.cost.total.is_finite() || !c.cost.settled.is_finite() {
+        reasons.push(format!(
+            "non-finite metrics ({non_finite} rows; J = {}, J from t = {} s = {})",
+            c.cost.total, c.cost.settled_from, c.cost.settled
+        ));
+    }
+    let ticks = scenario.ticks() + 1;
+    let cut_off: Vec<String> = (0..m).filter(|&i| isolated[i] >= ticks).map(|i| (i + 1).to_string()).collect();
+    if !cut_off.is_empty() {
+        reasons.push(format!("agent(s) {} isolated from the leader for the whole run", cut_off.join(", ")));
     }
     let code = if reasons.is_empty() { 0 } else { EXIT_DEGRADED };
     json!({
@@ -136,6 +148,35 @@ pub fn faults_json(scenario: &Scenario, session: &Session, c: &Collector, health
         "staleness_ticks": scenario.degraded.staleness_ticks,
         "outcome": { "exit_code": code, "degraded": code != 0, "reasons": reasons },
     })
+}
+
+/// Top-level `complete`, `status`, `exit_code` and `incomplete_reason` of `summary.json`: a
+/// completed run is `completed` (exit 0) or `degraded` (exit 3, reasons in
+/// `faults.outcome.reasons`); a run that ended early is `failed` (1) or `interrupted` (130).
+pub fn set_status(doc: &mut Value, error: Option<&crate::CoordError>) {
+    let (complete, status, code, reason) = match error {
+        None => {
+            let code = doc["faults"]["outcome"]["exit_code"].as_u64().unwrap_or(0);
+            (true, if code == 0 { "completed" } else { "degraded" }, code, Value::Null)
+        }
+        Some(e) => {
+            let code = u64::from(e.exit_code());
+            (false, if code == 130 { "interrupted" } else { "failed" }, code, json!(e.to_string()))
+        }
+    };
+    doc["complete"] = json!(complete);
+    doc["status"] = json!(status);
+    doc["exit_code"] = json!(code);
+    doc["incomplete_reason"] = reason;
+}
+
+/// The summary of a run that ended before it could collect anything (or whose collector could
+/// not be built): the scenario, and why it did not complete.
+pub fn incomplete(scenario: &Scenario, prefix: &str, error: &crate::CoordError) -> Value {
+    let mut doc =
+        json!({ "scenario": scenario.name, "seed": scenario.seed, "agents": scenario.n_agents(), "prefix": prefix, "simulated_time": 0.0 });
+    set_status(&mut doc, Some(error));
+    doc
 }
 
 /// Extra table lines when faults happened.

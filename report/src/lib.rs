@@ -79,12 +79,13 @@ pub fn render(run_dir: &Path, options: &Options) -> Result<ReportPaths, ReportEr
     let a = &runs[0];
     let s = &a.run.scenario;
     let title = format!("Run report: {}", a.run.label);
+    let partial = a.run.partial().map_or(String::new(), |why| format!("PARTIAL RUN ({why}) · "));
     let subtitle = format!(
-        "scenario {} · seed {} · {} agents · {} s simulated · controller {:?} · {}",
+        "{partial}scenario {} · seed {} · {} agents · {} s simulated · controller {:?} · {}",
         s.name,
         s.seed,
         s.n_agents(),
-        s.duration,
+        a.run.simulated(),
         s.controller.kind,
         a.run.dir.display()
     );

@@ -68,6 +68,25 @@ impl Run {
     pub fn n_agents(&self) -> usize {
         self.agents.len()
     }
+
+    /// Why the run is partial, or None when it completed: a run without `summary.json`, or
+    /// whose summary says `complete = false`, is partial (summaries written before the
+    /// `complete` key existed count as complete).
+    pub fn partial(&self) -> Option<String> {
+        match &self.summary {
+            None => Some("no summary.json: the run did not finish".into()),
+            Some(s) if s["complete"] == false => Some(s["incomplete_reason"].as_str().unwrap_or("the run did not complete").into()),
+            Some(_) => None,
+        }
+    }
+
+    /// Simulated time the traces cover (the scenario's duration for a complete run).
+    pub fn simulated(&self) -> f64 {
+        match self.partial() {
+            None => self.scenario.duration,
+            Some(_) => self.agents.iter().filter_map(|a| a.t.last().copied()).fold(0.0, f64::max),
+        }
+    }
 }
 
 fn read_text(path: &Path) -> Result<String, ReportError> {
