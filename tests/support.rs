@@ -73,7 +73,8 @@ pub fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
-/// Every shared-memory entry of the prefix (segments in /dev/shm, iceoryx2's root /dev/shm/swarm).
+/// Every shared-memory entry of the prefix (segments and lock in /dev/shm, files in the private
+/// iceoryx2 roots /dev/shm/swarm-<uid>-*).
 pub fn leftovers(prefix: &str) -> Vec<PathBuf> {
     swarm_msgs::leftovers(prefix)
 }
