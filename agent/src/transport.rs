@@ -28,8 +28,8 @@ use iceoryx2::waitset::WaitSetRunResult;
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
 use swarm_msgs::{
-    create_node, lookahead_for, run_config, wait_until, AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement,
-    RuntimeError, TickHeader, Topology, VerdictHeader,
+    bounded, create_node, lookahead_for, run_config, wait_until, AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader,
+    Measurement, RuntimeError, TickHeader, Topology, VerdictHeader,
 };
 use tracing::warn;
 
@@ -375,14 +375,19 @@ impl Transport {
         while let Some(s) = ipc!("world/tick receive", sub.receive())? {
             self.received += 1;
             let header = *s.user_header();
-            if let Err(r) = header.check_entry(s.payload(), self.id - 1, self.last_tick_seq) {
-                self.rejected += 1;
-                warn!(tick = header.tick, reason = r.name(), "world tick rejected");
-                continue;
-            }
+            let checked =
+                bounded(s.payload(), self.given_up.len()).and_then(|p| header.check_entry(p, self.id - 1, self.last_tick_seq).map(|()| p));
+            let payload = match checked {
+                Ok(p) => p,
+                Err(r) => {
+                    self.rejected += 1;
+                    warn!(tick = header.tick, reason = r.name(), "world tick rejected");
+                    continue;
+                }
+            };
             self.last_tick_seq = Some(header.seq);
-            let x = s.payload().get(self.id - 1).map(|m| m.x[..self.nx].to_vec());
-            let payload = if self.pinned { s.payload().to_vec() } else { Vec::new() };
+            let x = payload.get(self.id - 1).map(|m| m.x[..self.nx].to_vec());
+            let payload = if self.pinned { payload.to_vec() } else { Vec::new() };
             match x {
                 Some(x) => self.pending.push_back((header, x, payload)),
                 None if header.shutdown != 0 => self.pending.push_back((header, Vec::new(), Vec::new())),
@@ -396,12 +401,16 @@ impl Transport {
         while let Some(s) = ipc!("links receive", self.links.receive())? {
             self.received += 1;
             let h = *s.user_header();
-            if let Err(r) = h.check(s.payload(), self.last_links_seq) {
-                self.rejected += 1;
-                warn!(tick = h.tick, reason = r.name(), "link weights rejected");
-                continue;
-            }
-            let all = h.weights(s.payload());
+            let capacity = self.weights_scratch.len() + self.given_up.len();
+            let payload = match bounded(s.payload(), capacity).and_then(|p| h.check(p, self.last_links_seq).map(|()| p)) {
+                Ok(p) => p,
+                Err(r) => {
+                    self.rejected += 1;
+                    warn!(tick = h.tick, reason = r.name(), "link weights rejected");
+                    continue;
+                }
+            };
+            let all = h.weights(payload);
             if all.len() != self.weights_scratch.len() || h.n_agents as usize != self.given_up.len() {
                 self.rejected += 1;
                 warn!(tick = h.tick, edges = all.len(), agents = h.n_agents, "link weights of another graph rejected");
@@ -409,7 +418,7 @@ impl Transport {
             }
             self.last_links_seq = Some(h.seq);
             let weights = self.in_edge_index.iter().map(|&e| all[e]).collect();
-            let roster = self.in_ids.iter().map(|&j| h.incarnation(s.payload(), j)).collect();
+            let roster = self.in_ids.iter().map(|&j| h.incarnation(payload, j)).collect();
             self.weights.insert(h.tick, (weights, roster));
         }
         Ok(())
@@ -419,13 +428,16 @@ impl Transport {
         while let Some(s) = ipc!("world/verdict receive", self.verdicts.receive())? {
             self.received += 1;
             let h = *s.user_header();
-            if let Err(r) = h.check(s.payload(), self.last_verdict_seq) {
-                self.rejected += 1;
-                warn!(tick = h.tick, reason = r.name(), "verdict rejected");
-                continue;
-            }
+            let payload = match bounded(s.payload(), self.given_up.len()).and_then(|p| h.check(p, self.last_verdict_seq).map(|()| p)) {
+                Ok(p) => p,
+                Err(r) => {
+                    self.rejected += 1;
+                    warn!(tick = h.tick, reason = r.name(), "verdict rejected");
+                    continue;
+                }
+            };
             self.last_verdict_seq = Some(h.seq);
-            VerdictHeader::merge_into(s.payload(), &mut self.given_up);
+            VerdictHeader::merge_into(payload, &mut self.given_up);
         }
         Ok(())
     }

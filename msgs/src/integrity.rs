@@ -85,6 +85,18 @@ impl Reject {
     }
 }
 
+/// A slice payload if it has at most `capacity` elements (what its publisher was built for).
+/// iceoryx2 takes a slice's length from the sample header in shared memory, which any process
+/// of the user could overwrite: a length past the chunk would make the first read beyond it
+/// crash this process, so every reader checks the length before it touches an element.
+pub fn bounded<T>(payload: &[T], capacity: usize) -> Result<&[T], Reject> {
+    if payload.len() <= capacity {
+        Ok(payload)
+    } else {
+        Err(Reject::Dimension)
+    }
+}
+
 fn all_finite<'a>(v: impl IntoIterator<Item = &'a f64>) -> bool {
     v.into_iter().all(|x| x.is_finite())
 }

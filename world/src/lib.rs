@@ -169,6 +169,8 @@ struct World {
     held_inputs: u64,
     /// Commands rejected by the integrity check.
     rejected: u64,
+    /// Elements of a link-weight vector: every edge's weight, then every agent's roster entry.
+    links_len: usize,
 }
 
 impl World {
@@ -222,12 +224,19 @@ impl World {
     fn drain_rosters<S: Service>(&mut self, ports: &Ports<S>) -> Result<(), RuntimeError> {
         while let Some(s) = ports.links.receive().map_err(|e| RuntimeError::ipc("links receive", e))? {
             let h = *s.user_header();
-            if let Err(r) = h.check(s.payload(), self.last_links_seq) {
-                tracing::warn!(tick = h.tick, reason = r.name(), "link weights rejected");
-                continue;
-            }
+            let payload = match swarm_msgs::bounded(s.payload(), self.links_len).and_then(|p| h.check(p, self.last_links_seq).map(|()| p)) {
+                Ok(p) if h.n_agents as usize == self.gave_up.len() => p,
+                Ok(_) => {
+                    tracing::warn!(tick = h.tick, agents = h.n_agents, "link weights of another graph rejected");
+                    continue;
+                }
+                Err(r) => {
+                    tracing::warn!(tick = h.tick, reason = r.name(), "link weights rejected");
+                    continue;
+                }
+            };
             self.last_links_seq = Some(h.seq);
-            let roster = (1..=h.n_agents as usize).map(|i| h.incarnation(s.payload(), i)).collect();
+            let roster = (1..=h.n_agents as usize).map(|i| h.incarnation(payload, i)).collect();
             self.rosters.insert(h.tick, roster);
         }
         Ok(())
@@ -434,6 +443,7 @@ pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
         in_neighbours: (1..=m).map(|i| graph.in_neighbours(i)).collect(),
         held_inputs: 0,
         rejected: 0,
+        links_len: graph.edges().len() + m,
         scenario,
     };
     let last = world.scenario.ticks();

@@ -102,6 +102,8 @@ pub struct Session {
     links_event: swarm_msgs::topology::Event<Ipc>,
     command_svcs: Vec<PubSub<Ipc, Command>>,
     health_subs: Vec<Subscriber<Ipc, [EdgeHealth], HealthHeader>>,
+    /// Per agent: the most edge reports a health sample can hold (its in-edges).
+    health_len: Vec<usize>,
     pub faults: ProcessFaults,
     /// Link health log (`links.csv`), when the caller attached one.
     pub health: Option<HealthLog>,
@@ -183,6 +185,7 @@ impl Session {
             links_event,
             command_svcs,
             health_subs,
+            health_len: (1..=m).map(|i| graph.edges().iter().filter(|e| e.to == i).count().max(1)).collect(),
             faults: ProcessFaults::new(scenario),
             health: None,
             held: vec![0; m],
@@ -263,8 +266,12 @@ impl Session {
                 self.counters.world_sent = h.world_sent;
                 self.counters.world_received = h.world_received;
                 self.counters.world_held_inputs = h.held_inputs;
+                let Ok(payload) = swarm_msgs::bounded(s.payload(), self.m) else {
+                    tracing::warn!(tick = h.tick, len = s.payload().len(), "world tick of another size ignored");
+                    continue;
+                };
                 self.store.latest_tick = Some(h.tick);
-                self.store.ticks.insert(h.tick, (h, s.payload().to_vec()));
+                self.store.ticks.insert(h.tick, (h, payload.to_vec()));
             }
         }
         for (i, sub) in self.estimates.iter().enumerate() {
@@ -286,17 +293,20 @@ impl Session {
         while let Some(s) = ipc("world/verdict receive", self.verdicts.receive())? {
             self.counters.received += 1;
             let h = *s.user_header();
-            if h.check(s.payload(), self.last_verdict_seq).is_ok() {
+            if let Ok(payload) = swarm_msgs::bounded(s.payload(), self.m).and_then(|p| h.check(p, self.last_verdict_seq).map(|()| p)) {
                 self.last_verdict_seq = Some(h.seq);
-                VerdictHeader::merge_into(s.payload(), &mut self.verdict);
+                VerdictHeader::merge_into(payload, &mut self.verdict);
             }
         }
         for (i, sub) in self.health_subs.iter().enumerate() {
             while let Some(s) = ipc("health receive", sub.receive())? {
                 self.counters.received += 1;
                 let h = *s.user_header();
-                if h.is_intact(s.payload()) {
-                    self.store.health[i].insert(h.tick, (h.isolated_ticks, s.payload().to_vec()));
+                match swarm_msgs::bounded(s.payload(), self.health_len[i]) {
+                    Ok(payload) if h.is_intact(payload) => {
+                        self.store.health[i].insert(h.tick, (h.isolated_ticks, payload.to_vec()));
+                    }
+                    _ => tracing::warn!(agent = i + 1, tick = h.tick, "health report rejected"),
                 }
             }
         }
