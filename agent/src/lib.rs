@@ -199,6 +199,7 @@ pub fn load_scenario(path: &PathBuf) -> Result<Scenario, AgentProcessError> {
 
 /// Runs agent `args.id` until the world's shutdown header.
 pub fn run(args: &AgentArgs) -> Result<u64, AgentProcessError> {
+    swarm_msgs::signals::install()?;
     let start = Instant::now();
     let scenario = load_scenario(&args.scenario)?;
     let parsed = start.elapsed();

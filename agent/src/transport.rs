@@ -24,12 +24,11 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
-use iceoryx2::waitset::WaitSetRunResult;
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
 use swarm_msgs::{
-    create_node, lookahead_for, run_config, wait_until, AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement,
-    RuntimeError, TickHeader, Topology, VerdictHeader,
+    create_node, create_waitset, lookahead_for, run_config, signals, wait_until, AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader,
+    LinkHeader, Measurement, RuntimeError, TickHeader, Topology, VerdictHeader,
 };
 use tracing::warn;
 
@@ -224,7 +223,7 @@ impl Transport {
             ipc!("world/tick subscriber", self.topo.world_tick(&self.node)?.subscriber_builder().buffer_size(self.topo.buffer()).create())?;
         let links_listener = self.links_listener.take().ok_or_else(|| RuntimeError::ipc("links listener", "serve called twice"))?;
         let neighbour_listeners = std::mem::take(&mut self.neighbour_listeners);
-        let waitset = ipc!("waitset", WaitSetBuilder::new().create::<Ipc>())?;
+        let waitset = create_waitset::<Ipc>()?;
         let _g1 = ipc!("waitset attach", waitset.attach_notification(&tick_listener))?;
         let _g3 = ipc!("waitset attach", waitset.attach_interval(IDLE_CHECK))?;
         let mut _neighbour_guards = Vec::with_capacity(neighbour_listeners.len());
@@ -268,7 +267,9 @@ impl Transport {
             // Only the listeners that fired are drained (each try_wait is a syscall).
             let (mut tick_fired, mut links_fired) = (false, false);
             let mut neighbours_fired = vec![false; neighbour_listeners.len()];
-            let r = ipc!(
+            signals::check()?;
+            // `Interrupt` (a stop and continue, any handled signal) only means "look again".
+            ipc!(
                 "waitset",
                 waitset.wait_and_process_once(|id| {
                     tick_fired |= id.has_event_from(&_g1);
@@ -281,9 +282,7 @@ impl Transport {
             )?;
             t_wait += w0.elapsed();
             wakes += 1;
-            if matches!(r, WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest) {
-                return Err(RuntimeError::Interrupted.into());
-            }
+            signals::check()?;
             if std::os::unix::process::parent_id() != self.parent {
                 return Err(AgentProcessError::Orphaned);
             }

@@ -83,10 +83,23 @@ fn signal_name(sig: i32) -> &'static str {
         libc::SIGKILL => "SIGKILL",
         libc::SIGTERM => "SIGTERM",
         libc::SIGINT => "SIGINT",
+        libc::SIGQUIT => "SIGQUIT",
+        libc::SIGHUP => "SIGHUP",
         libc::SIGSEGV => "SIGSEGV",
         libc::SIGABRT => "SIGABRT",
         libc::SIGBUS => "SIGBUS",
         libc::SIGFPE => "SIGFPE",
+        libc::SIGILL => "SIGILL",
+        libc::SIGTRAP => "SIGTRAP",
+        libc::SIGSYS => "SIGSYS",
+        libc::SIGPIPE => "SIGPIPE",
+        libc::SIGALRM => "SIGALRM",
+        libc::SIGUSR1 => "SIGUSR1",
+        libc::SIGUSR2 => "SIGUSR2",
+        libc::SIGXCPU => "SIGXCPU",
+        libc::SIGXFSZ => "SIGXFSZ",
+        libc::SIGPROF => "SIGPROF",
+        libc::SIGVTALRM => "SIGVTALRM",
         _ => "signal",
     }
 }
@@ -176,6 +189,21 @@ impl Children {
             }
         }
         None
+    }
+
+    /// Every child seen to exit within `grace` (reaped; polled every 5 ms).
+    pub fn reap_within(&mut self, grace: Duration) -> Vec<usize> {
+        let start = Instant::now();
+        let mut out = Vec::new();
+        loop {
+            while let Some(i) = self.poll() {
+                out.push(i);
+            }
+            if self.all_exited() || start.elapsed() >= grace {
+                return out;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
     }
 
     pub fn all_exited(&self) -> bool {

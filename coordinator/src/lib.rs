@@ -125,6 +125,9 @@ pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
     if cli.in_process {
         return inprocess::run(cli);
     }
+    // Before any child or shared memory exists: the children inherit the ignored job-control
+    // signals, and only SIGINT/SIGTERM interrupt the run (swarm_msgs::signals).
+    swarm_msgs::signals::install()?;
     let p = setup::prepare(cli)?;
     let pre = limits::preflight(&p.scenario)?;
     if !cli.quiet {

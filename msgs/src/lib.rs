@@ -18,6 +18,7 @@ pub mod codec;
 pub mod coordinator_to_agent;
 pub mod integrity;
 pub mod runtime;
+pub mod signals;
 pub mod topology;
 pub mod world_to_agent;
 
@@ -26,7 +27,7 @@ pub use agent_to_coordinator::{EdgeHealth, HealthHeader};
 pub use agent_to_world::Command;
 pub use coordinator_to_agent::LinkHeader;
 pub use integrity::{Reject, PROTOCOL_VERSION};
-pub use runtime::{cleanup_prefix, create_node, leftovers, run_config, wait_until, RuntimeError};
+pub use runtime::{cleanup_prefix, create_node, create_waitset, leftovers, run_config, wait_until, RuntimeError};
 pub use topology::{lookahead_for, Topology, LOOKAHEAD};
 pub use world_to_agent::{Measurement, TickHeader, VerdictHeader};
 

@@ -60,20 +60,33 @@ pub fn run_config(prefix: &str) -> Result<Config, RuntimeError> {
     Ok(cfg)
 }
 
-/// Creates this process's node with the run's config.
+/// Creates this process's node with the run's config. iceoryx2 does not look at signals
+/// (`SignalHandlingMode::Disabled`): termination requests are [`crate::signals`]' flag.
 pub fn create_node<S: Service>(cfg: &Config, name: &str) -> Result<Node<S>, RuntimeError> {
     let node_name = NodeName::new(name).map_err(|e| RuntimeError::ipc(format!("node name `{name}`"), e))?;
-    crate::topology::retry("node", || NodeBuilder::new().name(&node_name).config(cfg).create::<S>())
+    crate::topology::retry("node", || {
+        NodeBuilder::new().name(&node_name).config(cfg).signal_handling_mode(SignalHandlingMode::Disabled).create::<S>()
+    })
 }
 
-/// Blocks (1 ms node waits, no spinning) until `ready()` holds or `timeout` passes.
+/// A WaitSet that leaves signals to [`crate::signals`]: its `Interrupt` (EINTR: a stop and
+/// continue, any handled signal) means "wait again" unless [`crate::signals::check`] says
+/// a termination was requested.
+pub fn create_waitset<S: Service>() -> Result<WaitSet<S>, RuntimeError> {
+    WaitSetBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<S>().map_err(|e| RuntimeError::ipc("waitset", e))
+}
+
+/// Blocks (1 ms node waits, no spinning) until `ready()` holds or `timeout` passes. An
+/// interrupted wait is retried; a termination request ends it with `Interrupted`.
 pub fn wait_until<S: Service>(node: &Node<S>, what: &str, timeout: Duration, mut ready: impl FnMut() -> bool) -> Result<(), RuntimeError> {
     let start = Instant::now();
     while !ready() {
+        crate::signals::check()?;
         if start.elapsed() >= timeout {
             return Err(RuntimeError::Timeout { what: what.into(), secs: timeout.as_secs_f64() });
         }
-        node.wait(Duration::from_millis(1)).map_err(|_| RuntimeError::Interrupted)?;
+        // The only errors are `Interrupt` (EINTR) and, in another signal mode, `TerminationRequest`.
+        let _ = node.wait(Duration::from_millis(1));
     }
     Ok(())
 }

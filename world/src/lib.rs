@@ -24,15 +24,14 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
-use iceoryx2::waitset::WaitSetRunResult;
 use swarm_core::graph::Graph;
 use swarm_core::leader::Leader;
 use swarm_core::plant::Plant;
 use swarm_core::scenario::MissingInput;
 use swarm_core::{Scenario, ScenarioError};
 use swarm_msgs::{
-    create_node, lookahead_for, pack, run_config, wait_until, Command, LinkHeader, Measurement, RuntimeError, TickHeader, Topology,
-    VerdictHeader, MAX_U,
+    create_node, create_waitset, lookahead_for, pack, run_config, signals, wait_until, Command, LinkHeader, Measurement, RuntimeError,
+    TickHeader, Topology, VerdictHeader, MAX_U,
 };
 use thiserror::Error;
 use tracing::{debug, info};
@@ -254,14 +253,14 @@ impl World {
         if self.unnotified.replace(false) {
             ports.tick_notifier.notify().map_err(|e| RuntimeError::ipc("world/tick notify", e))?;
         }
-        let r = waitset
+        signals::check()?;
+        // `Interrupt` (a stop and continue, any handled signal) returns early: the callers loop.
+        waitset
             .wait_and_process_once_with_timeout(|_| CallbackProgression::Continue, timeout)
             .map_err(|e| RuntimeError::ipc("waitset", e))?;
         let _ = ports.command_listener.try_wait(|_| {});
         let _ = ports.links_listener.try_wait(|_| {});
-        if matches!(r, WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest) {
-            return Err(RuntimeError::Interrupted.into());
-        }
+        signals::check()?;
         Ok(())
     }
 
@@ -399,6 +398,7 @@ impl World {
 
 /// Runs the world until the shutdown header is out.
 pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
+    signals::install()?;
     let scenario = load_scenario(&args.scenario)?;
     let graph = Graph::from_spec(&scenario.graph);
     let topo =
@@ -406,11 +406,11 @@ pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
     let cfg = run_config(&args.prefix)?;
     let node = create_node::<ipc::Service>(&cfg, "world")?;
     let ports = open_ports(&node, &topo)?;
-    let waitset = WaitSetBuilder::new().create::<ipc::Service>().map_err(|e| RuntimeError::ipc("waitset", e))?;
+    let waitset = create_waitset::<ipc::Service>()?;
     let _g1 = waitset.attach_notification(&ports.command_listener).map_err(|e| RuntimeError::ipc("waitset attach", e))?;
     // The roster rides on the coordinator's link weights, published far ahead: wait on them only
     // when a tick's roster is missing, so their notifications never wake the command wait.
-    let roster_waitset = WaitSetBuilder::new().create::<ipc::Service>().map_err(|e| RuntimeError::ipc("waitset", e))?;
+    let roster_waitset = create_waitset::<ipc::Service>()?;
     let _g2 = roster_waitset.attach_notification(&ports.links_listener).map_err(|e| RuntimeError::ipc("waitset attach", e))?;
     let m = scenario.n_agents();
     let mut world = World {

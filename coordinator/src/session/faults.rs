@@ -58,7 +58,8 @@ impl Session {
             if start.elapsed() > STARTUP_TIMEOUT {
                 return Err(CoordError::Failed(format!("restarted agent {i} did not connect within {} s", STARTUP_TIMEOUT.as_secs())));
             }
-            self.node.wait(Duration::from_millis(1)).map_err(|_| CoordError::Interrupted)?;
+            signals::check()?;
+            let _ = self.node.wait(Duration::from_millis(1)); // EINTR: the loop checks again
         }
         self.store.health[i - 1].retain(|&t, _| t > k);
         if let Some(log) = self.health.as_mut() {
@@ -100,24 +101,37 @@ impl Session {
         format!("{} hang(s): no command for tick {p} within {secs:.1} s", names.join(", "))
     }
 
-    /// The failure report for child `i`, which just exited.
-    pub(super) fn child_failed(&self, children: &Children, i: usize) -> CoordError {
-        let p = &children.procs[i];
-        let Some(status) = p.status else { return CoordError::Failed(format!("{} ended", p.label())) };
-        if status.code() == Some(130)
-            || std::os::unix::process::ExitStatusExt::signal(&status) == Some(libc::SIGINT)
-            || self.node.wait(Duration::ZERO).is_err()
-        {
+    /// The failure report for child `i`, which just exited, naming every child that died on
+    /// its own (the others are stopped by the caller). A child's death is the run's
+    /// interruption only when the coordinator itself was asked to terminate (Ctrl-C reaches
+    /// the whole process group).
+    pub(super) fn child_failed(&self, children: &mut Children, i: usize) -> CoordError {
+        if signals::termination_requested() {
             return CoordError::Interrupted;
         }
-        let mut msg = format!("{} {} before the run ended", p.label(), describe(status));
+        let mut dead = vec![i];
+        dead.extend(children.reap_within(DEATH_GRACE));
+        if signals::termination_requested() {
+            return CoordError::Interrupted;
+        }
+        let reports: Vec<String> = dead.iter().map(|&n| self.death_report(&children.procs[n])).collect();
+        CoordError::Failed(format!("{} before the run ended", reports.join("; ")))
+    }
+
+    /// "agent 3 (pid 1234) was killed by signal 11 (SIGSEGV)", with a hint where one helps.
+    fn death_report(&self, p: &crate::children::Proc) -> String {
+        let Some(status) = p.status else { return format!("{} ended", p.label()) };
+        let mut msg = format!("{} {}", p.label(), describe(status));
         if status.code() == Some(2) {
             msg.push_str(" (it rejected the resolved scenario or its arguments: are the world/agent binaries stale? rebuild with `cargo build --release --workspace`)");
+        }
+        if status.code() == Some(130) {
+            msg.push_str(" (it was sent SIGINT or SIGTERM; a run is interrupted through the coordinator)");
         }
         if p.role == Role::World && status.code() == Some(3) {
             let names: Vec<String> = self.missing_commands().iter().map(|i| format!("agent {i}")).collect();
             msg.push_str(&format!(" (tick deadline missed; no command from {})", names.join(", ")));
         }
-        CoordError::Failed(msg)
+        msg
     }
 }

@@ -19,7 +19,6 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
-use iceoryx2::waitset::WaitSetRunResult;
 use indicatif::ProgressBar;
 use swarm_core::faults::ProcessFault;
 use swarm_core::graph::Graph;
@@ -27,8 +26,8 @@ use swarm_core::links::LinkSchedule;
 use swarm_core::Scenario;
 use swarm_msgs::topology::PubSub;
 use swarm_msgs::{
-    create_node, lookahead_for, run_config, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RuntimeError, TickHeader,
-    Topology, VerdictHeader,
+    create_node, create_waitset, lookahead_for, run_config, signals, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement,
+    RuntimeError, TickHeader, Topology, VerdictHeader,
 };
 
 use crate::children::{describe, Children, Role};
@@ -46,6 +45,9 @@ type Ipc = ipc::Service;
 const SUPERVISION: Duration = Duration::from_millis(100);
 /// How long all agents may take to connect.
 const STARTUP_TIMEOUT: Duration = Duration::from_secs(30);
+/// After a child's unplanned death, how long the others may take to be seen dead too (two
+/// crashes at once, a signal to several children), so the report names all of them.
+const DEATH_GRACE: Duration = Duration::from_millis(200);
 
 fn ipc<T, E: std::fmt::Debug>(what: &str, r: Result<T, E>) -> Result<T, RuntimeError> {
     r.map_err(|e| RuntimeError::ipc(what, e))
@@ -139,8 +141,6 @@ impl Session {
         let topo = Topology::from_edges(m, graph.edges().iter().map(|e| (e.from, e.to)), lookahead);
         let cfg = run_config(prefix)?;
         let node = create_node::<Ipc>(&cfg, "coordinator")?;
-        // Install the SIGINT/SIGTERM handler now (iceoryx2 does it on the first wait).
-        let _ = node.wait(Duration::ZERO);
         let tick_sub = ipc("world/tick subscriber", topo.world_tick(&node)?.subscriber_builder().buffer_size(topo.buffer()).create())?;
         let progress_listener = ipc("world/progress listener", topo.world_progress_event(&node)?.listener_builder().create())?;
         let verdicts =
@@ -217,7 +217,9 @@ impl Session {
                     missing.join(", ")
                 )));
             }
-            self.node.wait(Duration::from_millis(1)).map_err(|_| CoordError::Interrupted)?;
+            signals::check()?;
+            // Interrupted (EINTR) or not, the loop checks again.
+            let _ = self.node.wait(Duration::from_millis(1));
         }
     }
 
@@ -310,7 +312,7 @@ impl Session {
         tracing::debug!(after = ?start.elapsed(), "every agent connected");
         self.publish_weights(self.lookahead)?;
         let listener = self.progress_listener.take().ok_or_else(|| RuntimeError::ipc("world/progress listener", "run called twice"))?;
-        let waitset = ipc("waitset", WaitSetBuilder::new().create::<Ipc>())?;
+        let waitset = create_waitset::<Ipc>()?;
         let g_tick = ipc("waitset attach", waitset.attach_notification(&listener))?;
         let _g_supervise = ipc("waitset attach", waitset.attach_interval(SUPERVISION))?;
         let (mut last_progress, mut last_poll) = (Instant::now(), Instant::now());
@@ -344,7 +346,9 @@ impl Session {
             if last_progress.elapsed() > limit {
                 return Err(CoordError::Failed(self.hang_report(children, limit)));
             }
-            let r = ipc(
+            signals::check()?;
+            // `Interrupt` (a stop and continue, any handled signal) only means "look again".
+            ipc(
                 "waitset",
                 waitset.wait_and_process_once(|id| {
                     if id.has_event_from(&g_tick) {
@@ -353,9 +357,7 @@ impl Session {
                     CallbackProgression::Continue
                 }),
             )?;
-            if matches!(r, WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest) {
-                return Err(CoordError::Interrupted);
-            }
+            signals::check()?;
         }
     }
 
