@@ -82,6 +82,8 @@ pub struct AgentStats {
     pub max_u_violation: f64,
     pub solves: u64,
     pub fallbacks: u64,
+    /// Solves ended by the wall-clock `time_limit` (status `max_time`).
+    pub max_time: u64,
     pub solve_us: Vec<f64>,
     pub msgs_sent: u64,
     pub msgs_received: u64,
@@ -260,6 +262,9 @@ impl Collector {
         st.solve_us.push(solve_us);
         if !status.is_some_and(|s| s.is_solution() || s == MpcStatus::Baseline) {
             st.fallbacks += 1;
+        }
+        if status == Some(MpcStatus::MaxTime) {
+            st.max_time += 1;
         }
         Ok(())
     }

@@ -8,8 +8,9 @@ use crate::collect::{AgentStats, Collector, Errors};
 use crate::health::HealthLog;
 use crate::session::{Counters, Session};
 
-/// Exit code of a run that completed but was degraded: a process fault removed an agent, or a
-/// receiver rejected data (corrupted, duplicated, stale-by-sequence, non-finite, malformed).
+/// Exit code of a run that completed but was degraded: a process fault removed an agent, a
+/// receiver rejected data (corrupted, duplicated, stale-by-sequence, non-finite, malformed), or
+/// a wall-clock solver limit ended a solve (`max_time`).
 pub const EXIT_DEGRADED: u8 = 3;
 
 /// Timing of a finished run.
@@ -119,12 +120,17 @@ pub fn faults_json(scenario: &Scenario, session: &Session, c: &Collector, health
     let agents = session.faults.json(&isolated, &absent, &session.held);
     let rejected = health.map_or(0, HealthLog::rejected);
     let removed = session.faults.any_removed();
-    let mut reasons = Vec::new();
+    let mut reasons: Vec<String> = Vec::new();
     if removed {
-        reasons.push("a process fault removed an agent");
+        reasons.push("a process fault removed an agent".into());
     }
     if rejected > 0 {
-        reasons.push("receivers rejected data");
+        reasons.push("receivers rejected data".into());
+    }
+    // A wall-clock limit makes results depend on machine load (controller.solver.time_limit).
+    let timed_out: u64 = c.stats.iter().map(|s| s.max_time).sum();
+    if timed_out > 0 {
+        reasons.push(format!("a wall-clock solver limit decided {timed_out} solves"));
     }
     let code = if reasons.is_empty() { 0 } else { EXIT_DEGRADED };
     json!({
@@ -154,7 +160,8 @@ pub fn faults_table(faults: &Value) -> String {
         out.push_str(&format!("rejected samples: {}\n", faults["rejected_total"]));
     }
     if faults["outcome"]["degraded"] == true {
-        out.push_str(&format!("degraded run (exit {EXIT_DEGRADED})\n"));
+        let reasons: Vec<&str> = faults["outcome"]["reasons"].as_array().into_iter().flatten().filter_map(Value::as_str).collect();
+        out.push_str(&format!("degraded run (exit {EXIT_DEGRADED}): {}\n", reasons.join("; ")));
     }
     out
 }

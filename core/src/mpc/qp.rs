@@ -51,7 +51,7 @@ fn settings(spec: &SolverSpec) -> Result<DefaultSettings<f64>, QpError> {
         .presolve_enable(false)
         .input_sparse_dropzeros(false)
         .max_iter(spec.max_iter)
-        .time_limit(spec.time_limit)
+        .time_limit(spec.time_limit.unwrap_or(f64::INFINITY))
         .tol_gap_abs(spec.tol)
         .tol_gap_rel(spec.tol)
         .tol_feas(spec.tol)
@@ -126,10 +126,12 @@ impl Qp {
         // clarabel's time limit counts its one-off setup time on every later solve, so a setup
         // slowed by start-up contention (100 processes on 2 cores) would make every solve of this
         // agent end in MaxTime. Give the limit back what setup used.
-        let setup = solver.timers.as_ref().map_or(0.0, |t| t.total_time().as_secs_f64());
-        let mut relaxed = settings(spec)?;
-        relaxed.time_limit = spec.time_limit + setup;
-        solver.update_settings(relaxed).map_err(|e| QpError::Setup(format!("{e:?}")))?;
+        if let Some(limit) = spec.time_limit {
+            let setup = solver.timers.as_ref().map_or(0.0, |t| t.total_time().as_secs_f64());
+            let mut relaxed = settings(spec)?;
+            relaxed.time_limit = limit + setup;
+            solver.update_settings(relaxed).map_err(|e| QpError::Setup(format!("{e:?}")))?;
+        }
         Ok(Qp { n, nv, solver, a_nz, lyap_nz, b })
     }
 

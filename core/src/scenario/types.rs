@@ -303,10 +303,11 @@ pub struct SolverSpec {
     /// Iteration limit. Default 50.
     #[serde(default = "d_iter")]
     pub max_iter: u32,
-    /// Wall-clock time limit per solve, s. Default 0.15 (below δ = 0.2 s; `max_iter` bounds a
-    /// solve long before, so only a preempted process reaches it).
-    #[serde(default = "d_tlim")]
-    pub time_limit: f64,
+    /// Wall-clock time limit per solve, s. Default: none. `max_iter` bounds a solve (~2 ms for
+    /// ch6); a wall-clock limit is reached only by a preempted or stopped process, and then
+    /// decides a result of the lockstep by machine load (a run that hit it exits degraded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_limit: Option<f64>,
     /// clarabel's iterative refinement of the KKT solves. Default true.
     #[serde(default = "d_true")]
     pub iterative_refinement: bool,
@@ -322,13 +323,10 @@ fn d_tol() -> f64 {
 fn d_iter() -> u32 {
     50
 }
-fn d_tlim() -> f64 {
-    0.15
-}
 
 impl Default for SolverSpec {
     fn default() -> Self {
-        SolverSpec { tol: d_tol(), max_iter: d_iter(), time_limit: d_tlim(), iterative_refinement: true }
+        SolverSpec { tol: d_tol(), max_iter: d_iter(), time_limit: None, iterative_refinement: true }
     }
 }
 

@@ -378,7 +378,9 @@ impl Scenario {
             return Err(ScenarioError::invalid("controller.quadrature", c.quadrature, "must be ≥ 1"));
         }
         positive("controller.solver.tol", c.solver.tol)?;
-        positive("controller.solver.time_limit", c.solver.time_limit)?;
+        if let Some(limit) = c.solver.time_limit {
+            positive("controller.solver.time_limit", limit)?;
+        }
         if c.solver.max_iter == 0 {
             return Err(ScenarioError::invalid("controller.solver.max_iter", 0, "must be ≥ 1"));
         }
