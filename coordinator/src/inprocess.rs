@@ -204,6 +204,9 @@ pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector, threads: usi
         let mut timing = InProcessTiming::default();
         let start = Instant::now();
         for k in 0..=last {
+            // Set only where a multi-process run installed the handler (bench): Ctrl-C then
+            // ends this loop too.
+            swarm_msgs::signals::check()?;
             let tick_start = Instant::now();
             let shared = Arc::new(TickShared {
                 header: world.header(scenario, k),
