@@ -249,18 +249,20 @@ fn sigterm_to_an_agent_alone_is_its_failure() {
     assert_stopped_cleanly(&p, &prefix);
 }
 
+/// SIGTERM and SIGINT to the coordinator, and SIGINT to its process group (Ctrl-C).
 #[test]
 fn sigterm_and_sigint_to_the_coordinator_interrupt_the_run() {
     let _serial = serial();
-    for sig in ["TERM", "INT"] {
-        let (out, prefix) = unique(&format!("sigc{}", sig.to_lowercase()));
-        let child = start(&out, &prefix, "600", false);
+    for (sig, group) in [("TERM", false), ("INT", false), ("INT", true)] {
+        let (out, prefix) = unique(&format!("sigc{}{}", sig.to_lowercase(), u8::from(group)));
+        let child = start(&out, &prefix, "600", group);
         let p = pids(&out);
         std::thread::sleep(Duration::from_millis(300));
-        assert!(kill(sig, &child.id().to_string()));
+        let target = if group { format!("-{}", child.id()) } else { child.id().to_string() };
+        assert!(kill(sig, &target));
         let (code, stderr) = finish(child, Duration::from_secs(60));
-        assert_eq!(code, Some(130), "SIG{sig}: {stderr}");
-        assert!(stderr.contains("interrupted"), "SIG{sig}: {stderr}");
+        assert_eq!(code, Some(130), "SIG{sig} (group: {group}): {stderr}");
+        assert!(stderr.contains("interrupted"), "SIG{sig} (group: {group}): {stderr}");
         assert_stopped_cleanly(&p, &prefix);
     }
 }

@@ -5,7 +5,7 @@
 //! `[[faults]]` and the integrity filter act in `links` on what this layer hands over. The world
 //! tick and the weight vector are checked here too (a rejected one is counted and skipped). Every
 //! wait blocks in a WaitSet (world tick event, link-weight event, the in-neighbours' estimate
-//! events, a 1 s interval for the orphan check).
+//! events, a 1 s interval for the orphan check, the termination wake-up of `signals`).
 //!
 //! Tick k is served once its world tick, its weights and the estimate valid at t_k of every
 //! expected in-neighbour are in. Expected: listed in the rosters of ticks k and k − 1 with the
@@ -226,6 +226,7 @@ impl Transport {
         let waitset = create_waitset::<Ipc>()?;
         let _g1 = ipc!("waitset attach", waitset.attach_notification(&tick_listener))?;
         let _g3 = ipc!("waitset attach", waitset.attach_interval(IDLE_CHECK))?;
+        let _g_term = signals::attach_wake(&waitset)?;
         let mut _neighbour_guards = Vec::with_capacity(neighbour_listeners.len());
         for l in &neighbour_listeners {
             _neighbour_guards.push(ipc!("waitset attach", waitset.attach_notification(l))?);

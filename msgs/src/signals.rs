@@ -24,13 +24,42 @@
 //!   on). Suspending one process of a lockstep would stall the rest, and a suspension longer
 //!   than `tick_deadline` makes the world give up on an agent.
 
+use std::os::fd::IntoRawFd;
+use std::os::unix::net::UnixStream;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
+
+use iceoryx2::prelude::{FileDescriptor, FileDescriptorBased, Service, SynchronousMultiplexing, WaitSet, WaitSetGuard};
 
 use crate::RuntimeError;
 
 /// Set by the SIGINT/SIGTERM handler.
 static TERMINATION: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+/// The read end of the socket the SIGINT/SIGTERM handler also writes to.
+static WAKE: OnceLock<TerminationWake> = OnceLock::new();
+
+/// Becomes readable when SIGINT/SIGTERM arrives. Attached to a WaitSet ([`attach_wake`]) it
+/// ends the wait even when the signal came just after the flag was checked and before the
+/// wait blocked (otherwise such a wait would sleep until its next event or timeout).
+#[derive(Debug)]
+pub struct TerminationWake {
+    fd: FileDescriptor,
+}
+
+impl FileDescriptorBased for TerminationWake {
+    fn file_descriptor(&self) -> &FileDescriptor {
+        &self.fd
+    }
+}
+
+impl SynchronousMultiplexing for TerminationWake {}
+
+/// Attaches the termination wake-up to `waitset` (keep the guard as long as the waitset waits).
+/// `None` before [`install`]. The socket is never drained: once it fires, the process ends.
+pub fn attach_wake<S: Service>(waitset: &WaitSet<S>) -> Result<Option<WaitSetGuard<'_, 'static, S>>, RuntimeError> {
+    let Some(wake) = WAKE.get() else { return Ok(None) };
+    waitset.attach_notification(wake).map(Some).map_err(|e| RuntimeError::ipc("waitset attach (termination wake-up)", e))
+}
 
 /// Signals back to their default action after iceoryx2's singleton exists (see the module doc).
 const DEFAULT: [libc::c_int; 10] = [
@@ -64,9 +93,18 @@ pub fn install() -> Result<(), RuntimeError> {
     for sig in IGNORED {
         set_disposition(sig, libc::SIG_IGN)?;
     }
-    let flag = TERMINATION.get_or_init(|| Arc::new(AtomicBool::new(false)));
+    let handler = |sig: libc::c_int, e: std::io::Error| RuntimeError::ipc(format!("signal handler for {sig}"), e);
+    let (read, write) = UnixStream::pair().map_err(|e| handler(0, e))?;
     for sig in TERMINATE {
-        signal_hook::flag::register(sig, Arc::clone(flag)).map_err(|e| RuntimeError::ipc(format!("signal handler for {sig}"), e))?;
+        // The flag first: a woken wait must find it set.
+        let flag = TERMINATION.get_or_init(|| Arc::new(AtomicBool::new(false)));
+        signal_hook::flag::register(sig, Arc::clone(flag)).map_err(|e| handler(sig, e))?;
+        let write = write.try_clone().map_err(|e| handler(sig, e))?;
+        signal_hook::low_level::pipe::register(sig, write).map_err(|e| handler(sig, e))?;
+    }
+    read.set_nonblocking(true).map_err(|e| handler(0, e))?;
+    if let Some(fd) = FileDescriptor::new(read.into_raw_fd()) {
+        let _ = WAKE.set(TerminationWake { fd });
     }
     Ok(())
 }

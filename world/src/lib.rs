@@ -412,6 +412,7 @@ pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
     // when a tick's roster is missing, so their notifications never wake the command wait.
     let roster_waitset = create_waitset::<ipc::Service>()?;
     let _g2 = roster_waitset.attach_notification(&ports.links_listener).map_err(|e| RuntimeError::ipc("waitset attach", e))?;
+    let (_g_term1, _g_term2) = (signals::attach_wake(&waitset)?, signals::attach_wake(&roster_waitset)?);
     let m = scenario.n_agents();
     let mut world = World {
         plant: Plant::new(&scenario),

@@ -58,7 +58,7 @@ impl Session {
             if start.elapsed() > STARTUP_TIMEOUT {
                 return Err(CoordError::Failed(format!("restarted agent {i} did not connect within {} s", STARTUP_TIMEOUT.as_secs())));
             }
-            signals::check()?;
+            interrupted()?;
             let _ = self.node.wait(Duration::from_millis(1)); // EINTR: the loop checks again
         }
         self.store.health[i - 1].retain(|&t, _| t > k);

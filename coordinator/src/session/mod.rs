@@ -49,6 +49,11 @@ const STARTUP_TIMEOUT: Duration = Duration::from_secs(30);
 /// crashes at once, a signal to several children), so the report names all of them.
 const DEATH_GRACE: Duration = Duration::from_millis(200);
 
+/// `Err(Interrupted)` once SIGINT/SIGTERM arrived (checked around every wait).
+fn interrupted() -> Result<(), CoordError> {
+    signals::check().map_err(|_| CoordError::Interrupted)
+}
+
 fn ipc<T, E: std::fmt::Debug>(what: &str, r: Result<T, E>) -> Result<T, RuntimeError> {
     r.map_err(|e| RuntimeError::ipc(what, e))
 }
@@ -217,7 +222,7 @@ impl Session {
                     missing.join(", ")
                 )));
             }
-            signals::check()?;
+            interrupted()?;
             // Interrupted (EINTR) or not, the loop checks again.
             let _ = self.node.wait(Duration::from_millis(1));
         }
@@ -315,6 +320,7 @@ impl Session {
         let waitset = create_waitset::<Ipc>()?;
         let g_tick = ipc("waitset attach", waitset.attach_notification(&listener))?;
         let _g_supervise = ipc("waitset attach", waitset.attach_interval(SUPERVISION))?;
+        let _g_term = signals::attach_wake(&waitset)?;
         let (mut last_progress, mut last_poll) = (Instant::now(), Instant::now());
         loop {
             if self.drain()? {
@@ -346,7 +352,7 @@ impl Session {
             if last_progress.elapsed() > limit {
                 return Err(CoordError::Failed(self.hang_report(children, limit)));
             }
-            signals::check()?;
+            interrupted()?;
             // `Interrupt` (a stop and continue, any handled signal) only means "look again".
             ipc(
                 "waitset",
@@ -357,7 +363,7 @@ impl Session {
                     CallbackProgression::Continue
                 }),
             )?;
-            signals::check()?;
+            interrupted()?;
         }
     }
 
