@@ -1,9 +1,10 @@
 //! Signal dispositions of every process of a run, and the termination flag its waits consult.
 //!
 //! Only SIGINT and SIGTERM end a run: [`install`] turns them into a flag
-//! ([`termination_requested`]) that every wait checks, and every node and WaitSet is created
-//! with `SignalHandlingMode::Disabled` (see `runtime`), so iceoryx2 itself never decides
-//! that a wait means "stop". A wait that returns `Interrupt` for any other reason is retried.
+//! ([`termination_requested`]) that every wait checks, and into a wake-up that every WaitSet
+//! attaches ([`attach_wake`]). Every node and WaitSet is created with
+//! `SignalHandlingMode::Disabled` (see `runtime`), so iceoryx2 itself never decides that a wait
+//! means "stop". A wait that returns `Interrupt` for any other reason is retried.
 //!
 //! Why this is needed (iceoryx2 0.10, Linux):
 //! - epoll_wait (a WaitSet wait) and nanosleep (`Node::wait`) return EINTR whenever a handled
