@@ -22,8 +22,9 @@ static SERIAL: Mutex<()> = Mutex::new(());
 /// SIGSTOP/SIGCONT pairs per process, and how long each stop lasts (tick deadline: 1 s).
 const PAIRS: usize = 20;
 const STOP: Duration = Duration::from_millis(300);
-/// Between a continue and the next stop: one process is stopped at a time.
-const GAP: Duration = Duration::from_millis(20);
+/// Between a continue and the next stop: one process is stopped at a time. The run advances
+/// mostly in these gaps, so they are short (the `--duration` must outlast all the stops).
+const GAP: Duration = Duration::from_millis(5);
 
 fn serial() -> std::sync::MutexGuard<'static, ()> {
     SERIAL.lock().unwrap_or_else(|e| e.into_inner())
@@ -124,8 +125,9 @@ fn finish(child: Child, limit: Duration) -> (Option<i32>, String) {
 #[test]
 fn stop_and_continue_of_every_process_changes_nothing() {
     let _serial = serial();
-    // Long enough to outlast 140 stops: the run advances only between and around them.
-    let duration = "600";
+    // Long enough to outlast 140 stops: the run advances only between and around them (on
+    // 2026-12-15, at load 5, about 12 % of a 600 s run was done when the last pair ended).
+    let duration = "300";
     let (base_out, base_prefix) = unique("sigbase");
     let base = start(&base_out, &base_prefix, duration, false);
     let (out, prefix) = unique("sigstop");
@@ -150,15 +152,23 @@ fn stop_and_continue_of_every_process_changes_nothing() {
         }
     }
     let stops_done = started.elapsed();
+    // How far the run had come (timeseries.csv is written as rows become final).
+    let written_then = std::fs::metadata(out.join("timeseries.csv")).map_or(0, |m| m.len());
     let (code, stderr) = finish(child, Duration::from_secs(600));
     let (base_code, base_stderr) = finish(base, Duration::from_secs(600));
-    eprintln!("pairs per process (world, coordinator, agents 5..1): {pairs:?}; stops took {stops_done:?}, the run {:?}", started.elapsed());
+    let written = std::fs::metadata(out.join("timeseries.csv")).map_or(0, |m| m.len());
+    eprintln!(
+        "pairs per process (world, coordinator, agents 5..1): {pairs:?}; stops took {stops_done:?}, the run {:?}; \
+         {:.0} % of timeseries.csv was written when the last pair ended",
+        started.elapsed(),
+        100.0 * written_then as f64 / written.max(1) as f64
+    );
     assert_eq!(base_code, Some(0), "undisturbed run: {base_stderr}");
     assert_eq!(code, Some(0), "disturbed run: {stderr}");
     assert!(pairs.iter().all(|&n| n == PAIRS), "the run ended before every pair was sent: {pairs:?}");
     assert_same_outputs(&out, &base_out);
     assert!(leftovers(&prefix).is_empty(), "leftovers: {:?}", leftovers(&prefix));
-    // About 100 MB each.
+    // About 50 MB each.
     let _ = std::fs::remove_dir_all(&out);
     let _ = std::fs::remove_dir_all(&base_out);
 }
