@@ -5,7 +5,7 @@
 //! `[[faults]]` and the integrity filter act in `links` on what this layer hands over. The world
 //! tick and the weight vector are checked here too (a rejected one is counted and skipped). Every
 //! wait blocks in a WaitSet (world tick event, link-weight event, the in-neighbours' estimate
-//! events, a 1 s interval for the orphan check).
+//! events, a 1 s interval for the orphan check, the termination wake-up of `signals`).
 //!
 //! Tick k is served once its world tick, its weights and the estimate valid at t_k of every
 //! expected in-neighbour are in. Expected: listed in the rosters of ticks k and k − 1 with the
@@ -24,12 +24,11 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
-use iceoryx2::waitset::WaitSetRunResult;
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
 use swarm_msgs::{
-    bounded, create_node, lookahead_for, run_config, wait_until, AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader,
-    Measurement, RuntimeError, TickHeader, Topology, VerdictHeader,
+    bounded, create_node, create_waitset, lookahead_for, run_config, signals, wait_until, AssumedPlan, Command, EdgeHealth, Estimate,
+    HealthHeader, LinkHeader, Measurement, RuntimeError, TickHeader, Topology, VerdictHeader,
 };
 use tracing::warn;
 
@@ -224,9 +223,10 @@ impl Transport {
             ipc!("world/tick subscriber", self.topo.world_tick(&self.node)?.subscriber_builder().buffer_size(self.topo.buffer()).create())?;
         let links_listener = self.links_listener.take().ok_or_else(|| RuntimeError::ipc("links listener", "serve called twice"))?;
         let neighbour_listeners = std::mem::take(&mut self.neighbour_listeners);
-        let waitset = ipc!("waitset", WaitSetBuilder::new().create::<Ipc>())?;
+        let waitset = create_waitset::<Ipc>()?;
         let _g1 = ipc!("waitset attach", waitset.attach_notification(&tick_listener))?;
         let _g3 = ipc!("waitset attach", waitset.attach_interval(IDLE_CHECK))?;
+        let _g_term = signals::attach_wake(&waitset)?;
         let mut _neighbour_guards = Vec::with_capacity(neighbour_listeners.len());
         for l in &neighbour_listeners {
             _neighbour_guards.push(ipc!("waitset attach", waitset.attach_notification(l))?);
@@ -268,7 +268,9 @@ impl Transport {
             // Only the listeners that fired are drained (each try_wait is a syscall).
             let (mut tick_fired, mut links_fired) = (false, false);
             let mut neighbours_fired = vec![false; neighbour_listeners.len()];
-            let r = ipc!(
+            signals::check()?;
+            // `Interrupt` (a stop and continue, any handled signal) only means "look again".
+            ipc!(
                 "waitset",
                 waitset.wait_and_process_once(|id| {
                     tick_fired |= id.has_event_from(&_g1);
@@ -281,9 +283,7 @@ impl Transport {
             )?;
             t_wait += w0.elapsed();
             wakes += 1;
-            if matches!(r, WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest) {
-                return Err(RuntimeError::Interrupted.into());
-            }
+            signals::check()?;
             if std::os::unix::process::parent_id() != self.parent {
                 return Err(AgentProcessError::Orphaned);
             }

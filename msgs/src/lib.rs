@@ -19,6 +19,7 @@ pub mod coordinator_to_agent;
 pub mod integrity;
 pub mod ownership;
 pub mod runtime;
+pub mod signals;
 pub mod topology;
 pub mod world_to_agent;
 
@@ -28,7 +29,7 @@ pub use agent_to_world::Command;
 pub use coordinator_to_agent::LinkHeader;
 pub use integrity::{bounded, Reject, PROTOCOL_VERSION};
 pub use ownership::{leftovers, RunLock};
-pub use runtime::{create_node, run_config, wait_until, RuntimeError};
+pub use runtime::{create_node, create_waitset, run_config, wait_until, RuntimeError};
 pub use topology::{lookahead_for, Topology, LOOKAHEAD};
 pub use world_to_agent::{Measurement, TickHeader, VerdictHeader};
 
