@@ -97,6 +97,15 @@ fn check(g: &GenerateSpec) -> Result<(), ScenarioError> {
     match g.topology {
         TopologySpec::Tree { arity: 0 } => return bad("topology.arity", &0, "must be ≥ 1"),
         TopologySpec::RandomTree { max_in_degree: 0, .. } => return bad("topology.max_in_degree", &0, "must be ≥ 1"),
+        // At most M·(max_in_degree − 1) extra edges fit; the generator tries 50 times per edge asked
+        // for, so a larger count only spins (and 50·(extra + 1) overflowed for huge counts).
+        TopologySpec::RandomTree { max_in_degree, extra_edges } if extra_edges > g.agents.saturating_mul(max_in_degree) => {
+            return bad(
+                "topology.extra_edges",
+                &extra_edges,
+                &format!("at most agents × max_in_degree = {} edges fit", g.agents.saturating_mul(max_in_degree)),
+            );
+        }
         _ => {}
     }
     let spacing = match g.formation {

@@ -5,13 +5,16 @@
 //! are checked exactly like the file.
 
 mod faults;
+mod finite;
 mod generate;
+mod limits;
 mod overrides;
 mod types;
 mod validate;
 
 pub use faults::*;
 pub use generate::{formation_offsets, topology_edges};
+pub use limits::*;
 pub use overrides::apply_override;
 pub use types::*;
 
@@ -37,24 +40,44 @@ impl ScenarioError {
 impl Scenario {
     /// Parses TOML text, applies `path=value` overrides in order, types and validates the result.
     pub fn from_toml_str(text: &str, overrides: &[(String, String)]) -> Result<Scenario, ScenarioError> {
+        Scenario::parse_toml(text, overrides)?.resolve()
+    }
+
+    /// The first half of [`Scenario::from_toml_str`]: parses, applies the overrides, rejects any
+    /// non-finite number anywhere in the tree (naming its path) and types the result, without
+    /// expanding `[generate]` or validating. A caller can bound what expansion will cost (the
+    /// generated graph is O(M²)) from [`Scenario::declared_agents`] before calling
+    /// [`Scenario::resolve`].
+    pub fn parse_toml(text: &str, overrides: &[(String, String)]) -> Result<Scenario, ScenarioError> {
         let mut tree: toml::Value = toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
         for (path, value) in overrides {
             apply_override(&mut tree, path, value)?;
         }
-        let mut scenario: Scenario = tree.try_into().map_err(|e: toml::de::Error| ScenarioError::Parse(e.to_string()))?;
-        scenario.expand_generated()?;
-        scenario.validate()?;
-        Ok(scenario)
+        finite::reject_non_finite(&tree)?;
+        tree.try_into().map_err(|e: toml::de::Error| ScenarioError::Parse(e.to_string()))
+    }
+
+    /// The second half of [`Scenario::from_toml_str`]: bounds the agent count, expands
+    /// `[generate]` and validates.
+    pub fn resolve(mut self) -> Result<Scenario, ScenarioError> {
+        limits::check_agent_count(self.declared_agents())?;
+        self.expand_generated()?;
+        self.validate()?;
+        Ok(self)
+    }
+
+    /// The number of followers the scenario will have: `generate.agents` when generated, else
+    /// the explicit `[[agents]]`.
+    pub fn declared_agents(&self) -> usize {
+        self.generate.as_ref().map_or(self.agents.len(), |g| g.agents)
     }
 
     /// Reads the JSON form of a resolved scenario ([`Scenario::to_json`]), then expands and
     /// validates it like a file. The child processes read this form: parsing the TOML of a
     /// 100-agent scenario took each of 100 agents ~10 ms of CPU (15 % of a 10 s run's agent CPU).
     pub fn from_json_str(text: &str) -> Result<Scenario, ScenarioError> {
-        let mut scenario: Scenario = serde_json::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
-        scenario.expand_generated()?;
-        scenario.validate()?;
-        Ok(scenario)
+        let scenario: Scenario = serde_json::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+        scenario.resolve()
     }
 
     /// The fully resolved scenario as JSON (exact floats: shortest round-trip text).

@@ -72,7 +72,8 @@ impl Scenario {
         self.validate_links()?;
         self.validate_observer(nx)?;
         self.validate_controller()?;
-        self.validate_faults()
+        self.validate_faults()?;
+        self.validate_costs()
     }
 
     fn validate_faults(&self) -> Check {
@@ -118,7 +119,8 @@ impl Scenario {
                     prob("loss_good", *loss_good)?;
                     prob("loss_bad", *loss_bad)?;
                 }
-                K::Delay { ticks, jitter } if ticks + jitter > 1000 => {
+                // Widened: `ticks + jitter` in u32 wraps (4294967295 + 1 = 0 passed the check).
+                K::Delay { ticks, jitter } if u64::from(*ticks) + u64::from(*jitter) > 1000 => {
                     return Err(ScenarioError::invalid(format!("{p}.fault.ticks"), ticks, "delay plus jitter must be ≤ 1000 ticks"));
                 }
                 K::Weight { amplitude, bias, allow_sign_flip, rand_interval, .. } => {
