@@ -12,6 +12,7 @@ pub mod collect;
 pub mod health;
 pub mod inprocess;
 pub mod limits;
+pub mod memory;
 pub mod probe;
 pub mod process_faults;
 pub mod session;
@@ -125,10 +126,10 @@ pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
     if cli.in_process {
         return inprocess::run(cli);
     }
+    // The pre-flight runs inside `prepare`, before anything is written.
     let p = setup::prepare(cli)?;
-    let pre = limits::preflight(&p.scenario)?;
     if !cli.quiet {
-        eprintln!("{}", limits::header(&p.scenario, Some(&pre)));
+        eprintln!("{}", limits::header(&p.scenario, p.preflight.as_ref()));
     }
     let result = run_prepared(&p, cli.quiet);
     let removed = swarm_msgs::cleanup_prefix(&p.prefix);
@@ -159,6 +160,9 @@ fn run_prepared(p: &Prepared, quiet: bool) -> Result<RunOutcome, CoordError> {
     let timing = summary::Timing { wall, simulated: p.scenario.tick_time(p.scenario.ticks()) };
     let mut summary = summary::summary(&p.scenario, &p.prefix, &collector, &counters, timing);
     summary["graph"] = limits::graph_report(&p.scenario);
+    if let Some(pre) = &p.preflight {
+        summary["preflight"] = pre.to_json();
+    }
     let fault_lines = summary::faults_table(&faults);
     summary["faults"] = faults;
     write_json(&p.out_dir.join("summary.json"), &summary)?;

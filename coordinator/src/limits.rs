@@ -16,6 +16,7 @@ use swarm_core::graph::Graph;
 use swarm_core::Scenario;
 use swarm_msgs::{lookahead_for, Estimate, Measurement, MAX_H, MAX_U, MAX_X};
 
+use crate::memory::MemoryEstimate;
 use crate::CoordError;
 
 /// File descriptors one process of the run needs at most (world/coordinator), per agent and fixed.
@@ -31,6 +32,26 @@ pub struct Preflight {
     pub nofile_needed: u64,
     pub shm_estimate: u64,
     pub shm_free: Option<u64>,
+    /// The run's memory (processes, run-length storage, shared memory).
+    pub memory: MemoryEstimate,
+    /// MemAvailable when the pre-flight ran, bytes.
+    pub mem_available: Option<u64>,
+}
+
+impl Preflight {
+    /// The figures for `summary.json` → `preflight`.
+    pub fn to_json(&self) -> Value {
+        json!({
+            "memory_estimate_bytes": self.memory.total().round(),
+            "memory_processes_bytes": self.memory.processes.round(),
+            "memory_run_length_bytes": self.memory.run_length.round(),
+            "shm_estimate_bytes": self.shm_estimate,
+            "mem_available_bytes": self.mem_available,
+            "shm_free_bytes": self.shm_free,
+            "open_files": self.nofile.0,
+            "open_files_needed": self.nofile_needed,
+        })
+    }
 }
 
 /// Soft and hard limit of `resource`, after raising the soft one to the hard one.
@@ -114,7 +135,8 @@ pub fn preflight(scenario: &Scenario) -> Result<Preflight, CoordError> {
             free as f64 / 1e6
         )));
     }
-    Ok(Preflight { nofile, nofile_needed, shm_estimate, shm_free })
+    let (memory, mem_available) = crate::memory::check(scenario, shm_estimate)?;
+    Ok(Preflight { nofile, nofile_needed, shm_estimate, shm_free, memory, mem_available })
 }
 
 /// Iterations of the Schur decomposition before giving up.
@@ -169,10 +191,12 @@ pub fn header(scenario: &Scenario, pre: Option<&Preflight>) -> String {
     );
     if let Some(p) = pre {
         line.push_str(&format!(
-            "; open files {} (need ~{}), shm estimate {:.1} MB",
+            "; open files {} (need ~{}), shm estimate {:.1} MB; memory estimate {:.1} MB (MemAvailable {:.0} MB)",
             p.nofile.0,
             p.nofile_needed,
-            p.shm_estimate as f64 / 1e6
+            p.shm_estimate as f64 / 1e6,
+            p.memory.total() / 1e6,
+            p.mem_available.map_or(f64::NAN, |a| a as f64 / 1e6)
         ));
     }
     line

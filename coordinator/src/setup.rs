@@ -9,6 +9,7 @@ use swarm_msgs::check_capacity;
 
 use crate::children::Launcher;
 use crate::cli::RunArgs;
+use crate::limits::Preflight;
 use crate::CoordError;
 
 /// A validated run, ready to start.
@@ -19,11 +20,15 @@ pub struct Prepared {
     pub scenario_path: PathBuf,
     pub prefix: String,
     pub launcher: Launcher,
+    /// What the pre-flight found (multi-process runs; None in-process).
+    pub preflight: Option<Preflight>,
 }
 
 /// Parses and validates the scenario (core validation + wire capacities + --agents), checks the
-/// binaries and the prefix. Touches nothing on disk.
-pub fn validate(cli: &RunArgs) -> Result<(Scenario, String, Launcher), CoordError> {
+/// binaries and the prefix, and for a multi-process run what it needs of the machine (memory,
+/// start-up time: the agent count alone before the O(M²) graph is generated, then the whole
+/// scenario). Touches nothing on disk.
+pub fn validate(cli: &RunArgs) -> Result<(Scenario, String, Launcher, Option<Preflight>), CoordError> {
     let graph = cli.graph.clone().ok_or_else(|| CoordError::BadInput("--graph FILE is required".into()))?;
     let agents = cli.agents.ok_or_else(|| CoordError::BadInput("--agents N is required".into()))?;
     let text =
@@ -34,15 +39,21 @@ pub fn validate(cli: &RunArgs) -> Result<(Scenario, String, Launcher), CoordErro
     if generated {
         overrides.insert(0, ("generate.agents".into(), agents.to_string()));
     }
-    let scenario = Scenario::from_toml_str(&text, &overrides).map_err(|e| CoordError::BadInput(format!("{}: {e}", graph.display())))?;
-    if agents != scenario.n_agents() {
+    let bad = |e: swarm_core::scenario::ScenarioError| CoordError::BadInput(format!("{}: {e}", graph.display()));
+    let parsed = Scenario::parse_toml(&text, &overrides).map_err(bad)?;
+    if agents != parsed.declared_agents() {
         return Err(CoordError::BadInput(format!(
             "--agents {agents} does not match the explicit graph of {}, which has {} agents (graph.pinning and [[agents]]); only a generated graph ([generate]) takes any number",
             graph.display(),
-            scenario.n_agents()
+            parsed.declared_agents()
         )));
     }
+    if !cli.in_process {
+        crate::memory::check_agent_count(agents)?;
+    }
+    let scenario = parsed.resolve().map_err(bad)?;
     check_wire_capacity(&scenario)?;
+    let preflight = if cli.in_process { None } else { Some(crate::limits::preflight(&scenario)?) };
     let prefix = cli.prefix.clone().unwrap_or_else(|| format!("sw{}_", std::process::id()));
     if prefix.len() > 32 || !prefix.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
         return Err(CoordError::BadInput(format!("--prefix `{prefix}`: use at most 32 characters [A-Za-z0-9_-]")));
@@ -50,7 +61,7 @@ pub fn validate(cli: &RunArgs) -> Result<(Scenario, String, Launcher), CoordErro
     swarm_msgs::run_config(&prefix).map_err(|e| CoordError::BadInput(format!("--prefix `{prefix}`: {e}")))?;
     let exe = std::env::current_exe().map_err(|e| CoordError::BadInput(format!("cannot locate the executable: {e}")))?;
     let launcher = Launcher::SelfExe(exe);
-    Ok((scenario, prefix, launcher))
+    Ok((scenario, prefix, launcher, preflight))
 }
 
 /// Checks the fixed capacities of the wire types (MAX_X, MAX_U, MAX_H) for every agent.
@@ -74,11 +85,12 @@ pub fn check_wire_capacity(scenario: &Scenario) -> Result<(), CoordError> {
 /// Validates, then creates the output directory and writes `scenario.resolved.toml` (and its
 /// JSON twin for the child processes).
 pub fn prepare(cli: &RunArgs) -> Result<Prepared, CoordError> {
-    let (scenario, prefix, launcher) = validate(cli)?;
+    let (scenario, prefix, launcher, preflight) = validate(cli)?;
     let out_dir = match &cli.out {
         Some(d) => d.clone(),
         None => Path::new("runs").join(format!("{}-{}", scenario.name, utc_stamp(SystemTime::now()))),
     };
+    check_creatable(&out_dir)?;
     std::fs::create_dir_all(&out_dir).map_err(|e| CoordError::io(&out_dir, e))?;
     let toml_path = out_dir.join("scenario.resolved.toml");
     std::fs::write(&toml_path, scenario.to_toml()).map_err(|e| CoordError::io(&toml_path, e))?;
@@ -87,7 +99,41 @@ pub fn prepare(cli: &RunArgs) -> Result<Prepared, CoordError> {
     let scenario_path = out_dir.join("scenario.resolved.json");
     std::fs::write(&scenario_path, scenario.to_json()).map_err(|e| CoordError::io(&scenario_path, e))?;
     let scenario_path = scenario_path.canonicalize().map_err(|e| CoordError::io(&scenario_path, e))?;
-    Ok(Prepared { scenario, out_dir, scenario_path, prefix, launcher })
+    Ok(Prepared { scenario, out_dir, scenario_path, prefix, launcher, preflight })
+}
+
+/// Checks, writing nothing, that `dir` is an existing directory we may write into or can be
+/// created: its nearest existing ancestor must be a directory we may write into. A bad `--out`
+/// is bad input (exit 2), found before any file is written or process started.
+pub fn check_creatable(dir: &Path) -> Result<(), CoordError> {
+    let bad = |why: String| CoordError::BadInput(format!("--out {}: {why}", dir.display()));
+    let mut probe = dir;
+    loop {
+        match std::fs::metadata(probe) {
+            Ok(m) if m.is_dir() => {
+                return if writable(probe) { Ok(()) } else { Err(bad(format!("{} is not writable", probe.display()))) };
+            }
+            Ok(_) => return Err(bad(format!("{} exists and is not a directory", probe.display()))),
+            Err(e) if matches!(e.kind(), std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory) => {}
+            Err(e) => return Err(bad(format!("cannot inspect {}: {e}", probe.display()))),
+        }
+        if probe == Path::new(".") {
+            return Err(bad("the working directory is gone".into()));
+        }
+        probe = match probe.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+    }
+}
+
+/// Whether this process may create entries in the directory `dir` (write and search access).
+#[allow(unsafe_code)]
+fn writable(dir: &Path) -> bool {
+    use std::os::unix::ffi::OsStrExt;
+    let Ok(c) = std::ffi::CString::new(dir.as_os_str().as_bytes()) else { return false };
+    // SAFETY: access only reads the valid, NUL-terminated path we pass.
+    unsafe { libc::access(c.as_ptr(), libc::W_OK | libc::X_OK) == 0 }
 }
 
 /// `20250101T120000Z` (UTC, no dependency on a date crate).
