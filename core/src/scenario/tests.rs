@@ -76,3 +76,45 @@ fn bad_override_paths_are_reported() {
     let err = Scenario::from_toml_str(CH6, &set("agents.9.x0", "[0.0]")).expect_err("must be rejected");
     assert!(matches!(err, ScenarioError::Override(..)), "{err}");
 }
+
+#[test]
+fn non_finite_numbers_are_rejected_anywhere_by_path() {
+    // Fields no typed check looks at: before issue 10 they reached the children as JSON null.
+    assert_eq!(field_of(CH6, &set("links.rule.bias", "nan")), "links.rule.bias");
+    assert_eq!(field_of(CH6, &set("links.rule.phase", "-inf")), "links.rule.phase");
+    assert_eq!(field_of(CH6, &set("leader.s0.1.0", "nan")), "leader.s0[1][0]");
+    let weight = "[{target = {all_edges = true}, fault = {kind = 'weight', amplitude = nan}}]";
+    assert_eq!(field_of(CH6, &set("faults", weight)), "faults[0].fault.amplitude");
+    let in_file = CH6.replace("c_xi = 1.2", "c_xi = inf");
+    assert_eq!(field_of(&in_file, &[]), "observer.c_xi");
+}
+
+#[test]
+fn costs_beyond_the_bounds_name_their_field() {
+    assert_eq!(field_of(CH6, &set("timing.tick_deadline", "1e300")), "timing.tick_deadline");
+    assert_eq!(field_of(CH6, &set("timing.world_dt", "1e-9")), "timing.world_dt");
+    assert_eq!(field_of(CH6, &set("observer.substeps", "4000000000")), "observer.substeps");
+    assert_eq!(field_of(CH6, &set("controller.quadrature", "4000000000")), "controller.quadrature");
+    assert_eq!(field_of(CH6, &set("duration", "1e300")), "duration");
+    assert_eq!(field_of(CH6, &set("links.rule.rand_interval", "1e-300")), "links.rule.rand_interval");
+    assert_eq!(field_of(CH6, &set("links.faults.0.rand_interval", "1e-300")), "links.faults[0].rand_interval");
+    let weight = "[{target = {all_edges = true}, fault = {kind = 'weight', amplitude = 0.1, rand_interval = 1e-300}}]";
+    assert_eq!(field_of(CH6, &set("faults", weight)), "faults[0].fault.rand_interval");
+    // u32 ticks + jitter wrapped to 0 and passed the ≤ 1000 check.
+    let delay = "[{target = {all_edges = true}, fault = {kind = 'delay', ticks = 4294967295, jitter = 1}}]";
+    assert_eq!(field_of(CH6, &set("faults", delay)), "faults[0].fault.ticks");
+    let swarm = include_str!("../../../configs/swarm.toml");
+    assert_eq!(field_of(swarm, &set("generate.agents", "20000")), "agents");
+    let spin = "{kind = 'random_tree', max_in_degree = 2, extra_edges = 9223372036854775807}";
+    let o = vec![("generate.agents".to_string(), "5".to_string()), ("generate.topology".to_string(), spin.to_string())];
+    assert_eq!(field_of(swarm, &o), "generate.topology.extra_edges");
+}
+
+#[test]
+fn shipped_scenarios_are_far_from_the_bounds() {
+    let s = Scenario::from_toml_str(CH6, &[]).expect("ch6");
+    // Three listed edges, 32 knots each over 30 s at 1 s, 16 bytes a knot.
+    assert_eq!(s.link_signal_bytes(), 16.0 * 32.0 * 3.0);
+    let slow = Scenario::from_toml_str(CH6, &set("timing.world_dt", "1e-5")).expect("1000 world steps per tick are fine");
+    assert_eq!(slow.world_steps_per_tick(), 1000);
+}
