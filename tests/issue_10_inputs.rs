@@ -162,6 +162,13 @@ fn out_in_an_unwritable_directory_is_bad_input() {
     }
 }
 
+#[test]
+fn outputs_larger_than_the_free_disk_are_refused() {
+    // 5·10⁸ ticks: within the tick bound and the memory, but ~1 TB of timeseries.csv.
+    let e = refused(CH6, &["--agents", "5", "--duration", "5e6"]);
+    assert_names(&e, &["--out", "the outputs need about", "MB free"]);
+}
+
 /// Pss of one process, bytes (0 once it is gone).
 fn pss(pid: u64) -> u64 {
     let Ok(text) = std::fs::read_to_string(format!("/proc/{pid}/smaps_rollup")) else { return 0 };

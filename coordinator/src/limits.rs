@@ -11,6 +11,8 @@
 //! * iceoryx2 service limits (max_nodes/subscribers/listeners) are sized per run by
 //!   `swarm_msgs::Topology` from the graph, so they never cap M.
 
+use std::path::Path;
+
 use serde_json::{json, Value};
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
@@ -137,6 +139,45 @@ pub fn preflight(scenario: &Scenario) -> Result<Preflight, CoordError> {
     }
     let (memory, mem_available) = crate::memory::check(scenario, shm_estimate)?;
     Ok(Preflight { nofile, nofile_needed, shm_estimate, shm_free, memory, mem_available })
+}
+
+/// Bytes the output files of a run take, estimated from the row sizes of a ch6 run (2026-12-15:
+/// timeseries.csv 283 B per agent per tick, links.csv 38 B per edge per tick, mpc.csv 50 B per
+/// agent per MPC instant) with margin, plus the two resolved scenario files (O(M²): the graph).
+pub fn output_bytes(scenario: &Scenario) -> f64 {
+    let m = scenario.n_agents() as f64;
+    let edges = Graph::from_spec(&scenario.graph).edges().len() as f64;
+    let ticks = scenario.ticks() as f64 + 1.0;
+    let instants = ticks / scenario.ticks_per_mpc().max(1) as f64;
+    ticks * (400.0 * m + 64.0 * edges) + 80.0 * m * instants + 2.0 * (8.0 * m * m + 65_536.0)
+}
+
+/// Whether the file system that will hold `out_dir` has room for the outputs.
+pub fn check_disk(scenario: &Scenario, out_dir: &Path) -> Result<(), CoordError> {
+    let need = output_bytes(scenario);
+    let mut probe = out_dir;
+    while !probe.exists() {
+        probe = match probe.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        if probe == Path::new(".") {
+            break;
+        }
+    }
+    let Some(free) = probe.to_str().and_then(free_bytes) else { return Ok(()) };
+    if need > free as f64 {
+        return Err(CoordError::BadInput(format!(
+            "--out {}: the outputs need about {:.0} MB ({} ticks × {} agents), but {} has {:.0} MB free",
+            out_dir.display(),
+            need / 1e6,
+            scenario.ticks() + 1,
+            scenario.n_agents(),
+            probe.display(),
+            free as f64 / 1e6
+        )));
+    }
+    Ok(())
 }
 
 /// Iterations of the Schur decomposition before giving up.

@@ -91,6 +91,7 @@ pub fn prepare(cli: &RunArgs) -> Result<Prepared, CoordError> {
         None => Path::new("runs").join(format!("{}-{}", scenario.name, utc_stamp(SystemTime::now()))),
     };
     check_creatable(&out_dir)?;
+    crate::limits::check_disk(&scenario, &out_dir)?;
     std::fs::create_dir_all(&out_dir).map_err(|e| CoordError::io(&out_dir, e))?;
     let toml_path = out_dir.join("scenario.resolved.toml");
     std::fs::write(&toml_path, scenario.to_toml()).map_err(|e| CoordError::io(&toml_path, e))?;
