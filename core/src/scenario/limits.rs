@@ -63,6 +63,15 @@ impl Scenario {
         if t.tick_deadline > MAX_TICK_DEADLINE {
             return Err(ScenarioError::invalid("timing.tick_deadline", t.tick_deadline, format!("must be ≤ {MAX_TICK_DEADLINE} s")));
         }
+        // A shorter wait declares an agent hung while it may still be solving (1e-300 s did).
+        let solve = self.controller.solver.time_limit;
+        if t.tick_deadline < solve {
+            return Err(ScenarioError::invalid(
+                "timing.tick_deadline",
+                t.tick_deadline,
+                format!("must be ≥ controller.solver.time_limit = {solve} s (the world waits at least as long as a solve may take)"),
+            ));
+        }
         let ticks = self.duration / t.comm_dt;
         if ticks > MAX_TICKS as f64 {
             return Err(ScenarioError::invalid(

@@ -92,6 +92,7 @@ fn non_finite_numbers_are_rejected_anywhere_by_path() {
 #[test]
 fn costs_beyond_the_bounds_name_their_field() {
     assert_eq!(field_of(CH6, &set("timing.tick_deadline", "1e300")), "timing.tick_deadline");
+    assert_eq!(field_of(CH6, &set("timing.tick_deadline", "1e-300")), "timing.tick_deadline");
     assert_eq!(field_of(CH6, &set("timing.world_dt", "1e-9")), "timing.world_dt");
     assert_eq!(field_of(CH6, &set("observer.substeps", "4000000000")), "observer.substeps");
     assert_eq!(field_of(CH6, &set("controller.quadrature", "4000000000")), "controller.quadrature");
