@@ -141,7 +141,7 @@ impl Scenario {
             format!("{}.rand_interval", w.field),
             w.rand_interval,
             format!(
-                "the random link signals would need {:.3e} bytes ({:.3e} knots on each of {} edges here: duration / rand_interval); at most {:.3e} (1 GiB)",
+                "the random link signals would need {:.3e} bytes ({:.3e} knots on each of its {} edge(s): duration / rand_interval); at most {:.3e} (1 GiB)",
                 total, w.knots, w.edges, MAX_LINK_SIGNAL_BYTES
             ),
         ))
