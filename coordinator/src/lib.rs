@@ -13,6 +13,7 @@ pub mod collect;
 pub mod health;
 pub mod inprocess;
 pub mod limits;
+pub mod memory;
 pub mod out_dir;
 pub mod probe;
 pub mod process_faults;
@@ -135,14 +136,14 @@ pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
     // Before any child or shared memory exists: the children inherit the ignored job-control
     // signals, and only SIGINT/SIGTERM interrupt the run (swarm_msgs::signals).
     swarm_msgs::signals::install()?;
-    let (scenario, prefix, launcher) = setup::validate(cli)?;
-    let pre = limits::preflight(&scenario)?;
+    // The pre-flight runs inside `validate`, before anything is written.
+    let (scenario, prefix, launcher, preflight) = setup::validate(cli)?;
     // The prefix is taken (or refused) before anything is written.
     let mut lock = RunLock::acquire(&prefix, None).map_err(|e| CoordError::BadInput(e.to_string()))?;
-    let result = setup::write_inputs(cli, scenario, prefix, launcher).and_then(|p| {
+    let result = setup::write_inputs(cli, scenario, prefix, launcher, preflight).and_then(|p| {
         lock.set_out_dir(&p.out_dir).map_err(|e| CoordError::Failed(e.to_string()))?;
         if !cli.quiet {
-            eprintln!("{}", limits::header(&p.scenario, Some(&pre)));
+            eprintln!("{}", limits::header(&p.scenario, p.preflight.as_ref()));
         }
         let result = run_prepared(&p, &lock, cli.quiet);
         ensure_summary(&p, result.as_ref().err());
@@ -204,6 +205,9 @@ fn run_prepared(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome,
     let timing = summary::Timing { wall, simulated };
     let mut summary = summary::summary(&p.scenario, &p.prefix, &collector, &counters, timing);
     summary["graph"] = limits::graph_report(&p.scenario);
+    if let Some(pre) = &p.preflight {
+        summary["preflight"] = pre.to_json();
+    }
     let fault_lines = summary::faults_table(&faults);
     summary["faults"] = faults;
     summary::set_status(&mut summary, outcome.as_ref().err());

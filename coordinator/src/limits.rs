@@ -11,11 +11,14 @@
 //! * iceoryx2 service limits (max_nodes/subscribers/listeners) are sized per run by
 //!   `swarm_msgs::Topology` from the graph, so they never cap M.
 
+use std::path::Path;
+
 use serde_json::{json, Value};
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
 use swarm_msgs::{lookahead_for, Estimate, Measurement, MAX_H, MAX_U, MAX_X};
 
+use crate::memory::MemoryEstimate;
 use crate::CoordError;
 
 /// File descriptors one process of the run needs at most (world/coordinator), per agent and fixed.
@@ -31,6 +34,26 @@ pub struct Preflight {
     pub nofile_needed: u64,
     pub shm_estimate: u64,
     pub shm_free: Option<u64>,
+    /// The run's memory (processes, run-length storage, shared memory).
+    pub memory: MemoryEstimate,
+    /// MemAvailable when the pre-flight ran, bytes.
+    pub mem_available: Option<u64>,
+}
+
+impl Preflight {
+    /// The figures for `summary.json` → `preflight`.
+    pub fn to_json(&self) -> Value {
+        json!({
+            "memory_estimate_bytes": self.memory.total().round(),
+            "memory_processes_bytes": self.memory.processes.round(),
+            "memory_run_length_bytes": self.memory.run_length.round(),
+            "shm_estimate_bytes": self.shm_estimate,
+            "mem_available_bytes": self.mem_available,
+            "shm_free_bytes": self.shm_free,
+            "open_files": self.nofile.0,
+            "open_files_needed": self.nofile_needed,
+        })
+    }
 }
 
 /// Soft and hard limit of `resource`, after raising the soft one to the hard one.
@@ -114,7 +137,47 @@ pub fn preflight(scenario: &Scenario) -> Result<Preflight, CoordError> {
             free as f64 / 1e6
         )));
     }
-    Ok(Preflight { nofile, nofile_needed, shm_estimate, shm_free })
+    let (memory, mem_available) = crate::memory::check(scenario, shm_estimate)?;
+    Ok(Preflight { nofile, nofile_needed, shm_estimate, shm_free, memory, mem_available })
+}
+
+/// Bytes the output files of a run take, estimated from the row sizes of a ch6 run (2026-12-15:
+/// timeseries.csv 283 B per agent per tick, links.csv 38 B per edge per tick, mpc.csv 50 B per
+/// agent per MPC instant) with margin, plus the two resolved scenario files (O(M²): the graph).
+pub fn output_bytes(scenario: &Scenario) -> f64 {
+    let m = scenario.n_agents() as f64;
+    let edges = Graph::from_spec(&scenario.graph).edges().len() as f64;
+    let ticks = scenario.ticks() as f64 + 1.0;
+    let instants = ticks / scenario.ticks_per_mpc().max(1) as f64;
+    ticks * (400.0 * m + 64.0 * edges) + 80.0 * m * instants + 2.0 * (8.0 * m * m + 65_536.0)
+}
+
+/// Whether the file system that will hold `out_dir` has room for the outputs.
+pub fn check_disk(scenario: &Scenario, out_dir: &Path) -> Result<(), CoordError> {
+    let need = output_bytes(scenario);
+    let mut probe = out_dir;
+    while !probe.exists() {
+        probe = match probe.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        if probe == Path::new(".") {
+            break;
+        }
+    }
+    let Some(free) = probe.to_str().and_then(free_bytes) else { return Ok(()) };
+    if need > free as f64 {
+        return Err(CoordError::BadInput(format!(
+            "--out {}: the outputs need about {:.0} MB ({} ticks × {} agents), but {} has {:.0} MB free",
+            out_dir.display(),
+            need / 1e6,
+            scenario.ticks() + 1,
+            scenario.n_agents(),
+            probe.display(),
+            free as f64 / 1e6
+        )));
+    }
+    Ok(())
 }
 
 /// Iterations of the Schur decomposition before giving up.
@@ -169,10 +232,12 @@ pub fn header(scenario: &Scenario, pre: Option<&Preflight>) -> String {
     );
     if let Some(p) = pre {
         line.push_str(&format!(
-            "; open files {} (need ~{}), shm estimate {:.1} MB",
+            "; open files {} (need ~{}), shm estimate {:.1} MB; memory estimate {:.1} MB (MemAvailable {:.0} MB)",
             p.nofile.0,
             p.nofile_needed,
-            p.shm_estimate as f64 / 1e6
+            p.shm_estimate as f64 / 1e6,
+            p.memory.total() / 1e6,
+            p.mem_available.map_or(f64::NAN, |a| a as f64 / 1e6)
         ));
     }
     line
