@@ -27,10 +27,9 @@ use iceoryx2::prelude::*;
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
 use swarm_msgs::{
-    bounded, create_node, create_waitset, lookahead_for, run_config, signals, wait_until, AssumedPlan, Command, EdgeHealth, Estimate,
-    HealthHeader, LinkHeader, Measurement, RuntimeError, TickHeader, Topology, VerdictHeader,
+    create_node, create_waitset, lookahead_for, run_config, signals, wait_until, AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader,
+    LinkHeader, Measurement, RuntimeError, TickHeader, Topology, VerdictHeader,
 };
-use tracing::warn;
 
 use crate::{AgentArgs, AgentProcessError, TickInput, TickOutput};
 
@@ -116,6 +115,8 @@ macro_rules! ipc {
         $e.map_err(|e| ipc_err($what)(format!("{e:?}")))
     };
 }
+
+mod drain;
 
 impl Transport {
     /// Opens every port except the world tick subscription (that one signals readiness) and waits
@@ -369,100 +370,6 @@ impl Transport {
         ipc!("health send", sample.write_from_slice(health).send())?;
         self.sent += 1;
         Ok(())
-    }
-
-    fn drain_ticks(&mut self, sub: &Subscriber<Ipc, [Measurement], TickHeader>) -> Result<(), RuntimeError> {
-        while let Some(s) = ipc!("world/tick receive", sub.receive())? {
-            self.received += 1;
-            let header = *s.user_header();
-            let checked =
-                bounded(s.payload(), self.given_up.len()).and_then(|p| header.check_entry(p, self.id - 1, self.last_tick_seq).map(|()| p));
-            let payload = match checked {
-                Ok(p) => p,
-                Err(r) => {
-                    self.rejected += 1;
-                    warn!(tick = header.tick, reason = r.name(), "world tick rejected");
-                    continue;
-                }
-            };
-            self.last_tick_seq = Some(header.seq);
-            let x = payload.get(self.id - 1).map(|m| m.x[..self.nx].to_vec());
-            let payload = if self.pinned { payload.to_vec() } else { Vec::new() };
-            match x {
-                Some(x) => self.pending.push_back((header, x, payload)),
-                None if header.shutdown != 0 => self.pending.push_back((header, Vec::new(), Vec::new())),
-                None => warn!(tick = header.tick, "world tick without a measurement for this agent"),
-            }
-        }
-        Ok(())
-    }
-
-    fn drain_weights(&mut self) -> Result<(), RuntimeError> {
-        while let Some(s) = ipc!("links receive", self.links.receive())? {
-            self.received += 1;
-            let h = *s.user_header();
-            let capacity = self.weights_scratch.len() + self.given_up.len();
-            let payload = match bounded(s.payload(), capacity).and_then(|p| h.check(p, self.last_links_seq).map(|()| p)) {
-                Ok(p) => p,
-                Err(r) => {
-                    self.rejected += 1;
-                    warn!(tick = h.tick, reason = r.name(), "link weights rejected");
-                    continue;
-                }
-            };
-            let all = h.weights(payload);
-            if all.len() != self.weights_scratch.len() || h.n_agents as usize != self.given_up.len() {
-                self.rejected += 1;
-                warn!(tick = h.tick, edges = all.len(), agents = h.n_agents, "link weights of another graph rejected");
-                continue;
-            }
-            self.last_links_seq = Some(h.seq);
-            let weights = self.in_edge_index.iter().map(|&e| all[e]).collect();
-            let roster = self.in_ids.iter().map(|&j| h.incarnation(payload, j)).collect();
-            self.weights.insert(h.tick, (weights, roster));
-        }
-        Ok(())
-    }
-
-    fn drain_verdicts(&mut self) -> Result<(), RuntimeError> {
-        while let Some(s) = ipc!("world/verdict receive", self.verdicts.receive())? {
-            self.received += 1;
-            let h = *s.user_header();
-            let payload = match bounded(s.payload(), self.given_up.len()).and_then(|p| h.check(p, self.last_verdict_seq).map(|()| p)) {
-                Ok(p) => p,
-                Err(r) => {
-                    self.rejected += 1;
-                    warn!(tick = h.tick, reason = r.name(), "verdict rejected");
-                    continue;
-                }
-            };
-            self.last_verdict_seq = Some(h.seq);
-            VerdictHeader::merge_into(payload, &mut self.given_up);
-        }
-        Ok(())
-    }
-
-    /// Each in-neighbour's estimate valid at t_k (None where not expected or not in), or None
-    /// while an expected one is still on its way.
-    fn neighbour_estimates(&mut self, k: u64, expected: &[Option<bool>]) -> Result<Option<Vec<Option<Estimate>>>, RuntimeError> {
-        let mut out = Vec::with_capacity(self.neighbours.len());
-        for ((sub, buf), exp) in self.neighbours.iter().zip(self.neighbour_buf.iter_mut()).zip(expected) {
-            while let Some(s) = ipc!("estimate receive", sub.receive())? {
-                self.received += 1;
-                buf.push_back(*s);
-            }
-            while buf.front().is_some_and(|e| e.tick < k) {
-                buf.pop_front();
-            }
-            // Integrity is checked downstream (links), after fault injection.
-            let got = buf.front().filter(|e| e.tick == k).copied();
-            match exp {
-                Some(true) if got.is_none() => return Ok(None),
-                Some(_) => out.push(got),
-                None => out.push(None),
-            }
-        }
-        Ok(Some(out))
     }
 
     fn publish_outputs(&mut self, out: TickOutput, notify_world: bool) -> Result<(), RuntimeError> {

@@ -16,24 +16,18 @@
 //! counts as missing. Nothing waits for an absent agent, so a dead agent costs at most one
 //! deadline.
 
-use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use iceoryx2::port::listener::Listener;
-use iceoryx2::port::notifier::Notifier;
-use iceoryx2::port::publisher::Publisher;
-use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use swarm_core::graph::Graph;
 use swarm_core::leader::Leader;
 use swarm_core::plant::Plant;
 use swarm_core::scenario::MissingInput;
-use swarm_core::{Scenario, ScenarioError};
+use swarm_core::Scenario;
 use swarm_msgs::{
-    create_node, create_waitset, lookahead_for, pack, run_config, signals, wait_until, Command, LinkHeader, Measurement, RuntimeError,
-    TickHeader, Topology, VerdictHeader, MAX_U,
+    create_node, create_waitset, lookahead_for, pack, run_config, signals, wait_until, Measurement, RuntimeError, TickHeader, Topology,
+    VerdictHeader, MAX_U,
 };
-use thiserror::Error;
 use tracing::{debug, info};
 
 /// How long the world waits for every agent to connect.
@@ -45,98 +39,11 @@ const BURST_AGENTS_PER_CORE: usize = 8;
 /// Upper bound of the linger after the shutdown header (until every reader disconnected).
 const LINGER: Duration = Duration::from_secs(3);
 
-/// Command line of the world process.
-#[derive(Debug, Clone)]
-pub struct WorldArgs {
-    /// The resolved scenario written by the coordinator.
-    pub scenario: PathBuf,
-    /// iceoryx2 prefix of the run.
-    pub prefix: String,
-    /// The run's private iceoryx2 root.
-    pub root: PathBuf,
-}
+mod ports;
+mod process;
 
-#[derive(Debug, Error)]
-pub enum WorldError {
-    #[error("cannot read scenario {path}: {source}")]
-    Read { path: PathBuf, source: std::io::Error },
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
-    #[error(transparent)]
-    Runtime(#[from] RuntimeError),
-    #[error("tick {tick}: no command within {secs} s from agent(s) {missing:?}")]
-    Deadline { tick: u64, secs: f64, missing: Vec<usize> },
-}
-
-impl WorldError {
-    /// Process exit code: 2 bad input, 3 tick deadline missed, 130 interrupted, 1 otherwise.
-    pub fn exit_code(&self) -> i32 {
-        match self {
-            WorldError::Read { .. } | WorldError::Scenario(_) => 2,
-            WorldError::Deadline { .. } => 3,
-            WorldError::Runtime(RuntimeError::Interrupted) => 130,
-            WorldError::Runtime(_) => 1,
-        }
-    }
-}
-
-/// What a finished run reports.
-#[derive(Debug, Clone, Default)]
-pub struct WorldReport {
-    pub ticks: u64,
-    pub non_finite_states: u64,
-    pub held_inputs: u64,
-}
-
-/// Reads and validates a resolved scenario file.
-pub fn load_scenario(path: &PathBuf) -> Result<Scenario, WorldError> {
-    let text = std::fs::read_to_string(path).map_err(|source| WorldError::Read { path: path.clone(), source })?;
-    Ok(Scenario::from_file_text(path, &text)?)
-}
-
-/// The world's ports.
-struct Ports<S: Service = ipc::Service> {
-    tick: Publisher<S, [Measurement], TickHeader>,
-    tick_notifier: Notifier<S>,
-    progress_notifier: Notifier<S>,
-    commands: Vec<Subscriber<S, Command, ()>>,
-    command_listener: Listener<S>,
-    links: Subscriber<S, [f64], LinkHeader>,
-    links_listener: Listener<S>,
-    verdict: Publisher<S, [u32], VerdictHeader>,
-}
-
-fn open_ports<S: Service>(node: &Node<S>, topo: &Topology) -> Result<Ports<S>, RuntimeError> {
-    let tick_svc = topo.world_tick(node)?;
-    let tick =
-        tick_svc.publisher_builder().initial_max_slice_len(topo.m).create().map_err(|e| RuntimeError::ipc("world/tick publisher", e))?;
-    let tick_event = topo.world_tick_event(node)?;
-    let tick_notifier = tick_event.notifier_builder().create().map_err(|e| RuntimeError::ipc("world/tick notifier", e))?;
-    let progress_notifier =
-        topo.world_progress_event(node)?.notifier_builder().create().map_err(|e| RuntimeError::ipc("world/progress notifier", e))?;
-    let mut commands = Vec::with_capacity(topo.m);
-    for i in 1..=topo.m {
-        let svc = topo.command(node, i)?;
-        commands
-            .push(svc.subscriber_builder().buffer_size(topo.buffer()).create().map_err(|e| RuntimeError::ipc("command subscriber", e))?);
-    }
-    let command_listener =
-        topo.command_event(node)?.listener_builder().create().map_err(|e| RuntimeError::ipc("agents/command listener", e))?;
-    let links =
-        topo.links(node)?.subscriber_builder().buffer_size(topo.buffer()).create().map_err(|e| RuntimeError::ipc("links subscriber", e))?;
-    let links_listener = topo.links_event(node)?.listener_builder().create().map_err(|e| RuntimeError::ipc("links listener", e))?;
-    let verdict = topo
-        .world_verdict(node)?
-        .publisher_builder()
-        .initial_max_slice_len(topo.m)
-        .create()
-        .map_err(|e| RuntimeError::ipc("world/verdict publisher", e))?;
-    // Ready when every agent (and the coordinator) listens: agents subscribe to world/tick last.
-    wait_until(node, "all agents to subscribe to world/tick", STARTUP_TIMEOUT, || {
-        tick_svc.dynamic_config().number_of_subscribers() > topo.m && tick_event.dynamic_config().number_of_listeners() >= topo.m
-    })?;
-    Ok(Ports { tick, tick_notifier, progress_notifier, commands, command_listener, links, links_listener, verdict })
-}
+use ports::{open_ports, Ports};
+pub use process::{load_scenario, WorldArgs, WorldError, WorldReport};
 
 /// The world's loop state.
 struct World {
