@@ -9,30 +9,12 @@ use std::time::{Duration, Instant};
 
 use support::*;
 
-fn pids(dir: &std::path::Path, limit: Duration) -> serde_json::Value {
-    let start = Instant::now();
-    loop {
-        if let Ok(text) = std::fs::read_to_string(dir.join("pids.json")) {
-            if let Ok(v) = serde_json::from_str(&text) {
-                return v;
-            }
-        }
-        assert!(start.elapsed() < limit, "pids.json never appeared");
-        std::thread::sleep(Duration::from_millis(10));
-    }
-}
-
-fn alive(pid: u64) -> bool {
-    // A zombie is not alive: it only waits to be reaped.
-    std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|s| !s.split(") ").nth(1).is_some_and(|r| r.starts_with('Z')))
-}
-
 /// Starts a 600 s ch6 run (it only ends by a failure) and waits for its pids.
 fn start_long_ch6(out: &std::path::Path, prefix: &str) -> (std::process::Child, serde_json::Value) {
     let out_s = out.to_string_lossy().into_owned();
     let args = ["--agents", "5", "--graph", "configs/ch6.toml", "--duration", "600", "--quiet", "--out", &out_s, "--prefix", prefix];
     let child = coordinator(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
-    (child, pids(out, Duration::from_secs(30)))
+    (child, pids_json(out, Duration::from_secs(30)))
 }
 
 #[test]

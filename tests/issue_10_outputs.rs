@@ -8,7 +8,7 @@ mod support;
 
 use std::path::Path;
 use std::process::{Child, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use support::*;
 
@@ -23,14 +23,6 @@ fn spawn(out: &Path, extra: &[&str]) -> Child {
     coordinator(&args(&out_s, extra)).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn")
 }
 
-fn wait_for(path: &Path) {
-    let start = Instant::now();
-    while !path.exists() {
-        assert!(start.elapsed() < Duration::from_secs(30), "{} never appeared", path.display());
-        std::thread::sleep(Duration::from_millis(5));
-    }
-}
-
 fn summary(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("summary.json")).expect("json")
 }
@@ -43,16 +35,12 @@ fn whole_rows(dir: &Path) {
     }
 }
 
-fn signal(pid: u32, sig: &str) {
-    assert!(std::process::Command::new("kill").args([sig, &pid.to_string()]).status().expect("kill").success());
-}
-
 #[test]
 fn a_second_run_on_one_out_is_refused() {
     let (out, prefix) = unique("out");
     let out_s = out.to_string_lossy().into_owned();
     let first = spawn(&out, &["--duration", "100", "--prefix", &prefix]);
-    wait_for(&out.join("pids.json"));
+    pids_json(&out, Duration::from_secs(30));
     let (_, p2) = unique("out");
     let concurrent = run(coordinator(&args(&out_s, &["--prefix", &p2, "--force"])), Duration::from_secs(30));
     assert_eq!(concurrent.status.code(), Some(2), "{}", text(&concurrent.stderr));
@@ -105,10 +93,9 @@ fn every_way_a_run_ends_leaves_a_summary_that_says_complete_or_not() {
     // Failed: an agent dies outside the scenario's faults.
     let (out, prefix) = unique("sum");
     let child = spawn(&out, &["--duration", "100", "--prefix", &prefix]);
-    wait_for(&out.join("pids.json"));
+    let pids = pids_json(&out, Duration::from_secs(30));
     std::thread::sleep(Duration::from_millis(300));
-    let pids: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("pids.json")).expect("pids")).expect("json");
-    signal(pids["agents"]["2"].as_u64().expect("agent 2") as u32, "-KILL");
+    assert!(kill("KILL", &pids["agents"]["2"].as_u64().expect("agent 2").to_string()));
     let failed = wait_output(child, Duration::from_secs(60));
     assert_eq!(failed.status.code(), Some(1), "{}", text(&failed.stderr));
     let s = summary(&out);
@@ -120,9 +107,9 @@ fn every_way_a_run_ends_leaves_a_summary_that_says_complete_or_not() {
     // Interrupted; and the report says the run is partial.
     let (out, prefix) = unique("sum");
     let child = spawn(&out, &["--duration", "100", "--prefix", &prefix]);
-    wait_for(&out.join("pids.json"));
+    pids_json(&out, Duration::from_secs(30));
     std::thread::sleep(Duration::from_millis(300));
-    signal(child.id(), "-INT");
+    assert!(kill("INT", &child.id().to_string()));
     let interrupted = wait_output(child, Duration::from_secs(60));
     assert_eq!(interrupted.status.code(), Some(130), "{}", text(&interrupted.stderr));
     let s = summary(&out);
@@ -140,9 +127,9 @@ fn every_way_a_run_ends_leaves_a_summary_that_says_complete_or_not() {
 fn a_dead_coordinators_outputs_are_marked_partial_by_clean() {
     let (out, prefix) = unique("dead");
     let child = spawn(&out, &["--duration", "100", "--prefix", &prefix]);
-    wait_for(&out.join("pids.json"));
+    pids_json(&out, Duration::from_secs(30));
     std::thread::sleep(Duration::from_millis(400));
-    signal(child.id(), "-KILL");
+    assert!(kill("KILL", &child.id().to_string()));
     let _ = wait_output(child, Duration::from_secs(10));
     assert!(!out.join("summary.json").exists());
     std::thread::sleep(Duration::from_millis(500)); // the children's SIGTERM from the kernel

@@ -29,17 +29,6 @@ fn start(out: &Path, prefix: Option<&str>, duration: &str) -> Child {
     coordinator(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn coordinator")
 }
 
-fn pids_json(dir: &Path, limit: Duration) -> serde_json::Value {
-    let start = Instant::now();
-    loop {
-        if let Some(v) = std::fs::read_to_string(dir.join("pids.json")).ok().and_then(|t| serde_json::from_str(&t).ok()) {
-            return v;
-        }
-        assert!(start.elapsed() < limit, "pids.json never appeared in {}", dir.display());
-        std::thread::sleep(Duration::from_millis(5));
-    }
-}
-
 /// Live (not zombie) processes whose command line names `--prefix <prefix>`.
 fn processes_of(prefix: &str) -> Vec<u32> {
     let Ok(entries) = std::fs::read_dir("/proc") else { return Vec::new() };
@@ -109,7 +98,7 @@ fn canaries_and_a_concurrent_run_survive_a_run_and_a_live_prefix_is_refused() {
     }
     assert!(processes_of(&other).len() == 7, "the concurrent run lives on");
     assert!(leftovers(&other).len() >= before - 2, "the concurrent run's segments are intact");
-    let _ = std::process::Command::new("kill").args(["-INT", &concurrent.id().to_string()]).status();
+    assert!(kill("INT", &concurrent.id().to_string()));
     let done = wait_output(concurrent, Duration::from_secs(30));
     assert_eq!(done.status.code(), Some(130), "{}", text(&done.stderr));
     assert!(leftovers(&other).is_empty(), "{:?}", leftovers(&other));
@@ -201,7 +190,7 @@ fn another_users_files_neither_break_nor_hijack_a_run_and_its_entries_are_privat
         assert_eq!(meta.mode() & 0o077, 0, "{} has mode {:o}", e.display(), meta.mode() & 0o777);
         assert!(!other_user_can_touch(e), "another user can open {}", e.display());
     }
-    let _ = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status();
+    assert!(kill("INT", &child.id().to_string()));
     let done = wait_output(child, Duration::from_secs(30));
     assert_eq!(done.status.code(), Some(130), "{}", text(&done.stderr));
     assert!(leftovers(&prefix).is_empty(), "{:?}", leftovers(&prefix));
@@ -219,7 +208,7 @@ fn kill_coordinator(after: impl FnOnce(&Path)) {
     let child = start(&out, Some(&prefix), "100");
     after(&out);
     let pid = child.id();
-    assert!(std::process::Command::new("kill").args(["-KILL", &pid.to_string()]).status().expect("kill").success());
+    assert!(kill("KILL", &pid.to_string()));
     let killed = Instant::now();
     let _ = wait_output(child, Duration::from_secs(10));
     while !processes_of(&prefix).is_empty() {

@@ -44,15 +44,11 @@ fn huge_slice_lengths_in_the_data_segments_crash_no_process() {
     let out_s = out.to_string_lossy().into_owned();
     let args = ["--agents", "5", "--graph", "configs/ch6.toml", "--duration", "200", "--quiet", "--out", &out_s, "--prefix", &prefix];
     let child = coordinator(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
-    let start = Instant::now();
-    while !out.join("pids.json").exists() {
-        assert!(start.elapsed() < Duration::from_secs(30), "the run did not start");
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    pids_json(&out, Duration::from_secs(30));
     std::thread::sleep(Duration::from_millis(300));
     let hits = scribble(&prefix, 1.0);
     assert!(hits > 10, "the scribbler found only {hits} slice lengths");
-    let _ = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status();
+    assert!(kill("INT", &child.id().to_string()));
     let output = wait_output(child, Duration::from_secs(60));
     let stderr = text(&output.stderr);
     // Interrupted, or failed because rejected data stalled the lockstep: either way an exit code,

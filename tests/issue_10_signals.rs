@@ -48,19 +48,6 @@ fn start(out: &Path, prefix: &str, duration: &str, own_group: bool) -> Child {
     cmd.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn coordinator")
 }
 
-fn pids(dir: &Path) -> serde_json::Value {
-    let start = Instant::now();
-    loop {
-        if let Ok(text) = std::fs::read_to_string(dir.join("pids.json")) {
-            if let Ok(v) = serde_json::from_str(&text) {
-                return v;
-            }
-        }
-        assert!(start.elapsed() < Duration::from_secs(60), "pids.json never appeared");
-        std::thread::sleep(Duration::from_millis(10));
-    }
-}
-
 fn agent_pid(p: &serde_json::Value, i: usize) -> u64 {
     p["agents"][i.to_string()].as_u64().expect("agent pid")
 }
@@ -69,16 +56,6 @@ fn children(p: &serde_json::Value) -> Vec<u64> {
     let mut out: Vec<u64> = p["agents"].as_object().expect("agents").values().filter_map(|v| v.as_u64()).collect();
     out.extend(p["world"].as_u64());
     out
-}
-
-fn alive(pid: u64) -> bool {
-    // A zombie is not alive: it only waits to be reaped.
-    std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|s| !s.split(") ").nth(1).is_some_and(|r| r.starts_with('Z')))
-}
-
-/// `kill -SIG -- TARGET` (a pid, or `-PGID` for a process group); true if it was delivered.
-fn kill(sig: &str, target: &str) -> bool {
-    std::process::Command::new("kill").args([&format!("-{sig}"), "--", target]).stderr(Stdio::null()).status().is_ok_and(|s| s.success())
 }
 
 /// The outputs compared byte for byte.
@@ -133,7 +110,7 @@ fn stop_and_continue_of_every_process_changes_nothing() {
     let (out, prefix) = unique("sigstop");
     let started = Instant::now();
     let mut child = start(&out, &prefix, duration, false);
-    let p = pids(&out);
+    let p = pids_json(&out, Duration::from_secs(60));
     let mut order = vec![p["world"].as_u64().expect("world pid"), u64::from(child.id())];
     order.extend((1..=5).rev().map(|i| agent_pid(&p, i)));
     let mut pairs = vec![0usize; order.len()];
@@ -183,7 +160,7 @@ fn job_control_stops_to_the_group_are_ignored() {
     let base = start(&base_out, &base_prefix, duration, false);
     let (out, prefix) = unique("tstp");
     let mut child = start(&out, &prefix, duration, true);
-    let _ = pids(&out);
+    let _ = pids_json(&out, Duration::from_secs(60));
     let group = format!("-{}", child.id());
     let mut sent = 0;
     for _ in 0..5 {
@@ -209,7 +186,7 @@ fn job_control_stops_to_the_group_are_ignored() {
 fn kill_agents(tag: &str, victims: &[(usize, &str)]) -> (Option<i32>, String, serde_json::Value, String) {
     let (out, prefix) = unique(tag);
     let child = start(&out, &prefix, "600", false);
-    let p = pids(&out);
+    let p = pids_json(&out, Duration::from_secs(60));
     std::thread::sleep(Duration::from_millis(300));
     for &(i, sig) in victims {
         assert!(kill(sig, &agent_pid(&p, i).to_string()), "kill -{sig} agent {i}");
@@ -266,7 +243,7 @@ fn sigterm_and_sigint_to_the_coordinator_interrupt_the_run() {
     for (sig, group) in [("TERM", false), ("INT", false), ("INT", true)] {
         let (out, prefix) = unique(&format!("sigc{}{}", sig.to_lowercase(), u8::from(group)));
         let child = start(&out, &prefix, "600", group);
-        let p = pids(&out);
+        let p = pids_json(&out, Duration::from_secs(60));
         std::thread::sleep(Duration::from_millis(300));
         let target = if group { format!("-{}", child.id()) } else { child.id().to_string() };
         assert!(kill(sig, &target));

@@ -69,6 +69,28 @@ pub fn wait_output(mut child: Child, limit: Duration) -> Output {
     child.wait_with_output().expect("output")
 }
 
+/// `DIR/pids.json` of a started run, once it is written (within `limit`).
+pub fn pids_json(dir: &Path, limit: Duration) -> serde_json::Value {
+    let start = Instant::now();
+    loop {
+        if let Some(v) = std::fs::read_to_string(dir.join("pids.json")).ok().and_then(|t| serde_json::from_str(&t).ok()) {
+            return v;
+        }
+        assert!(start.elapsed() < limit, "pids.json never appeared in {}", dir.display());
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// Whether `pid` runs (a zombie is not alive: it only waits to be reaped).
+pub fn alive(pid: u64) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|s| !s.split(") ").nth(1).is_some_and(|r| r.starts_with('Z')))
+}
+
+/// `kill -SIG -- TARGET` (a pid, or `-PGID` for a process group); true if it was delivered.
+pub fn kill(sig: &str, target: &str) -> bool {
+    Command::new("kill").args([&format!("-{sig}"), "--", target]).stderr(Stdio::null()).status().is_ok_and(|s| s.success())
+}
+
 pub fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
