@@ -3,7 +3,9 @@
 use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 
-use super::{euid, lock_path, open_lock, read_record, remove_entries, segments, still_linked, try_take, RunRecord, LOCK_SUFFIX, ROOT_STEM, SHM_DIR};
+use super::{
+    euid, lock_path, open_lock, read_record, remove_entries, segments, still_linked, try_take, RunRecord, LOCK_SUFFIX, ROOT_STEM, SHM_DIR,
+};
 
 /// One run found by [`clean_dead_runs`].
 #[derive(Debug, Clone)]
@@ -77,4 +79,3 @@ fn collect_named(dir: &Path, prefix: &str, out: &mut Vec<PathBuf>) {
         }
     }
 }
-
