@@ -10,7 +10,6 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
 use swarm_core::sim::{run_in_process, RunData};
 use swarm_core::Scenario;
 
@@ -30,9 +29,8 @@ pub fn fresh_dir(name: &str) -> PathBuf {
 /// Runs `configs/{config}` with the overrides (e.g. `duration=2.0`) in process and writes
 /// `timeseries.csv`, `mpc.csv`, `summary.json` and `scenario.resolved.toml` into `dir`.
 pub fn write_fixture_run(config: &Path, overrides: &[(&str, &str)], dir: &Path) -> anyhow::Result<Scenario> {
-    let text = std::fs::read_to_string(config).with_context(|| format!("reading {}", config.display()))?;
     let overrides: Vec<(String, String)> = overrides.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
-    let scenario = Scenario::from_toml_str(&text, &overrides)?;
+    let scenario = Scenario::from_file(config, &overrides)?;
     let data = run_in_process(&scenario).map_err(|e| anyhow::anyhow!("in-process run: {e:?}"))?;
     std::fs::create_dir_all(dir)?;
     std::fs::write(dir.join("timeseries.csv"), timeseries_csv(&data))?;
@@ -87,7 +85,7 @@ fn fixture_run_writes_the_contract_files() {
     assert_eq!(lines.count() as u64, (s.ticks() + 1) * s.n_agents() as u64);
     let mpc = std::fs::read_to_string(dir.join("mpc.csv")).expect("mpc");
     assert!(mpc.lines().nth(1).is_some_and(|l| l.starts_with("0,1,")), "{mpc}");
-    let back = Scenario::from_toml_str(&std::fs::read_to_string(dir.join("scenario.resolved.toml")).expect("toml"), &[]).expect("parse");
+    let back = Scenario::from_file(&dir.join("scenario.resolved.toml"), &[]).expect("parse");
     assert_eq!(back, s);
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -39,8 +39,6 @@ pub struct AgentArgs {
 
 #[derive(Debug, Error)]
 pub enum AgentProcessError {
-    #[error("cannot read scenario {path}: {source}")]
-    Read { path: PathBuf, source: std::io::Error },
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
     #[error(transparent)]
@@ -55,7 +53,7 @@ impl AgentProcessError {
     /// Process exit code: 2 bad input, 4 orphaned, 130 interrupted, 1 otherwise.
     pub fn exit_code(&self) -> i32 {
         match self {
-            AgentProcessError::Read { .. } | AgentProcessError::Scenario(_) | AgentProcessError::Core(_) => 2,
+            AgentProcessError::Scenario(_) | AgentProcessError::Core(_) => 2,
             AgentProcessError::Orphaned => 4,
             AgentProcessError::Runtime(RuntimeError::Interrupted) => 130,
             AgentProcessError::Runtime(_) => 1,
@@ -193,10 +191,9 @@ pub(crate) fn plan_message(id: usize, nx: usize, nu: usize, p: &swarm_core::agen
     plan
 }
 
-/// Reads and validates a resolved scenario file.
-pub fn load_scenario(path: &PathBuf) -> Result<Scenario, AgentProcessError> {
-    let text = std::fs::read_to_string(path).map_err(|source| AgentProcessError::Read { path: path.clone(), source })?;
-    Ok(Scenario::from_file_text(path, &text)?)
+/// Reads and validates a scenario file (the resolved JSON the coordinator writes, or TOML).
+pub fn load_scenario(path: &std::path::Path) -> Result<Scenario, AgentProcessError> {
+    Ok(Scenario::from_file(path, &[])?)
 }
 
 /// Runs agent `args.id` until the world's shutdown header.
@@ -226,8 +223,8 @@ mod tests {
     use super::*;
 
     fn ch6() -> Scenario {
-        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/ch6.toml")).expect("configs/ch6.toml");
-        Scenario::from_toml_str(&text, &[]).expect("valid ch6")
+        let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/ch6.toml"));
+        Scenario::from_file(path, &[]).expect("valid ch6")
     }
 
     #[test]

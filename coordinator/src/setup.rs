@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use swarm_core::model::FollowerModel;
+use swarm_core::scenario::{ScenarioError, ScenarioSource};
 use swarm_core::Scenario;
 use swarm_msgs::check_capacity;
 
@@ -34,16 +35,15 @@ pub struct Prepared {
 pub fn validate(cli: &RunArgs) -> Result<(Scenario, String, Launcher, Option<Preflight>), CoordError> {
     let graph = cli.graph.clone().ok_or_else(|| CoordError::BadInput("--graph FILE is required".into()))?;
     let agents = cli.agents.ok_or_else(|| CoordError::BadInput("--agents N is required".into()))?;
-    let text =
-        std::fs::read_to_string(&graph).map_err(|e| CoordError::BadInput(format!("cannot read --graph {}: {e}", graph.display())))?;
+    // The file and every file it `extends`, merged; errors name the files.
+    let bad = |e: ScenarioError| CoordError::BadInput(e.to_string());
+    let source = ScenarioSource::read(&graph).map_err(bad)?;
     let mut overrides = cli.overrides().map_err(CoordError::BadInput)?;
     // A generated graph takes --agents as its size (before any --set, which may still change it).
-    let generated = toml::from_str::<toml::Table>(&text).is_ok_and(|t| t.contains_key("generate"));
-    if generated {
+    if source.is_generated() {
         overrides.insert(0, ("generate.agents".into(), agents.to_string()));
     }
-    let bad = |e: swarm_core::scenario::ScenarioError| CoordError::BadInput(format!("{}: {e}", graph.display()));
-    let parsed = Scenario::parse_toml(&text, &overrides).map_err(bad)?;
+    let parsed = source.parse(&overrides).map_err(bad)?;
     if agents != parsed.declared_agents() {
         return Err(CoordError::BadInput(format!(
             "--agents {agents} does not match the explicit graph of {}, which has {} agents (graph.pinning and [[agents]]); only a generated graph ([generate]) takes any number",
@@ -54,7 +54,7 @@ pub fn validate(cli: &RunArgs) -> Result<(Scenario, String, Launcher, Option<Pre
     if !cli.in_process {
         crate::memory::check_agent_count(agents)?;
     }
-    let scenario = parsed.resolve().map_err(bad)?;
+    let scenario = parsed.resolve().map_err(|e| bad(source.in_file(e)))?;
     check_wire_capacity(&scenario)?;
     let preflight = if cli.in_process { None } else { Some(crate::limits::preflight(&scenario)?) };
     // The default has a random part: nobody can claim the next run's names in advance.

@@ -8,7 +8,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let path = args.next().ok_or("usage: closed_loop FILE [path=value ...]")?;
     let overrides: Vec<(String, String)> = args.filter_map(|a| a.split_once('=').map(|(p, v)| (p.to_string(), v.to_string()))).collect();
-    let s = Scenario::from_toml_str(&std::fs::read_to_string(&path)?, &overrides)?;
+    let s = Scenario::from_file(std::path::Path::new(&path), &overrides)?;
     let t0 = std::time::Instant::now();
     let run = run_in_process(&s)?;
     let wall = t0.elapsed().as_secs_f64();

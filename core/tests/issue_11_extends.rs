@@ -31,8 +31,7 @@ fn fixture(file: &Path) -> PathBuf {
 }
 
 fn resolve(file: &Path) -> Scenario {
-    let text = std::fs::read_to_string(file).expect("scenario file");
-    Scenario::from_toml_str(&text, &[]).unwrap_or_else(|e| panic!("{}: {e}", file.display()))
+    Scenario::from_file(file, &[]).unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[test]

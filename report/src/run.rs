@@ -106,8 +106,7 @@ fn read_summary(dir: &Path) -> Result<Option<serde_json::Value>, ReportError> {
 fn read_scenario(dir: &Path, summary: Option<&serde_json::Value>) -> Result<Scenario, ReportError> {
     let path = dir.join("scenario.resolved.toml");
     if path.exists() {
-        let text = read_text(&path)?;
-        return Scenario::from_toml_str(&text, &[]).map_err(|source| ReportError::Scenario { path, source });
+        return Scenario::from_file(&path, &[]).map_err(|source| ReportError::Scenario { path, source });
     }
     let embedded = summary.and_then(|s| {
         ["scenario_resolved", "resolved_scenario", "scenario"]

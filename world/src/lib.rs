@@ -58,8 +58,6 @@ pub struct WorldArgs {
 
 #[derive(Debug, Error)]
 pub enum WorldError {
-    #[error("cannot read scenario {path}: {source}")]
-    Read { path: PathBuf, source: std::io::Error },
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
     #[error(transparent)]
@@ -72,7 +70,7 @@ impl WorldError {
     /// Process exit code: 2 bad input, 3 tick deadline missed, 130 interrupted, 1 otherwise.
     pub fn exit_code(&self) -> i32 {
         match self {
-            WorldError::Read { .. } | WorldError::Scenario(_) => 2,
+            WorldError::Scenario(_) => 2,
             WorldError::Deadline { .. } => 3,
             WorldError::Runtime(RuntimeError::Interrupted) => 130,
             WorldError::Runtime(_) => 1,
@@ -88,10 +86,9 @@ pub struct WorldReport {
     pub held_inputs: u64,
 }
 
-/// Reads and validates a resolved scenario file.
-pub fn load_scenario(path: &PathBuf) -> Result<Scenario, WorldError> {
-    let text = std::fs::read_to_string(path).map_err(|source| WorldError::Read { path: path.clone(), source })?;
-    Ok(Scenario::from_file_text(path, &text)?)
+/// Reads and validates a scenario file (the resolved JSON the coordinator writes, or TOML).
+pub fn load_scenario(path: &std::path::Path) -> Result<Scenario, WorldError> {
+    Ok(Scenario::from_file(path, &[])?)
 }
 
 /// The world's ports.

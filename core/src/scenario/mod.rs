@@ -1,22 +1,28 @@
 //! Typed, strict scenario files (`configs/*.toml`).
 //!
 //! Every table denies unknown keys; [`Scenario::validate`] names the field path and the bad value.
-//! Command-line overrides (`--set path=value`) are applied to the TOML tree before typing, so they
-//! are checked exactly like the file.
+//! A file may start from another (`extends`, [`ScenarioSource`]): the chain is merged first.
+//! Command-line overrides (`--set path=value`) are applied to the merged TOML tree before typing,
+//! so they are checked exactly like the file.
 
+mod extends;
 mod faults;
 mod finite;
 mod generate;
 mod limits;
+mod merge;
 mod overrides;
 mod types;
 mod validate;
 
+pub use extends::{ScenarioSource, MAX_EXTENDS_DEPTH};
 pub use faults::*;
 pub use generate::{formation_offsets, topology_edges};
 pub use limits::*;
 pub use overrides::apply_override;
 pub use types::*;
+
+use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
@@ -29,16 +35,62 @@ pub enum ScenarioError {
     Invalid { field: String, value: String, reason: String },
     #[error("bad override `{0}`: {1}")]
     Override(String, String),
+    #[error("cannot read scenario file {}: {reason}", path.display())]
+    Read { path: PathBuf, reason: String },
+    /// An error about a file, or about the scenario merged from it and its bases.
+    #[error("{}: {source}", extends::show_file(file, bases))]
+    InFile { file: PathBuf, bases: Vec<PathBuf>, source: Box<ScenarioError> },
+    #[error("`extends` cycle: {}", extends::show_chain(chain))]
+    ExtendsCycle { chain: Vec<PathBuf> },
+    #[error("`extends` chain longer than {limit} files: {}", extends::show_chain(chain))]
+    ExtendsDepth { chain: Vec<PathBuf>, limit: usize },
 }
 
 impl ScenarioError {
     pub(crate) fn invalid(field: impl Into<String>, value: impl std::fmt::Debug, reason: impl Into<String>) -> Self {
         ScenarioError::Invalid { field: field.into(), value: format!("{value:?}"), reason: reason.into() }
     }
+
+    // The I/O error as text: this enum is `Clone + PartialEq`, which `std::io::Error` is not.
+    pub(crate) fn read(path: &Path, e: &std::io::Error) -> Self {
+        ScenarioError::Read { path: path.to_path_buf(), reason: e.to_string() }
+    }
+
+    /// The error itself, without the files [`ScenarioError::InFile`] names.
+    pub fn innermost(&self) -> &ScenarioError {
+        match self {
+            ScenarioError::InFile { source, .. } => source.innermost(),
+            other => other,
+        }
+    }
 }
 
 impl Scenario {
+    /// Reads a scenario file: JSON (a resolved scenario, [`Scenario::to_json`]) when the name
+    /// ends in `.json`, else TOML with its `extends` chain merged, then applies `path=value`
+    /// overrides in order, types and validates the result. Errors name the file.
+    pub fn from_file(path: &Path, overrides: &[(String, String)]) -> Result<Scenario, ScenarioError> {
+        if path.extension().is_some_and(|e| e == "json") {
+            if let Some((p, v)) = overrides.first() {
+                return Err(ScenarioError::Override(format!("{p}={v}"), "overrides apply to TOML scenario files only".into()));
+            }
+            let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::read(path, &e))?;
+            let in_file = |e| ScenarioError::InFile { file: path.to_path_buf(), bases: Vec::new(), source: Box::new(e) };
+            return Scenario::from_json_str(&text).map_err(in_file);
+        }
+        let source = ScenarioSource::read(path)?;
+        source.parse(overrides)?.resolve().map_err(|e| source.in_file(e))
+    }
+
+    /// The first half of [`Scenario::from_file`] for a TOML file: reads and merges its
+    /// `extends` chain, applies the overrides, rejects non-finite numbers and types the result
+    /// (see [`Scenario::parse_toml`]).
+    pub fn parse_toml_file(path: &Path, overrides: &[(String, String)]) -> Result<Scenario, ScenarioError> {
+        ScenarioSource::read(path)?.parse(overrides)
+    }
+
     /// Parses TOML text, applies `path=value` overrides in order, types and validates the result.
+    /// Text has no directory to resolve `extends` in: use [`Scenario::from_file`] for files.
     pub fn from_toml_str(text: &str, overrides: &[(String, String)]) -> Result<Scenario, ScenarioError> {
         Scenario::parse_toml(text, overrides)?.resolve()
     }
@@ -49,7 +101,17 @@ impl Scenario {
     /// generated graph is O(M²)) from [`Scenario::declared_agents`] before calling
     /// [`Scenario::resolve`].
     pub fn parse_toml(text: &str, overrides: &[(String, String)]) -> Result<Scenario, ScenarioError> {
-        let mut tree: toml::Value = toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+        let tree: toml::Value = toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+        for key in ["extends", "replace"] {
+            if let Some(v) = tree.get(key) {
+                return Err(ScenarioError::invalid(key, v, "needs the file's path: read the scenario with Scenario::from_file"));
+            }
+        }
+        Scenario::parse_tree(tree, overrides)
+    }
+
+    /// [`Scenario::parse_toml`] of a tree already parsed (and merged, [`ScenarioSource`]).
+    pub fn parse_tree(mut tree: toml::Value, overrides: &[(String, String)]) -> Result<Scenario, ScenarioError> {
         for (path, value) in overrides {
             apply_override(&mut tree, path, value)?;
         }
@@ -83,15 +145,6 @@ impl Scenario {
     /// The fully resolved scenario as JSON (exact floats: shortest round-trip text).
     pub fn to_json(&self) -> String {
         serde_json::to_string(self).unwrap_or_else(|e| format!("cannot serialise scenario: {e}"))
-    }
-
-    /// Reads a resolved scenario file: JSON when the name ends in `.json`, TOML otherwise.
-    pub fn from_file_text(path: &std::path::Path, text: &str) -> Result<Scenario, ScenarioError> {
-        if path.extension().is_some_and(|e| e == "json") {
-            Scenario::from_json_str(text)
-        } else {
-            Scenario::from_toml_str(text, &[])
-        }
     }
 
     /// The fully resolved scenario as TOML (what `summary.json` and the child processes receive).
@@ -136,5 +189,7 @@ impl Scenario {
     }
 }
 
+#[cfg(test)]
+mod extends_tests;
 #[cfg(test)]
 mod tests;
