@@ -25,8 +25,9 @@ fn shipped_scenarios_are_valid() {
 #[test]
 fn json_form_is_the_same_scenario_as_the_toml_form() {
     let swarm = include_str!("../../../configs/swarm.toml");
-    let faults = include_str!("../../../configs/faults/corrupt10.toml");
-    for (text, overrides) in [(CH6, vec![]), (NUMERICAL, vec![]), (swarm, set("generate.agents", "37")), (faults, vec![])] {
+    let faults = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/faults/corrupt10.toml"));
+    let extended = Scenario::from_file(faults, &[]).expect("valid");
+    for (text, overrides) in [(CH6, vec![]), (NUMERICAL, vec![]), (swarm, set("generate.agents", "37")), (&extended.to_toml(), vec![])] {
         let s = Scenario::from_toml_str(text, &overrides).expect("valid");
         let from_json = Scenario::from_json_str(&s.to_json()).expect("JSON round trip");
         let from_toml = Scenario::from_toml_str(&s.to_toml(), &[]).expect("TOML round trip");
