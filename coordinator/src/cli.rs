@@ -8,7 +8,7 @@ use clap::{Args, Parser, Subcommand};
 /// world process, talking over iceoryx2 shared memory in lockstep.
 ///
 /// The scenario file is validated (with every --set applied) before anything is started. Outputs
-/// go to --out (default runs/<scenario>-<UTC timestamp>/): scenario.resolved.toml (and .json,
+/// go to --out (default `runs/<scenario>-<UTC timestamp>/`): scenario.resolved.toml (and .json,
 /// what the children read), timeseries.csv, mpc.csv, links.csv, summary.json, pids.json.
 ///
 /// Exit codes: 0 run completed cleanly, 3 run completed degraded (a process fault of the
@@ -112,7 +112,7 @@ pub struct RunArgs {
     /// No progress bar and no table on stdout.
     #[arg(long)]
     pub quiet: bool,
-    /// iceoryx2 prefix of this run's shared memory (default sw<pid>x<random>_; keep it short).
+    /// iceoryx2 prefix of this run's shared memory (default `sw<pid>x<random>_`; keep it short).
     /// A prefix held by a live run is refused.
     #[arg(long)]
     pub prefix: Option<String>,

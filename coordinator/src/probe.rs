@@ -1,5 +1,5 @@
 //! What the bench measures from outside a run: peak memory of every process (VmHWM from
-//! /proc/<pid>/status) and the run's shared memory in /dev/shm, sampled by a watcher thread while
+//! `/proc/<pid>/status`) and the run's shared memory in /dev/shm, sampled by a watcher thread while
 //! the run is in progress (the coordinator writes `pids.json` right after spawning).
 
 use std::collections::BTreeMap;
@@ -27,7 +27,7 @@ pub struct Peaks {
     pub max_fds: u64,
 }
 
-/// A `kB` field of /proc/<pid>/status (`VmHWM`, `VmRSS`).
+/// A `kB` field of `/proc/<pid>/status` (`VmHWM`, `VmRSS`).
 pub fn status_kb(pid: &str, field: &str) -> Option<u64> {
     let text = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
     let line = text.lines().find(|l| l.starts_with(field) && l[field.len()..].starts_with(':'))?;
