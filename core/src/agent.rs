@@ -16,36 +16,54 @@ use crate::mpc::{Lmpc, MpcOutcome, MpcStatus, QpError};
 use crate::observer::{LeaderLink, NeighbourEstimate, Observer, ObserverState};
 use crate::scenario::{ControllerKind, Scenario};
 
+/// Why an [`AgentCore`] cannot be built.
 #[derive(Debug, Error)]
 pub enum AgentError {
+    /// The agent number (first) is not in 1..=M (second).
     #[error("agent {0} does not exist (the scenario has {1} agents)")]
     NoSuchAgent(usize, usize),
+    /// The agent's LMPC program could not be set up.
     #[error("agent {id}: cannot build its LMPC: {source}")]
-    Solver { id: usize, source: QpError },
+    Solver {
+        /// The agent, from 1.
+        id: usize,
+        /// Why the QP could not be set up.
+        source: QpError,
+    },
 }
 
 /// A neighbour's estimate as the transport layer delivers it: sender, faulty weight, payload.
 #[derive(Debug, Clone, Copy)]
 pub struct NeighbourSample<'a> {
+    /// Sender j (from 1).
     pub from: usize,
+    /// Faulty weight a_ij^f(t_k) of the edge j → i.
     pub weight: f64,
+    /// ξ̂_j, length nx.
     pub xi: &'a [f64],
+    /// Ŝ_j row-major, nx × nx.
     pub s: &'a [f64],
+    /// Δ̂_j, length nx.
     pub delta: &'a [f64],
 }
 
 /// The leader's state over the pinning edge with its faulty weight b_i^f(t_k).
 #[derive(Debug, Clone, Copy)]
 pub struct PinSample<'a> {
+    /// Faulty pinning weight b_i^f(t_k).
     pub weight: f64,
+    /// ξ₀(t_k), length nx.
     pub xi0: &'a [f64],
 }
 
 /// Statistics of one MPC instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MpcReport {
+    /// How the instant ended.
     pub status: MpcStatus,
+    /// Solver iterations (0 when no solve ran).
     pub iterations: u32,
+    /// Predicted cost (6.14a) of the plan.
     pub cost: f64,
 }
 
@@ -53,24 +71,34 @@ pub struct MpcReport {
 /// the last input held (5.21), valid from t_{k+1}: `x` has horizon+1 states, `u` horizon applied inputs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AssumedTrajectory {
+    /// Tick at which `x[0]` holds: the next MPC instant.
     pub t0_tick: u64,
+    /// Predicted states, horizon + 1 of them, one MPC period δ apart.
     pub x: Vec<DVector<f64>>,
+    /// Applied inputs, horizon of them, each held over one period δ.
     pub u: Vec<DVector<f64>>,
 }
 
 /// Input to apply over [t_k, t_{k+1}).
 #[derive(Debug, Clone)]
 pub struct ControlOutput {
+    /// Applied input u_i, length nu, inside [u_min, u_max].
     pub u: DVector<f64>,
+    /// Statistics when t_k was an MPC instant.
     pub mpc: Option<MpcReport>,
+    /// Assumed trajectory to publish when t_k was an MPC instant.
     pub plan: Option<AssumedTrajectory>,
 }
 
 /// One follower: what it is allowed to know, its observer and its controller.
 pub struct AgentCore {
+    /// Agent number i, from 1.
     pub id: usize,
+    /// Its dynamics (6.1).
     pub model: FollowerModel,
+    /// Its adaptive distributed observer (6.6)-(6.13).
     pub observer: Observer,
+    /// Its LMPC (6.14) with the persistent solver.
     pub lmpc: Lmpc,
     kind: ControllerKind,
     in_neighbours: Vec<usize>,
@@ -163,18 +191,22 @@ impl AgentCore {
         })
     }
 
+    /// In-neighbours j of this agent (from 1, leader excluded), in edge order.
     pub fn in_neighbours(&self) -> &[usize] {
         &self.in_neighbours
     }
 
+    /// Whether the leader reaches this agent over a pinning edge (b_i > 0).
     pub fn is_pinned(&self) -> bool {
         self.pinned.is_some()
     }
 
+    /// Whether tick `k` is an MPC instant (every δ / comm_dt ticks).
     pub fn is_mpc_instant(&self, k: u64) -> bool {
         k.is_multiple_of(self.ticks_per_mpc)
     }
 
+    /// The observer's current estimates (ξ̂_i, Ŝ_i, Δ̂_i, adaptive gains).
     pub fn estimate(&self) -> &ObserverState {
         &self.observer.state
     }

@@ -12,19 +12,28 @@ use crate::sliding::SlidingSurface;
 /// Gains of (6.15).
 #[derive(Debug, Clone)]
 pub struct FeasibleLaw {
+    /// Dynamics of the follower.
     pub model: FollowerModel,
+    /// Sliding surface (6.14b) whose variable s the law drives to zero.
     pub surface: SlidingSurface,
+    /// Gain c of the −c·s term.
     pub c: f64,
+    /// Gain k_s of the discontinuous term v^d.
     pub k_s: f64,
+    /// Lower bounds of the applied input, length nu.
     pub u_min: Vec<f64>,
+    /// Upper bounds of the applied input, length nu.
     pub u_max: Vec<f64>,
 }
 
 /// What the estimator hands the controller at t_k.
 #[derive(Debug, Clone)]
 pub struct Reference<'a> {
+    /// ξ̂_i, length nx.
     pub xi: &'a DVector<f64>,
+    /// Ŝ_i, nx × nx.
     pub s_hat: &'a DMatrix<f64>,
+    /// Δ̂_i, length nx.
     pub delta: &'a DVector<f64>,
 }
 

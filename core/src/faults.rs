@@ -13,9 +13,11 @@ use crate::scenario::{FaultKind, FaultSpec, FaultTarget, Scenario};
 /// What happens to the message of one edge at one tick.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct LinkEvent {
+    /// The message is lost.
     pub dropped: bool,
     /// Bits to flip (0 = intact) and the seed that chooses them.
     pub corrupt_bits: u32,
+    /// Seed that chooses which bits flip.
     pub corrupt_seed: u64,
     /// Ticks of extra delay.
     pub delay: u32,
@@ -26,16 +28,22 @@ pub struct LinkEvent {
 /// Kinds of process faults, for the coordinator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ProcessFault {
+    /// The agent process is killed (SIGKILL).
     Crash,
+    /// The agent process stops answering (SIGSTOP).
     Hang,
+    /// A crashed agent process is respawned.
     Restart,
 }
 
 /// A process fault at a tick.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ProcessEvent {
+    /// Tick at which the fault happens (the window's start).
     pub tick: u64,
+    /// Agent number, from 1.
     pub agent: usize,
+    /// What happens to it.
     pub fault: ProcessFault,
 }
 
@@ -80,6 +88,7 @@ fn mix(seed: u64, parts: &[u64]) -> u64 {
 }
 
 impl LinkFaultPlan {
+    /// The link faults of a validated scenario, seeded from its `seed`.
     pub fn new(s: &Scenario) -> Self {
         let edges = Graph::from_spec(&s.graph).edges();
         let per_edge = edges
@@ -100,6 +109,7 @@ impl LinkFaultPlan {
         LinkFaultPlan { edges, per_edge, seed: s.seed, next_tick: vec![0; n] }
     }
 
+    /// Every edge of the graph, in wire order ([`Graph::edges`]).
     pub fn edges(&self) -> &[Edge] {
         &self.edges
     }

@@ -8,11 +8,14 @@ use crate::scenario::GraphSpec;
 /// A directed edge `from → to`. Agents count from 1; `from = 0` is the leader (a pinning edge).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub struct Edge {
+    /// Sender; 0 is the leader.
     pub from: usize,
+    /// Receiver, from 1.
     pub to: usize,
 }
 
 impl Edge {
+    /// Whether this is a pinning edge (leader → follower).
     pub fn is_pinning(&self) -> bool {
         self.from == 0
     }
@@ -21,16 +24,20 @@ impl Edge {
 /// Nominal weights a_ij, b_i.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Graph {
+    /// a_ij: weight of the edge j → i at row i − 1, column j − 1 (M × M).
     pub adjacency: DMatrix<f64>,
+    /// b_i: weight of the pinning edge 0 → i at index i − 1 (0 = not pinned).
     pub pinning: Vec<f64>,
 }
 
 impl Graph {
+    /// The graph of a scenario's `[graph]` table.
     pub fn from_spec(spec: &GraphSpec) -> Self {
         let m = spec.pinning.len();
         Graph { adjacency: DMatrix::from_fn(m, m, |i, j| spec.adjacency[i][j]), pinning: spec.pinning.clone() }
     }
 
+    /// Number of followers M.
     pub fn m(&self) -> usize {
         self.pinning.len()
     }

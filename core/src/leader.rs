@@ -7,7 +7,9 @@ use crate::scenario::LeaderSpec;
 /// Leader with a cached one-tick transition matrix.
 #[derive(Debug, Clone)]
 pub struct Leader {
+    /// S₀ of (6.2).
     pub s0: DMatrix<f64>,
+    /// ξ₀(0), the leader's initial state.
     pub xi0: DVector<f64>,
     tick_dt: f64,
     phi_tick: DMatrix<f64>,
@@ -21,6 +23,7 @@ pub fn matrix_from_rows(rows: &[Vec<f64>]) -> DMatrix<f64> {
 }
 
 impl Leader {
+    /// The leader of `[leader]`, with exp(S₀·tick_dt) precomputed for one tick of `tick_dt` seconds.
     pub fn new(spec: &LeaderSpec, tick_dt: f64) -> Self {
         let s0 = matrix_from_rows(&spec.s0);
         let phi_tick = (&s0 * tick_dt).exp();

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Pure core of the swarm: the mathematics of Chapter 6 of the seed (Xu, 2024) with no IPC, no
 //! processes and no clock. Process crates (`world`, `agent`, `coordinator`) are thin shells around it.
 //!

@@ -71,6 +71,7 @@ pub struct LinkSchedule {
 }
 
 impl LinkSchedule {
+    /// The nominal weights and weight faults of every edge of a validated scenario.
     pub fn new(scenario: &Scenario) -> Self {
         let graph = Graph::from_spec(&scenario.graph);
         let edges = graph.edges();

@@ -41,16 +41,21 @@ pub fn stage_cost(s: &DVector<f64>, q: &[f64], u: &[f64], r: &[f64]) -> f64 {
 /// and from `settled_from` on.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ClosedLoopCost {
+    /// J over the whole run.
     pub total: f64,
+    /// J over t ≥ `settled_from`.
     pub settled: f64,
+    /// Start of the settled part, s.
     pub settled_from: f64,
 }
 
 impl ClosedLoopCost {
+    /// An empty cost whose settled part starts at `settled_from` seconds.
     pub fn new(settled_from: f64) -> Self {
         ClosedLoopCost { total: 0.0, settled: 0.0, settled_from }
     }
 
+    /// Adds `stage`·`delta` (stage cost times MPC period δ) at time `t`.
     pub fn add(&mut self, t: f64, stage: f64, delta: f64) {
         self.total += stage * delta;
         if t >= self.settled_from - 1e-9 {

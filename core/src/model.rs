@@ -13,17 +13,21 @@ use crate::scenario::ModelSpec;
 /// The dynamics of one follower.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FollowerModel {
+    /// Which model of the scenario this is.
     pub spec: ModelSpec,
 }
 
 /// Convex set of admissible virtual inputs: `a·v ≤ b` rows and `‖v‖ ≤ radius` balls.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VirtualInputSet {
+    /// Half-spaces (a, b): a·v ≤ b.
     pub rows: Vec<(Vec<f64>, f64)>,
+    /// Radii of the balls ‖v‖ ≤ radius.
     pub balls: Vec<f64>,
 }
 
 impl FollowerModel {
+    /// The model of a scenario's `ModelSpec`.
     pub fn new(spec: ModelSpec) -> Self {
         FollowerModel { spec }
     }

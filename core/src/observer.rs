@@ -13,20 +13,28 @@ use crate::scenario::SampleHold;
 /// ξ̂_i, Ŝ_i, Δ̂_i and the adaptive gains c_S, c_Δ.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ObserverState {
+    /// ξ̂_i, estimate of the leader state, length nx.
     pub xi: DVector<f64>,
+    /// Ŝ_i, estimate of the leader matrix S₀, nx × nx.
     pub s: DMatrix<f64>,
+    /// Δ̂_i, estimate of the own displacement, length nx.
     pub delta: DVector<f64>,
+    /// Adaptive gain c_S of the Ŝ_i law.
     pub c_s: f64,
+    /// Adaptive gain c_Δ of the Δ̂_i law.
     pub c_delta: f64,
 }
 
 /// A neighbour's estimate as received over edge j → i, with its faulty weight a_ij^f(t_k).
 #[derive(Debug, Clone, Copy)]
 pub struct NeighbourEstimate<'a> {
+    /// Faulty weight a_ij^f(t_k).
     pub weight: f64,
+    /// ξ̂_j, length nx.
     pub xi: &'a [f64],
     /// Ŝ_j row-major.
     pub s: &'a [f64],
+    /// Δ̂_j, length nx.
     pub delta: &'a [f64],
     /// Δ_ij = Δ_i − Δ_j, known to agent i for its in-neighbours (Remark 6.3).
     pub delta_ij: &'a [f64],
@@ -35,18 +43,26 @@ pub struct NeighbourEstimate<'a> {
 /// The leader's data over the pinning edge 0 → i, with its faulty weight b_i^f(t_k).
 #[derive(Debug, Clone, Copy)]
 pub struct LeaderLink<'a> {
+    /// Faulty pinning weight b_i^f(t_k).
     pub weight: f64,
+    /// ξ₀(t_k), length nx.
     pub xi0: &'a [f64],
+    /// S₀, known to a pinned agent.
     pub s0: &'a DMatrix<f64>,
+    /// Δ_i, known to a pinned agent.
     pub delta_i: &'a [f64],
 }
 
 /// Observer of one agent.
 #[derive(Debug, Clone)]
 pub struct Observer {
+    /// The estimates and adaptive gains.
     pub state: ObserverState,
+    /// Constant gain c_ξ of the ξ̂_i law.
     pub c_xi: f64,
+    /// RK4 sub-steps per tick (at least 1; more when the adaptive laws are stiff).
     pub substeps: u32,
+    /// How neighbours' samples are extended over the tick.
     pub hold: SampleHold,
 }
 
@@ -87,6 +103,7 @@ struct TickSums {
 }
 
 impl Observer {
+    /// State dimension nx.
     pub fn nx(&self) -> usize {
         self.state.xi.len()
     }

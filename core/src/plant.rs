@@ -9,7 +9,9 @@ use crate::scenario::Scenario;
 /// All followers' true states.
 #[derive(Debug, Clone)]
 pub struct Plant {
+    /// Dynamics of each follower (agent i at index i − 1).
     pub models: Vec<FollowerModel>,
+    /// True state x_i of each follower (agent i at index i − 1).
     pub states: Vec<DVector<f64>>,
     world_dt: f64,
     steps_per_tick: u64,
@@ -19,6 +21,7 @@ pub struct Plant {
 }
 
 impl Plant {
+    /// Every follower at its `x0`, integrated at the scenario's `world_dt`.
     pub fn new(scenario: &Scenario) -> Self {
         Plant {
             models: scenario.agents.iter().map(|a| FollowerModel::new(a.model)).collect(),

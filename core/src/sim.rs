@@ -18,33 +18,51 @@ use crate::sliding::SlidingSurface;
 /// One agent at one tick, as in `timeseries.csv`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
+    /// Tick k.
     pub tick: u64,
+    /// Simulated time t_k, s.
     pub t: f64,
+    /// Agent i, from 1.
     pub agent: usize,
+    /// ‖x_i − ξ₀ − Δ_i‖.
     pub form_err: f64,
+    /// ‖ξ̂_i − ξ₀‖.
     pub xi_err: f64,
+    /// ‖Ŝ_i − S₀‖_F.
     pub s_err: f64,
+    /// ‖Δ̂_i − Δ_i‖.
     pub delta_err: f64,
+    /// Euclidean distance of u_i from its box [u_min, u_max] (0 inside).
     pub u_violation: f64,
+    /// True state x_i(t_k).
     pub x: Vec<f64>,
+    /// Applied input u_i over [t_k, t_{k+1}).
     pub u: Vec<f64>,
 }
 
 /// One agent at one MPC instant (without wall-clock time: the core has no clock).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MpcRow {
+    /// Simulated time of the instant, s.
     pub t: f64,
+    /// Agent i, from 1.
     pub agent: usize,
+    /// How the instant ended.
     pub status: MpcStatus,
+    /// Solver iterations.
     pub iterations: u32,
+    /// Predicted cost (6.14a) of the plan.
     pub cost: f64,
 }
 
 /// Everything a run produces.
 #[derive(Debug, Clone, Default)]
 pub struct RunData {
+    /// Every agent at every tick, in tick then agent order.
     pub rows: Vec<Row>,
+    /// Every agent at every MPC instant.
     pub mpc: Vec<MpcRow>,
+    /// Closed-loop cost J.
     pub cost: ClosedLoopCost,
 }
 
@@ -56,6 +74,7 @@ pub struct Truth {
 }
 
 impl Truth {
+    /// The leader, displacements and sliding surfaces of a validated scenario.
     pub fn new(s: &Scenario) -> Self {
         Truth {
             leader: Leader::new(&s.leader, s.timing.comm_dt),
@@ -64,6 +83,7 @@ impl Truth {
         }
     }
 
+    /// ξ₀(t_k).
     pub fn leader_at(&self, k: u64) -> DVector<f64> {
         self.leader.state_at_tick(k)
     }

@@ -13,12 +13,14 @@ use crate::model::FollowerModel;
 /// s = C·(x − ξ − Δ̂) with C = [λ₀I, …, λ_{r−2}I, I].
 #[derive(Debug, Clone)]
 pub struct SlidingSurface {
+    /// C = [λ₀I, …, λ_{r−2}I, I], n × n·r.
     pub c: DMatrix<f64>,
     n: usize,
     r: usize,
 }
 
 impl SlidingSurface {
+    /// The surface of `model` with gains λ₀..λ_{r−2} = `lambda`.
     pub fn new(model: &FollowerModel, lambda: &[f64]) -> Self {
         let (n, r) = (model.n(), model.r());
         let mut c = DMatrix::zeros(n, n * r);

@@ -14,7 +14,9 @@ const FD_STEP: f64 = 1e-6;
 /// Fixed data of the condensed problem.
 #[derive(Debug, Clone)]
 pub struct Condensed {
+    /// Horizon steps N.
     pub horizon: usize,
+    /// Trapezoid points per period δ for the cost integral (at least 1).
     pub quadrature: usize,
     delta: f64,
     q: DMatrix<f64>,
@@ -43,6 +45,7 @@ impl QpData {
 }
 
 impl Condensed {
+    /// The fixed data for `model` and `spec` over `horizon` periods of `delta` seconds.
     pub fn new(model: &FollowerModel, spec: &ControllerSpec, horizon: usize, delta: f64) -> Self {
         let quadrature = spec.quadrature.max(1) as usize;
         let (rv, v_ref) = model.virtual_input_weight(&spec.r);

@@ -27,18 +27,26 @@ pub use qp::QpError;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u8)]
 pub enum MpcStatus {
+    /// clarabel solved the program with finite values.
     Solved = 0,
+    /// clarabel reached reduced accuracy with finite values.
     AlmostSolved = 1,
+    /// clarabel hit its iteration limit; the feasible law (6.15) is applied.
     MaxIterations = 2,
+    /// clarabel hit its time limit; the feasible law (6.15) is applied.
     MaxTime = 3,
+    /// clarabel reported (almost) primal or dual infeasibility; the feasible law (6.15) is applied.
     Infeasible = 4,
+    /// Any other solver failure; the feasible law (6.15) is applied.
     NumericalError = 5,
+    /// The solver returned non-finite numbers; the feasible law (6.15) is applied.
     NonFinite = 6,
     /// The feasible law is the selected controller (no solve).
     Baseline = 7,
 }
 
 impl MpcStatus {
+    /// snake_case name, as in `mpc.csv`.
     pub fn name(self) -> &'static str {
         match self {
             MpcStatus::Solved => "solved",
@@ -52,6 +60,7 @@ impl MpcStatus {
         }
     }
 
+    /// The status with wire code `c`, if any.
     pub fn from_code(c: u8) -> Option<Self> {
         use MpcStatus::*;
         [Solved, AlmostSolved, MaxIterations, MaxTime, Infeasible, NumericalError, NonFinite, Baseline].get(c as usize).copied()
@@ -66,6 +75,7 @@ impl MpcStatus {
 /// Result of one MPC instant.
 #[derive(Debug, Clone)]
 pub struct MpcOutcome {
+    /// How the instant ended.
     pub status: MpcStatus,
     /// Virtual input applied over [t_k, t_{k+1}).
     pub v0: DVector<f64>,
@@ -75,15 +85,21 @@ pub struct MpcOutcome {
     pub plan_x: Vec<DVector<f64>>,
     /// Predicted cost (6.14a) of the plan.
     pub cost: f64,
+    /// Solver iterations (0 when no solve ran).
     pub iterations: u32,
 }
 
 /// One agent's LMPC with its persistent solver.
 pub struct Lmpc {
+    /// Dynamics of the follower.
     pub model: FollowerModel,
+    /// The feasible law (6.15): fallback and relaxation of (6.14h).
     pub law: FeasibleLaw,
+    /// Sliding surface (6.14b).
     pub surface: SlidingSurface,
+    /// Horizon steps N = T/δ.
     pub horizon: usize,
+    /// MPC period δ, s.
     pub delta: f64,
     condensed: Condensed,
     qp: qp::Qp,

@@ -14,8 +14,10 @@ use crate::scenario::SolverSpec;
 /// Failure to build or update the program.
 #[derive(Debug, Error)]
 pub enum QpError {
+    /// The first setup of the clarabel solver failed.
     #[error("clarabel setup failed: {0}")]
     Setup(String),
+    /// clarabel refused an in-place update of P, q, A or b.
     #[error("clarabel data update refused: {0}")]
     Update(String),
 }

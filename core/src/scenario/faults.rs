@@ -22,8 +22,11 @@ pub struct FaultSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum FaultTarget {
+    /// The edge `[from, to]`; from = 0 is the pinning edge of `to`.
     Edge([usize; 2]),
+    /// Agent i: every edge into or out of it, or its process.
     Agent(usize),
+    /// Every edge when `true`.
     AllEdges(bool),
 }
 
@@ -34,42 +37,60 @@ pub enum FaultKind {
     /// The seed's weight fault (6.4): ϑ(t) = amplitude·sin(omega·t + phase)·rand(t) + bias.
     /// Sign-preserving (Assumption 6.2) unless `allow_sign_flip`, which warns.
     Weight {
+        /// Amplitude of the sinusoid, same unit as the weight. Default 0.
         #[serde(default)]
         amplitude: f64,
+        /// Angular frequency, rad/s. Default 1.
         #[serde(default = "d_one")]
         omega: f64,
+        /// Phase, rad. Default 0.
         #[serde(default)]
         phase: f64,
+        /// Constant bias added to the weight. Default 0.
         #[serde(default)]
         bias: f64,
+        /// How the seed's `rand([0, 1])` is realised. Default `held`.
         #[serde(default)]
         rand: RandSignal,
+        /// Interval over which a random value is held or interpolated, s. Default 1.
         #[serde(default = "d_one")]
         rand_interval: f64,
+        /// Accept a weight that may change sign (breaks Assumption 6.2). Default false.
         #[serde(default)]
         allow_sign_flip: bool,
     },
     /// Bernoulli loss: each message lost with probability `p`.
-    Drop { p: f64 },
+    Drop {
+        /// Loss probability of each message, in [0, 1].
+        p: f64,
+    },
     /// Gilbert–Elliott bursty loss: good/bad states with per-tick switching probabilities and
     /// a loss probability in each state.
     BurstDrop {
+        /// Per-tick probability of switching from the good to the bad state.
         p_good_to_bad: f64,
+        /// Per-tick probability of switching from the bad to the good state.
         p_bad_to_good: f64,
+        /// Loss probability in the good state. Default 0.
         #[serde(default)]
         loss_good: f64,
+        /// Loss probability in the bad state. Default 1.
         #[serde(default = "d_one")]
         loss_bad: f64,
     },
     /// Bit flips in the received bytes, each message with probability `p`; `bits` flips per hit.
     Corrupt {
+        /// Probability that a message is hit.
         p: f64,
+        /// Bits flipped per hit. Default 1.
         #[serde(default = "d_bits")]
         bits: u32,
     },
     /// Delivery `ticks` late, plus a seeded extra 0..=`jitter` ticks (reordering when > 0).
     Delay {
+        /// Fixed delay, ticks.
         ticks: u32,
+        /// Largest extra delay, ticks. Default 0.
         #[serde(default)]
         jitter: u32,
     },
@@ -98,6 +119,7 @@ impl FaultKind {
         !matches!(self, FaultKind::Crash | FaultKind::Hang | FaultKind::Restart)
     }
 
+    /// snake_case name, as the `kind` of the TOML table.
     pub fn name(&self) -> &'static str {
         match self {
             FaultKind::Weight { .. } => "weight",

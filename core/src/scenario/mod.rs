@@ -23,10 +23,20 @@ use thiserror::Error;
 /// What can be wrong with a scenario.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum ScenarioError {
+    /// The text is not a scenario (TOML or JSON syntax, unknown field, wrong type).
     #[error("cannot parse scenario: {0}")]
     Parse(String),
+    /// A field has a value the run cannot use.
     #[error("invalid scenario field `{field}` = {value}: {reason}")]
-    Invalid { field: String, value: String, reason: String },
+    Invalid {
+        /// Path of the field, e.g. `faults[0].fault.rand_interval`.
+        field: String,
+        /// The offending value, `Debug`-formatted.
+        value: String,
+        /// What the value must be instead.
+        reason: String,
+    },
+    /// A `--set path=value` override (first) cannot be applied, and why (second).
     #[error("bad override `{0}`: {1}")]
     Override(String, String),
 }

@@ -357,10 +357,18 @@ pub enum TopologySpec {
     /// 1 → 2 → … → M.
     Chain,
     /// k-ary tree in breadth-first order: parent of i is (i − 2)/k + 1.
-    Tree { arity: usize },
+    Tree {
+        /// Children per parent, k.
+        arity: usize,
+    },
     /// Seeded random spanning tree with bounded in-degree plus `extra_edges` random forward edges
     /// (from a lower to a higher number, so the graph stays acyclic and every in-degree ≤ `max_in_degree`).
-    RandomTree { max_in_degree: usize, extra_edges: usize },
+    RandomTree {
+        /// Largest in-degree of any agent.
+        max_in_degree: usize,
+        /// Forward edges added to the spanning tree.
+        extra_edges: usize,
+    },
     /// Directed ring 1 → 2 → … → M → 1 with agent 1 pinned.
     Ring,
 }
@@ -370,13 +378,25 @@ pub enum TopologySpec {
 #[serde(rename_all = "snake_case", tag = "kind", deny_unknown_fields)]
 pub enum FormationSpec {
     /// Along x, centred.
-    Line { spacing: f64 },
+    Line {
+        /// Distance between neighbouring positions, m.
+        spacing: f64,
+    },
     /// Row-major square-ish grid in the x–y plane, centred.
-    Grid { spacing: f64 },
+    Grid {
+        /// Distance between neighbouring positions, m.
+        spacing: f64,
+    },
     /// Evenly on a circle in the x–y plane whose chord between neighbours is `spacing`.
-    Circle { spacing: f64 },
+    Circle {
+        /// Distance between neighbouring positions, m.
+        spacing: f64,
+    },
     /// A V behind the leader: agent 1 at the tip, then alternating left/right.
-    Wedge { spacing: f64 },
+    Wedge {
+        /// Distance between neighbouring positions, m.
+        spacing: f64,
+    },
 }
 
 /// The follower every generated agent is; its initial state is the leader's initial state plus
@@ -384,8 +404,11 @@ pub enum FormationSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AgentTemplate {
+    /// Dynamics of every agent.
     pub model: ModelSpec,
+    /// Lower input bounds, length nu.
     pub u_min: Vec<f64>,
+    /// Upper input bounds, length nu.
     pub u_max: Vec<f64>,
     /// Added to every agent's initial position, length n. Default zeros.
     #[serde(default)]
