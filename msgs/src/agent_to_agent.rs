@@ -13,7 +13,9 @@ pub struct Estimate {
     pub tick: u64,
     /// t_tick, s.
     pub t: f64,
+    /// Adaptive gain c_S of the sender's observer.
     pub c_s: f64,
+    /// Adaptive gain c_Δ of the sender's observer.
     pub c_delta: f64,
     /// Sequence number: the tick (one estimate per tick per sender, so a restarted sender
     /// continues the sequence instead of restarting it).
@@ -24,6 +26,7 @@ pub struct Estimate {
     pub version: u32,
     /// Sender, from 1.
     pub agent: u32,
+    /// State dimension nx (at most [`MAX_X`]).
     pub nx: u32,
     /// Bit 0 ([`FLAG_ISOLATED`]): the sender had no fresh path to the leader at its last step.
     pub flags: u32,
@@ -59,19 +62,23 @@ impl Default for Estimate {
 pub const FLAG_ISOLATED: u32 = 1;
 
 impl Estimate {
+    /// Whether [`FLAG_ISOLATED`] is set.
     pub fn is_isolated(&self) -> bool {
         self.flags & FLAG_ISOLATED != 0
     }
 
+    /// ξ̂_i, the first nx entries.
     pub fn xi(&self) -> &[f64] {
         &self.xi[..self.nx as usize]
     }
 
+    /// Ŝ_i row-major, the first nx·nx entries.
     pub fn s(&self) -> &[f64] {
         let nx = self.nx as usize;
         &self.s[..nx * nx]
     }
 
+    /// Δ̂_i, the first nx entries.
     pub fn delta(&self) -> &[f64] {
         &self.delta[..self.nx as usize]
     }
@@ -84,11 +91,16 @@ impl Estimate {
 pub struct AssumedPlan {
     /// First tick of the plan (t0_tick).
     pub tick: u64,
+    /// Sender, from 1.
     pub agent: u32,
     /// Number of inputs N; `x` holds N + 1 states.
     pub horizon: u32,
+    /// State dimension nx.
     pub nx: u32,
+    /// Input dimension nu.
     pub nu: u32,
+    /// Predicted states, first horizon + 1 rows, first nx entries of each.
     pub x: [[f64; MAX_X]; MAX_H],
+    /// Applied inputs, first horizon rows, first nu entries of each.
     pub u: [[f64; MAX_U]; MAX_H],
 }

@@ -13,6 +13,7 @@ use crate::integrity::{Fnv64, PROTOCOL_VERSION};
 #[repr(C)]
 #[type_name("swarm.HealthHeader.v3")]
 pub struct HealthHeader {
+    /// The tick after which the counters were taken.
     pub tick: u64,
     /// Sequence number: the tick.
     pub seq: u64,
@@ -24,6 +25,7 @@ pub struct HealthHeader {
     pub version: u32,
     /// Sender, from 1.
     pub agent: u32,
+    /// Number of [`EdgeHealth`] entries in the payload.
     pub n_edges: u32,
     /// 1 when the agent is isolated at this tick.
     pub isolated: u32,
@@ -34,7 +36,9 @@ pub struct HealthHeader {
 #[repr(C)]
 #[type_name("swarm.EdgeHealth.v3")]
 pub struct EdgeHealth {
+    /// Sender of the edge (0 = the leader's pinning edge).
     pub from: u32,
+    /// Receiver of the edge, the reporting agent.
     pub to: u32,
     /// Ticks the sender was expected to deliver a sample on this edge.
     pub sent: u64,
@@ -88,6 +92,7 @@ impl EdgeHealth {
 }
 
 impl HealthHeader {
+    /// Checksum over the header fields (not `checksum`) and every payload entry.
     pub fn digest(&self, payload: &[EdgeHealth]) -> u64 {
         let h = Fnv64::default()
             .u32(self.version)
@@ -100,11 +105,13 @@ impl HealthHeader {
         payload.iter().fold(h, |h, e| e.hash(h)).finish()
     }
 
+    /// Sets `version` and `checksum` for `payload`; call last, before publishing.
     pub fn seal(&mut self, payload: &[EdgeHealth]) {
         self.version = PROTOCOL_VERSION;
         self.checksum = self.digest(payload);
     }
 
+    /// Whether version, checksum and entry count match `payload`.
     pub fn is_intact(&self, payload: &[EdgeHealth]) -> bool {
         self.version == PROTOCOL_VERSION && self.checksum == self.digest(payload) && self.n_edges as usize == payload.len()
     }

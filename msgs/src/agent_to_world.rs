@@ -9,6 +9,7 @@ use crate::MAX_U;
 #[repr(C)]
 #[type_name("swarm.Command.v3")]
 pub struct Command {
+    /// Tick k the input belongs to.
     pub tick: u64,
     /// Predicted cost of the MPC plan (0 when no MPC ran).
     pub cost: f64,
@@ -26,13 +27,16 @@ pub struct Command {
     pub u: [f64; MAX_U],
     /// Sender, from 1.
     pub agent: u32,
+    /// Input dimension nu (at most [`MAX_U`]).
     pub nu: u32,
     /// 1 when tick is an MPC instant.
     pub mpc_ran: u32,
+    /// Solver iterations at an MPC instant.
     pub iterations: u32,
     /// `integrity::PROTOCOL_VERSION`.
     pub version: u32,
     /// `MpcStatus` code (meaningful when `mpc_ran == 1`).
     pub status: u8,
+    /// Explicit padding, so the layout has no hidden bytes.
     pub _pad: [u8; 3],
 }

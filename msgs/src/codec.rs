@@ -18,18 +18,25 @@ pub const HEADER_LEN: usize = 6;
 /// Upper bound of a body, so a corrupted length field cannot ask for a huge allocation.
 const LIMIT: usize = 1 << 20;
 
+/// Why a frame cannot be encoded or decoded.
 #[derive(Debug, Error, Clone, PartialEq, Eq)]
 pub enum CodecError {
+    /// Fewer bytes than the header (length given).
     #[error("frame too short ({0} bytes)")]
     Short(usize),
+    /// The first four bytes are not [`MAGIC`].
     #[error("not a swarm frame (magic {0:02x?})")]
     Magic([u8; 4]),
+    /// Another [`CODEC_VERSION`] (the one found).
     #[error("codec version {0}, expected {CODEC_VERSION}")]
     Version(u16),
+    /// bincode could not encode the value.
     #[error("cannot encode: {0}")]
     Encode(String),
+    /// bincode could not decode the body (truncated, corrupted, or larger than its limit).
     #[error("cannot decode: {0}")]
     Decode(String),
+    /// Bytes left over after the body (count given).
     #[error("{0} trailing bytes after the body")]
     Trailing(usize),
 }

@@ -14,6 +14,7 @@ use iceoryx2::prelude::*;
 #[repr(C)]
 #[type_name("swarm.LinkHeader.v3")]
 pub struct LinkHeader {
+    /// Tick k the weights hold for.
     pub tick: u64,
     /// Sequence number (one vector per tick, from 0).
     pub seq: u64,
@@ -25,7 +26,9 @@ pub struct LinkHeader {
     pub version: u32,
     /// Sender id: 0 = the coordinator.
     pub sender: u32,
+    /// Number of edge weights at the start of the payload.
     pub n_edges: u32,
+    /// Number of roster entries after the weights (M).
     pub n_agents: u32,
 }
 

@@ -25,6 +25,7 @@ impl Default for Fnv64 {
 }
 
 impl Fnv64 {
+    /// Hashes the length and then `b` in little-endian 8-byte words (the last one zero-padded).
     pub fn bytes(self, b: &[u8]) -> Self {
         let mut h = self.u64(b.len() as u64);
         for chunk in b.chunks(8) {
@@ -34,9 +35,11 @@ impl Fnv64 {
         }
         h
     }
+    /// Hashes one word.
     pub fn u64(self, v: u64) -> Self {
         Fnv64((self.0 ^ v).wrapping_mul(0x0000_0100_0000_01b3).rotate_left(29))
     }
+    /// Hashes `v` widened to a word.
     pub fn u32(self, v: u32) -> Self {
         self.u64(u64::from(v))
     }
@@ -44,9 +47,11 @@ impl Fnv64 {
     pub fn f64(self, v: f64) -> Self {
         self.u64(v.to_bits())
     }
+    /// Hashes each value's bit pattern in order.
     pub fn f64s(self, v: &[f64]) -> Self {
         v.iter().fold(self, |h, x| h.f64(*x))
     }
+    /// The hash so far.
     pub fn finish(self) -> u64 {
         self.0
     }
@@ -72,6 +77,7 @@ pub enum Reject {
 }
 
 impl Reject {
+    /// snake_case name, for logs and counters.
     pub fn name(self) -> &'static str {
         match self {
             Reject::Version => "version",
@@ -158,17 +164,20 @@ impl Estimate {
 }
 
 impl VerdictHeader {
+    /// Checksum over the header fields (not `checksum`) and every payload entry.
     pub fn digest(&self, payload: &[u32]) -> u64 {
         let h = Fnv64::default().u32(self.version).u64(self.seq).u64(self.tick).u32(self.n_agents);
         payload.iter().fold(h, |h, v| h.u32(*v)).finish()
     }
 
+    /// Sets `version`, `n_agents` and `checksum` for `payload`; call last, before publishing.
     pub fn seal(&mut self, payload: &[u32]) {
         self.version = PROTOCOL_VERSION;
         self.n_agents = payload.len() as u32;
         self.checksum = self.digest(payload);
     }
 
+    /// Receiver check against `payload` and the last accepted sequence number.
     pub fn check(&self, payload: &[u32], last_seq: Option<u64>) -> Result<(), Reject> {
         if self.checksum != self.digest(payload) {
             return Err(Reject::Checksum);
@@ -255,6 +264,7 @@ impl TickHeader {
 }
 
 impl Command {
+    /// Checksum over every field except `checksum` and the padding.
     pub fn digest(&self) -> u64 {
         Fnv64::default()
             .u32(self.version)
@@ -273,6 +283,7 @@ impl Command {
             .finish()
     }
 
+    /// The command with `version` and `checksum` set; call last, before publishing.
     pub fn sealed(mut self) -> Self {
         self.version = PROTOCOL_VERSION;
         self.checksum = self.digest();
@@ -301,6 +312,7 @@ impl Command {
 }
 
 impl LinkHeader {
+    /// Checksum over the header fields (not `checksum`) and the payload.
     pub fn digest(&self, payload: &[f64]) -> u64 {
         Fnv64::default()
             .u32(self.version)
@@ -314,6 +326,7 @@ impl LinkHeader {
             .finish()
     }
 
+    /// Sets `version` and `checksum` for `payload`; call last, before publishing.
     pub fn seal(&mut self, payload: &[f64]) {
         self.version = PROTOCOL_VERSION;
         self.checksum = self.digest(payload);

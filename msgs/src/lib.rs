@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Every wire type of the swarm, one file per direction, plus the service topology shared by all
 //! processes and the per-run iceoryx2 configuration.
 //!
@@ -46,8 +47,11 @@ pub const MAX_H: usize = 16;
 #[derive(Debug, Error, Clone, PartialEq)]
 #[error("invalid scenario field `{field}` = {value}: {reason}")]
 pub struct CapacityError {
+    /// Path of the field, e.g. `agents[0].x0`.
     pub field: String,
+    /// The offending size, e.g. `13 states`.
     pub value: String,
+    /// The capacity it exceeds.
     pub reason: String,
 }
 

@@ -34,6 +34,7 @@ pub const ROOT_STEM: &str = "swarm-";
 /// What the lock file of a run records.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct RunRecord {
+    /// The iceoryx2 prefix the run holds.
     pub prefix: String,
     /// The run's private iceoryx2 root directory.
     pub root: PathBuf,
@@ -51,13 +52,43 @@ pub enum OwnershipError {
     #[error(
         "prefix `{prefix}` is in use by a live run (coordinator pid {pid}, outputs {out}); choose another --prefix or wait for it to end"
     )]
-    InUse { prefix: String, pid: u32, out: String },
+    /// A live run holds the prefix.
+    InUse {
+        /// The prefix asked for.
+        prefix: String,
+        /// Pid of the coordinator holding it (0 when its record is unreadable).
+        pid: u32,
+        /// Its output directory, or `unknown`.
+        out: String,
+    },
+    /// An entry of the prefix in /dev/shm belongs to another user.
     #[error("{}: owned by uid {uid}, not by this user (uid {me}); prefix `{prefix}` is taken by another user; choose another --prefix", path.display())]
-    Foreign { path: PathBuf, uid: u32, me: u32, prefix: String },
+    Foreign {
+        /// The entry owned by someone else.
+        path: PathBuf,
+        /// Its owner's uid.
+        uid: u32,
+        /// This process's effective uid.
+        me: u32,
+        /// The prefix asked for.
+        prefix: String,
+    },
+    /// A path is not what this run may safely use (a symlink, another owner, no free name).
     #[error("{}: {what}; refusing to use it", path.display())]
-    Unsafe { path: PathBuf, what: String },
+    Unsafe {
+        /// The path refused.
+        path: PathBuf,
+        /// What is wrong with it.
+        what: String,
+    },
+    /// A file-system operation failed.
     #[error("{}: {source}", path.display())]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        /// The path being read, written or removed.
+        path: PathBuf,
+        /// The error of the operation.
+        source: std::io::Error,
+    },
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OwnershipError + '_ {
@@ -268,6 +299,7 @@ impl RunLock {
         self.write_record()
     }
 
+    /// What the lock file records.
     pub fn record(&self) -> &RunRecord {
         &self.record
     }

@@ -16,15 +16,29 @@ pub const EXPIRED_CONNECTIONS: usize = 8;
 /// What can go wrong in the transport layer of a process.
 #[derive(Debug, Error)]
 pub enum RuntimeError {
+    /// An iceoryx2 call failed.
     #[error("iceoryx2: {what}: {detail}")]
-    Ipc { what: String, detail: String },
+    Ipc {
+        /// The port, service or node being created or used.
+        what: String,
+        /// iceoryx2's error, `Debug`-formatted.
+        detail: String,
+    },
+    /// A termination was requested (SIGINT or SIGTERM).
     #[error("interrupted (termination requested)")]
     Interrupted,
+    /// A start-up wait ran out of time.
     #[error("timed out after {secs:.1} s waiting for {what}")]
-    Timeout { what: String, secs: f64 },
+    Timeout {
+        /// What was awaited.
+        what: String,
+        /// The time limit, s.
+        secs: f64,
+    },
 }
 
 impl RuntimeError {
+    /// The [`RuntimeError::Ipc`] for a failed `what`, with iceoryx2's error `e`.
     pub fn ipc(what: impl Into<String>, e: impl Debug) -> Self {
         RuntimeError::Ipc { what: what.into(), detail: format!("{e:?}") }
     }

@@ -67,6 +67,7 @@ pub struct Topology {
 }
 
 impl Topology {
+    /// Sizes from the edge count and each agent's out-degree (index = id − 1).
     pub fn new(n_edges: usize, out_degree: Vec<usize>, lookahead: usize) -> Self {
         Topology { m: out_degree.len(), n_edges, out_degree, lookahead }
     }

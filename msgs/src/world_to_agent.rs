@@ -35,6 +35,7 @@ pub struct TickHeader {
     pub sender: u32,
     /// 1 = the run is over, exit.
     pub shutdown: u32,
+    /// Number of [`Measurement`] entries in the payload (M).
     pub n_agents: u32,
     /// Length of `xi0`.
     pub nx: u32,
@@ -68,9 +69,11 @@ pub struct VerdictHeader {
     pub tick: u64,
     /// Sequence number (one per verdict, from 0).
     pub seq: u64,
+    /// FNV-1a over the header fields and the payload (`integrity`).
     pub checksum: u64,
     /// `integrity::PROTOCOL_VERSION`.
     pub version: u32,
+    /// Number of payload entries (M).
     pub n_agents: u32,
 }
 

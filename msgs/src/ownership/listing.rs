@@ -10,8 +10,11 @@ use super::{
 /// One run found by [`clean_dead_runs`].
 #[derive(Debug, Clone)]
 pub struct FoundRun {
+    /// What its lock file records, if readable.
     pub record: Option<RunRecord>,
+    /// Its lock file.
     pub lock: PathBuf,
+    /// A live coordinator still holds the lock (nothing was removed).
     pub alive: bool,
     /// Entries removed (dead runs only).
     pub removed: usize,
