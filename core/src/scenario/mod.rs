@@ -29,21 +29,54 @@ use thiserror::Error;
 /// What can be wrong with a scenario.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum ScenarioError {
+    /// The text is not a scenario (TOML or JSON syntax, unknown field, wrong type).
     #[error("cannot parse scenario: {0}")]
     Parse(String),
+    /// A field has a value the run cannot use.
     #[error("invalid scenario field `{field}` = {value}: {reason}")]
-    Invalid { field: String, value: String, reason: String },
+    Invalid {
+        /// Path of the field, e.g. `faults[0].fault.rand_interval`.
+        field: String,
+        /// The offending value, `Debug`-formatted.
+        value: String,
+        /// What the value must be instead.
+        reason: String,
+    },
+    /// A `--set path=value` override (first) cannot be applied, and why (second).
     #[error("bad override `{0}`: {1}")]
     Override(String, String),
+    /// A scenario file (or a base it extends) cannot be read.
     #[error("cannot read scenario file {}: {reason}", path.display())]
-    Read { path: PathBuf, reason: String },
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error, as text.
+        reason: String,
+    },
     /// An error about a file, or about the scenario merged from it and its bases.
     #[error("{}: {source}", extends::show_file(file, bases))]
-    InFile { file: PathBuf, bases: Vec<PathBuf>, source: Box<ScenarioError> },
+    InFile {
+        /// The file given on the command line.
+        file: PathBuf,
+        /// The files it extends, nearest first.
+        bases: Vec<PathBuf>,
+        /// What is wrong.
+        source: Box<ScenarioError>,
+    },
+    /// A file extends itself through its bases.
     #[error("`extends` cycle: {}", extends::show_chain(chain))]
-    ExtendsCycle { chain: Vec<PathBuf> },
+    ExtendsCycle {
+        /// The files of the cycle, in the order they extend each other.
+        chain: Vec<PathBuf>,
+    },
+    /// More files extend each other than `limit`.
     #[error("`extends` chain longer than {limit} files: {}", extends::show_chain(chain))]
-    ExtendsDepth { chain: Vec<PathBuf>, limit: usize },
+    ExtendsDepth {
+        /// The files of the chain so far.
+        chain: Vec<PathBuf>,
+        /// The most files a chain may have.
+        limit: usize,
+    },
 }
 
 impl ScenarioError {
