@@ -14,7 +14,7 @@ mod transport;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use swarm_core::agent::{AgentCore, AgentError, ControlOutput, NeighbourSample, PinSample};
+use swarm_core::agent::{AgentCore, AgentError, ControlOutput};
 use swarm_core::graph::Graph;
 use swarm_core::{Scenario, ScenarioError};
 use swarm_msgs::{pack, AssumedPlan, Command, Estimate, RuntimeError, TickHeader, MAX_H, MAX_U, MAX_X};
@@ -93,32 +93,6 @@ pub struct TickOutput {
     pub plan: Option<AssumedPlan>,
     pub estimate: Estimate,
     pub command: Command,
-}
-
-/// The agent's computation of one tick, independent of the transport.
-pub fn step(core: &mut AgentCore, edges: &InEdges, comm_dt: f64, input: &TickInput<'_>) -> TickOutput {
-    let k = input.header.tick;
-    let mpc = core.is_mpc_instant(k);
-    let start = Instant::now();
-    let out = core.control(k, input.x);
-    let solve_ns = if mpc { start.elapsed().as_nanos() as u64 } else { 0 };
-    let plan = out.plan.as_ref().map(|p| plan_message(core.id, core.model.nx(), core.model.nu(), p));
-    let samples: Vec<NeighbourSample<'_>> = edges
-        .neighbours
-        .iter()
-        .zip(input.neighbours)
-        .filter_map(|(&(j, e), est)| {
-            est.as_ref().map(|est| NeighbourSample { from: j, weight: input.weights[e], xi: est.xi(), s: est.s(), delta: est.delta() })
-        })
-        .collect();
-    let nx = input.header.nx as usize;
-    let pin = match (core.is_pinned(), edges.pin) {
-        (true, Some(e)) => Some(PinSample { weight: input.weights[e], xi0: &input.header.xi0[..nx.min(MAX_X)] }),
-        _ => None,
-    };
-    core.observe(&samples, pin);
-    let estimate = estimate_message(core, k + 1, (k + 1) as f64 * comm_dt);
-    TickOutput { plan, estimate, command: command_message(core, k, &out, solve_ns) }
 }
 
 /// The current observer state as a sealed wire estimate valid at t_tick.

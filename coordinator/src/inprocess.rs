@@ -3,30 +3,33 @@
 //!
 //! One deterministic lockstep over the ticks, with the agents on worker threads (one per core
 //! by default, `--threads`; agents dealt round-robin, inputs and outputs over crossbeam
-//! channels) and the world's and the agents' code unchanged: the
-//! plant (`swarm_core::plant::Plant`) and the leader as in `world`, each agent's tick through
-//! `agent::step` (observer + LMPC of `swarm_core::agent::AgentCore`, weights picked by
-//! `agent::InEdges` as in the agent's transport), the weights from `LinkSchedule`. The lockstep
-//! semantics are the multi-process ones: at tick k every agent sees x_i(t_k), the estimates its
-//! in-neighbours published for t_k at the end of tick k−1 (as wire `Estimate`s, row-major Ŝ) and
-//! the weights of tick k. Each tick's samples go to the same [`Collector`] in the same order as in
-//! the multi-process run, so `timeseries.csv` is byte-identical for the same scenario and seed
-//! (asserted by `tests/issue_4_inprocess_identical.rs`).
+//! channels) and the world's and the agents' code unchanged: the plant
+//! (`swarm_core::plant::Plant`) and the leader as in `world`, the world tick sealed as the world
+//! seals it, each agent's tick through `agent::GuardedStep` as in the agent process (its link
+//! faults and integrity filter, then the observer + LMPC of `swarm_core::agent::AgentCore`), the
+//! weights from `LinkSchedule`. The lockstep semantics are the multi-process ones: at tick k
+//! every agent sees x_i(t_k), the estimates its in-neighbours published for t_k at the end of
+//! tick k−1 (as wire `Estimate`s, row-major Ŝ) and the weights of tick k. Each tick's samples and
+//! link-health reports go to the same [`Collector`] and `HealthLog` in the same order as in the
+//! multi-process run, so `timeseries.csv` and `links.csv` are byte-identical for the same
+//! scenario and seed, link faults included (`tests/issue_4_inprocess_identical.rs`). Process
+//! faults (crash, hang, restart) are refused: this mode has no processes.
 
 use std::sync::Arc;
 use std::time::Instant;
 
-use agent::{InEdges, TickInput, TickOutput};
+use agent::{GuardedStep, InEdges, TickInput, TickOutput};
 use swarm_core::agent::{AgentCore, AgentError};
 use swarm_core::graph::Graph;
 use swarm_core::leader::Leader;
 use swarm_core::links::LinkSchedule;
 use swarm_core::plant::Plant;
 use swarm_core::Scenario;
-use swarm_msgs::{pack, Estimate, Measurement, TickHeader, MAX_U};
+use swarm_msgs::{pack, EdgeHealth, Estimate, Measurement, TickHeader, MAX_U};
 
 use crate::cli::RunArgs;
 use crate::collect::{Collector, TickRow};
+use crate::health::HealthLog;
 use crate::session::Counters;
 use crate::setup::Prepared;
 use crate::{summary, write_json, CoordError, RunOutcome};
@@ -36,9 +39,9 @@ use crate::{summary, write_json, CoordError, RunOutcome};
 pub struct InProcessTiming {
     /// Wall time of the whole loop, s.
     pub wall: f64,
-    /// Per tick: the agents' compute (sum of every `agent::step`), µs.
+    /// Per tick: the agents' compute (sum of every agent's `GuardedStep::step`), µs.
     pub compute_us: Vec<f64>,
-    /// Per tick: the slowest agent's `agent::step`, µs.
+    /// Per tick: the slowest agent's `GuardedStep::step`, µs.
     pub compute_max_us: Vec<f64>,
 }
 
@@ -49,6 +52,8 @@ struct Worker {
     ids: Vec<usize>,
     cores: Vec<AgentCore>,
     edges: Vec<InEdges>,
+    /// Each agent's receive side, as in its process: link faults and the integrity filter.
+    guards: Vec<GuardedStep>,
     nx: Vec<usize>,
 }
 
@@ -61,19 +66,20 @@ struct TickShared {
     current: Vec<Estimate>,
 }
 
-/// One agent's tick: (agent id, outputs, compute µs).
-type AgentTick = (usize, TickOutput, f64);
+/// One agent's tick: (agent id, outputs, compute µs, link health, ticks isolated).
+type AgentTick = (usize, TickOutput, f64, Vec<EdgeHealth>, u64);
 
 impl Worker {
-    fn tick(&mut self, shared: &TickShared, comm_dt: f64) -> Vec<AgentTick> {
+    fn tick(&mut self, shared: &TickShared) -> Vec<AgentTick> {
         let mut out = Vec::with_capacity(self.ids.len());
         for (n, &i) in self.ids.iter().enumerate() {
             let neighbours: Vec<Option<Estimate>> = self.edges[n].neighbours.iter().map(|&(j, _)| Some(shared.current[j - 1])).collect();
             let meas = &shared.measurements[i - 1];
             let input = TickInput { header: &shared.header, x: &meas.x[..self.nx[n]], weights: &shared.weights, neighbours: &neighbours };
             let t0 = Instant::now();
-            let output = agent::step(&mut self.cores[n], &self.edges[n], comm_dt, &input);
-            out.push((i, output, t0.elapsed().as_secs_f64() * 1e6));
+            let guard = &mut self.guards[n];
+            let output = guard.step(&mut self.cores[n], &self.edges[n], &input, &shared.measurements);
+            out.push((i, output, t0.elapsed().as_secs_f64() * 1e6, guard.health(), guard.isolated_ticks));
         }
         out
     }
@@ -112,6 +118,7 @@ fn workers(scenario: &Scenario, threads: usize) -> Result<Vec<Worker>, AgentErro
         w.ids.push(i);
         w.cores.push(AgentCore::new(scenario, i)?);
         w.edges.push(InEdges::new(&graph, i));
+        w.guards.push(GuardedStep::new(scenario, &graph, i, false));
         w.nx.push(scenario.agents[i - 1].x0.len());
     }
     Ok(out)
@@ -125,20 +132,28 @@ struct WorldState {
 }
 
 impl WorldState {
-    fn header(&self, scenario: &Scenario, k: u64) -> TickHeader {
+    /// World tick k as the world process publishes it, sealed (the pinned agent's receive side
+    /// checks it as it checks the world's).
+    fn tick(&self, scenario: &Scenario, k: u64) -> (TickHeader, Vec<Measurement>) {
         let xi0 = self.leader.state_at_tick(k);
-        TickHeader {
+        let mut header = TickHeader {
             tick: k,
             t: scenario.tick_time(k),
             n_agents: self.plant.states.len() as u32,
             nx: xi0.len() as u32,
             xi0: pack(xi0.as_slice()),
+            seq: k,
             ..TickHeader::default()
-        }
-    }
-
-    fn measurements(&self) -> Vec<Measurement> {
-        self.plant.states.iter().zip(&self.u_prev).map(|(x, u)| Measurement { x: pack(x.as_slice()), u_prev: *u, checksum: 0 }).collect()
+        };
+        let mut measurements: Vec<Measurement> = self
+            .plant
+            .states
+            .iter()
+            .zip(&self.u_prev)
+            .map(|(x, u)| Measurement { x: pack(x.as_slice()), u_prev: *u, checksum: 0 })
+            .collect();
+        header.seal(&mut measurements);
+        (header, measurements)
     }
 
     fn advance(&mut self, i: usize, u: &[f64; MAX_U]) {
@@ -157,15 +172,25 @@ pub fn default_threads() -> usize {
 /// `collector` exactly as the coordinator's session does. Each tick's agent steps are
 /// independent (every input is of t_k), so the workers run them in parallel; the rows are then
 /// assembled in agent order, so the bytes do not depend on the thread count or scheduling.
-pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector, threads: usize) -> Result<InProcessTiming, CoordError> {
-    if !scenario.faults.is_empty() {
-        // Drops, delays, corruption, crashes and hangs act in the transports and processes this
-        // mode does not have; only the seed's link-weight faults ([links]) are reproduced.
-        return Err(CoordError::BadInput(format!(
-            "--in-process reproduces the link-weight faults ([links]) only; this scenario has {} [[faults]] entries (drop/delay/crash/...), which need the multi-process run",
-            scenario.faults.len()
-        )));
+/// Link faults act in each agent's receive side (`GuardedStep`), which this mode runs as the
+/// processes do; crashes, hangs and restarts act on processes, which it does not have.
+pub fn check_runnable(scenario: &Scenario) -> Result<(), CoordError> {
+    match scenario.faults.iter().find(|f| !f.fault.is_link_fault()) {
+        Some(f) => Err(CoordError::BadInput(format!(
+            "--in-process runs every link fault but no process fault; this scenario has a `{}` fault, which needs the multi-process run",
+            f.fault.name()
+        ))),
+        None => Ok(()),
     }
+}
+
+pub fn run_lockstep(
+    scenario: &Scenario,
+    collector: &mut Collector,
+    health: &mut HealthLog,
+    threads: usize,
+) -> Result<InProcessTiming, CoordError> {
+    check_runnable(scenario)?;
     let workers = workers(scenario, threads).map_err(|e| CoordError::BadInput(e.to_string()))?;
     let m = scenario.n_agents();
     let mut world = WorldState {
@@ -180,7 +205,7 @@ pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector, threads: usi
         }
     }
     let mut schedule = LinkSchedule::new(scenario);
-    let (last, comm_dt) = (scenario.ticks(), scenario.timing.comm_dt);
+    let last = scenario.ticks();
     let mut workers = workers.into_iter();
     // The first share runs on this thread (with one thread, no hand-off at all); the others on
     // scoped threads.
@@ -195,7 +220,7 @@ pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector, threads: usi
             links.push((tx, done_rx));
             scope.spawn(move || {
                 while let Ok(shared) = recv_soon(&rx) {
-                    if done.send(w.tick(&shared, comm_dt)).is_err() {
+                    if done.send(w.tick(&shared)).is_err() {
                         return;
                     }
                 }
@@ -208,24 +233,27 @@ pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector, threads: usi
             // ends this loop too.
             swarm_msgs::signals::check()?;
             let tick_start = Instant::now();
+            let (header, measurements) = world.tick(scenario, k);
             let shared = Arc::new(TickShared {
-                header: world.header(scenario, k),
-                measurements: world.measurements(),
+                header,
+                measurements,
                 weights: schedule.weights_at(scenario.tick_time(k)),
                 current: std::mem::take(&mut current),
             });
             for (tx, _) in &links {
                 tx.send(Arc::clone(&shared)).map_err(|_| stopped())?;
             }
-            let mut outs: Vec<AgentTick> = own.tick(&shared, comm_dt);
+            let mut outs: Vec<AgentTick> = own.tick(&shared);
             for (_, done_rx) in &links {
                 outs.extend(recv_soon(done_rx).map_err(|_| stopped())?);
             }
-            outs.sort_by_key(|(i, _, _)| *i);
+            outs.sort_by_key(|(i, ..)| *i);
             let (mut compute, mut slowest) = (0.0, 0.0f64);
             let mut commands = Vec::with_capacity(m);
             let mut next = Vec::with_capacity(m);
-            for (i, out, us) in outs {
+            let mut reports = Vec::with_capacity(m);
+            for (i, out, us, edges, isolated) in outs {
+                reports.push((i, edges, isolated));
                 compute += us;
                 slowest = slowest.max(us);
                 if k < last {
@@ -238,6 +266,11 @@ pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector, threads: usi
             collector
                 .add(&TickRow { header: &shared.header, measurements: &shared.measurements, estimates: &estimates, commands: &commands })
                 .map_err(|e| CoordError::Io { path: "timeseries.csv".into(), source: e })?;
+            for (i, edges, isolated) in &reports {
+                health
+                    .add(shared.header.t, *i, *isolated, edges, &shared.weights)
+                    .map_err(|e| CoordError::Io { path: "links.csv".into(), source: e })?;
+            }
             current = next;
             collector.tick_wall_us.push(tick_start.elapsed().as_secs_f64() * 1e6);
             timing.compute_us.push(compute);
@@ -251,7 +284,9 @@ pub fn run_lockstep(scenario: &Scenario, collector: &mut Collector, threads: usi
 
 /// `coordinator --in-process ...`: validate, run in this process, write the same outputs.
 pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
-    let p = crate::setup::prepare(cli)?;
+    let (scenario, prefix, launcher, preflight) = crate::setup::validate(cli)?;
+    check_runnable(&scenario)?; // before anything is written
+    let p = crate::setup::write_inputs(cli, scenario, prefix, launcher, preflight)?;
     if !cli.quiet {
         eprintln!("in-process: {}", crate::limits::header(&p.scenario, None));
     }
@@ -268,12 +303,15 @@ pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
 /// Runs a prepared scenario in this process and writes `timeseries.csv`, `mpc.csv`, `summary.json`.
 pub fn run_prepared(p: &Prepared, threads: usize) -> Result<(RunOutcome, InProcessTiming), CoordError> {
     let mut collector = Collector::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?;
-    let timing = run_lockstep(&p.scenario, &mut collector, threads)?;
+    let mut health = HealthLog::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?;
+    let timing = run_lockstep(&p.scenario, &mut collector, &mut health, threads)?;
     collector.flush().map_err(|e| CoordError::io(&p.out_dir, e))?;
+    health.flush().map_err(|e| CoordError::io(&p.out_dir, e))?;
     let t = summary::Timing { wall: timing.wall, simulated: p.scenario.tick_time(p.scenario.ticks()) };
     let mut doc = summary::summary(&p.scenario, "in-process", &collector, &Counters::default(), t);
     doc["mode"] = serde_json::json!("in-process");
     doc["graph"] = crate::limits::graph_report(&p.scenario);
+    doc["faults"] = summary::link_faults_json(&p.scenario, &collector, &health);
     summary::set_status(&mut doc, None);
     write_json(&p.out_dir.join("summary.json"), &doc)?;
     let outcome = RunOutcome {

@@ -119,11 +119,43 @@ pub fn faults_json(scenario: &Scenario, session: &Session, c: &Collector, health
     let (isolated, absent) = health.map_or((vec![0; m], vec![0; m]), |h| (h.isolated_ticks.clone(), h.absent_ticks.clone()));
     let agents = session.faults.json(&isolated, &absent, &session.held);
     let rejected = health.map_or(0, HealthLog::rejected);
-    let removed = session.faults.any_removed();
-    let mut reasons: Vec<String> = Vec::new();
-    if removed {
-        reasons.push("a process fault removed an agent".into());
+    let mut reasons = Vec::new();
+    if session.faults.any_removed() {
+        reasons.push("a process fault removed an agent".to_string());
     }
+    reasons.extend(degraded_reasons(scenario, c, rejected, &isolated));
+    json!({
+        "agents": agents,
+        "links": health.map_or(Value::Null, |h| h.edges_json(scenario.timing.comm_dt)),
+        "rejected_total": rejected,
+        "inputs_held_by_world": session.counters.world_held_inputs,
+        "absent_rows": c.absent_rows,
+        "staleness_ticks": scenario.degraded.staleness_ticks,
+        "outcome": outcome(reasons),
+    })
+}
+
+/// `summary.json` → `faults` of an in-process run: link faults only (it has no processes to
+/// remove), judged by the same reasons as a multi-process run.
+pub fn link_faults_json(scenario: &Scenario, c: &Collector, health: &HealthLog) -> Value {
+    let rejected = health.rejected();
+    json!({
+        "links": health.edges_json(scenario.timing.comm_dt),
+        "rejected_total": rejected,
+        "staleness_ticks": scenario.degraded.staleness_ticks,
+        "outcome": outcome(degraded_reasons(scenario, c, rejected, &health.isolated_ticks)),
+    })
+}
+
+fn outcome(reasons: Vec<String>) -> Value {
+    let code = if reasons.is_empty() { 0 } else { EXIT_DEGRADED };
+    json!({ "exit_code": code, "degraded": code != 0, "reasons": reasons })
+}
+
+/// Why a run that completed is still degraded, besides removed agents: rejected data,
+/// non-finite metrics, an agent cut off from the leader for the whole run, a wall-clock limit.
+fn degraded_reasons(scenario: &Scenario, c: &Collector, rejected: u64, isolated: &[u64]) -> Vec<String> {
+    let mut reasons = Vec::new();
     if rejected > 0 {
         reasons.push("receivers rejected data".into());
     }
@@ -135,7 +167,7 @@ pub fn faults_json(scenario: &Scenario, session: &Session, c: &Collector, health
         ));
     }
     let ticks = scenario.ticks() + 1;
-    let cut_off: Vec<String> = (0..m).filter(|&i| isolated[i] >= ticks).map(|i| (i + 1).to_string()).collect();
+    let cut_off: Vec<String> = isolated.iter().enumerate().filter(|&(_, &t)| t >= ticks).map(|(i, _)| (i + 1).to_string()).collect();
     if !cut_off.is_empty() {
         reasons.push(format!("agent(s) {} isolated from the leader for the whole run", cut_off.join(", ")));
     }
@@ -144,16 +176,7 @@ pub fn faults_json(scenario: &Scenario, session: &Session, c: &Collector, health
     if timed_out > 0 {
         reasons.push(format!("a wall-clock solver limit decided {timed_out} solves"));
     }
-    let code = if reasons.is_empty() { 0 } else { EXIT_DEGRADED };
-    json!({
-        "agents": agents,
-        "links": health.map_or(Value::Null, |h| h.edges_json(scenario.timing.comm_dt)),
-        "rejected_total": rejected,
-        "inputs_held_by_world": session.counters.world_held_inputs,
-        "absent_rows": c.absent_rows,
-        "staleness_ticks": scenario.degraded.staleness_ticks,
-        "outcome": { "exit_code": code, "degraded": code != 0, "reasons": reasons },
-    })
+    reasons
 }
 
 /// Top-level `complete`, `status`, `exit_code` and `incomplete_reason` of `summary.json`: a
