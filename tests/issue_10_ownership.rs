@@ -251,3 +251,25 @@ fn a_coordinator_killed_mid_run_leaves_no_orphans_and_clean_removes_the_rest() {
 fn a_coordinator_killed_at_start_up_leaves_no_orphans_and_clean_removes_the_rest() {
     kill_coordinator(|_| std::thread::sleep(Duration::from_millis(40)));
 }
+
+#[test]
+fn clean_kills_a_stopped_orphan_that_kept_a_dead_coordinators_run_alive() {
+    let (out, prefix) = unique("orst");
+    let out_s = out.to_string_lossy().into_owned();
+    let args = ["--agents", "5", "--graph", "configs/ch6.toml", "--duration", "100", "--quiet", "--out", &out_s, "--prefix", &prefix];
+    // No pipes: the stopped orphan inherits the coordinator's stderr and would hold it open.
+    let mut child = coordinator(&args).stdout(Stdio::null()).stderr(Stdio::null()).spawn().expect("spawn coordinator");
+    let pids = pids_json(&out, Duration::from_secs(30));
+    std::thread::sleep(Duration::from_millis(300));
+    let stopped = pids["agents"]["2"].as_u64().expect("agent 2");
+    assert!(kill("STOP", &stopped.to_string()));
+    assert!(kill("KILL", &child.id().to_string()));
+    let _ = child.wait();
+    std::thread::sleep(Duration::from_millis(500));
+    // The others acted on their SIGTERM; the stopped one cannot, and holds the run's lock.
+    assert_eq!(processes_of(&prefix), vec![stopped as u32], "only the stopped agent is left");
+    let listing = clean();
+    assert!(listing.contains("orphaned") && listing.contains(&prefix), "{listing}");
+    assert!(processes_of(&prefix).is_empty(), "the orphan is gone: {listing}");
+    assert!(leftovers(&prefix).is_empty(), "{listing}: {:?}", leftovers(&prefix));
+}

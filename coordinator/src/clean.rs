@@ -3,6 +3,7 @@
 
 use std::io::{Read, Seek, SeekFrom};
 use std::path::Path;
+use std::time::Duration;
 
 use serde_json::json;
 use swarm_msgs::ownership::{clean_dead_runs, FoundRun, RunRecord, SHM_DIR};
@@ -12,11 +13,90 @@ const CSVS: [&str; 3] = ["timeseries.csv", "mpc.csv", "links.csv"];
 
 /// Cleans up, and returns one line per run found.
 pub fn run() -> String {
-    let found = clean_dead_runs();
-    if found.is_empty() {
+    let mut found = clean_dead_runs();
+    // A held lock whose coordinator is gone means orphans: children that could not act on the
+    // SIGTERM the kernel sent when it died (a stopped child keeps it pending for ever). Nothing
+    // of that run can finish: they are killed, then the run is cleaned up like any dead one.
+    let mut notes = String::new();
+    let orphaned: Vec<RunRecord> =
+        found.iter().filter(|r| r.alive).filter_map(|r| r.record.clone()).filter(|r| !coordinator_alive(r)).collect();
+    if !orphaned.is_empty() {
+        for record in &orphaned {
+            let pids = processes_of(&record.prefix);
+            for &pid in &pids {
+                send(pid, libc::SIGKILL);
+            }
+            wait_gone(&pids, Duration::from_secs(2));
+            notes.push_str(&format!(
+                "orphaned  {}  coordinator pid {} is gone: killed {} left-over process(es) {pids:?}\n",
+                record.prefix,
+                record.coordinator,
+                pids.len()
+            ));
+        }
+        found = clean_dead_runs();
+    }
+    if found.is_empty() && notes.is_empty() {
         return format!("no runs of this user in {SHM_DIR}\n");
     }
-    found.iter().map(line).collect()
+    notes + &found.iter().map(line).collect::<String>()
+}
+
+/// Whether the run's coordinator still runs: its pid is alive, not a zombie, and was started
+/// before the run's lock file was last written (a pid reused later is another process).
+fn coordinator_alive(record: &RunRecord) -> bool {
+    let Ok(stat) = std::fs::read_to_string(format!("/proc/{}/stat", record.coordinator)) else { return false };
+    let Some(rest) = stat.rsplit_once(") ").map(|(_, r)| r) else { return false };
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    if fields.first().is_none_or(|s| *s == "Z" || *s == "X") {
+        return false;
+    }
+    let lock = swarm_msgs::ownership::lock_path(&record.prefix);
+    match (process_start(&fields), std::fs::metadata(&lock).and_then(|m| m.modified())) {
+        (Some(started), Ok(written)) => started <= written + Duration::from_secs(1),
+        _ => true, // cannot tell: leave it alone
+    }
+}
+
+/// A process's start time from its `/proc/<pid>/stat` fields after the command name.
+#[allow(unsafe_code)]
+fn process_start(fields: &[&str]) -> Option<std::time::SystemTime> {
+    let ticks: u64 = fields.get(19)?.parse().ok()?; // field 22, starttime
+                                                    // SAFETY: sysconf has no preconditions.
+    let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) };
+    let boot: u64 = std::fs::read_to_string("/proc/stat").ok()?.lines().find_map(|l| l.strip_prefix("btime ")?.trim().parse().ok())?;
+    let secs = boot as f64 + ticks as f64 / (hz.max(1) as f64);
+    Some(std::time::UNIX_EPOCH + Duration::from_secs_f64(secs))
+}
+
+/// This user's live processes started with `--prefix <prefix>` (the run's world and agents).
+fn processes_of(prefix: &str) -> Vec<u32> {
+    let me = swarm_msgs::ownership::euid();
+    let Ok(entries) = std::fs::read_dir("/proc") else { return Vec::new() };
+    entries
+        .flatten()
+        .filter(|e| e.metadata().is_ok_and(|m| std::os::unix::fs::MetadataExt::uid(&m) == me))
+        .filter_map(|e| e.file_name().to_str()?.parse::<u32>().ok())
+        .filter(|pid| {
+            let cmd = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
+            let args: Vec<&[u8]> = cmd.split(|&b| b == 0).collect();
+            args.windows(2).any(|w| w[0] == b"--prefix" && w[1] == prefix.as_bytes())
+        })
+        .collect()
+}
+
+#[allow(unsafe_code)]
+fn send(pid: u32, sig: i32) {
+    // SAFETY: kill(2) has no memory-safety preconditions.
+    let _ = unsafe { libc::kill(pid as libc::pid_t, sig) };
+}
+
+fn wait_gone(pids: &[u32], limit: Duration) {
+    let start = std::time::Instant::now();
+    let alive = |pid: &u32| std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|s| !s.contains(") Z"));
+    while pids.iter().any(alive) && start.elapsed() < limit {
+        std::thread::sleep(Duration::from_millis(10));
+    }
 }
 
 fn line(run: &FoundRun) -> String {
