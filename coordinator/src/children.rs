@@ -151,11 +151,11 @@ fn signal_name(sig: i32) -> &'static str {
     }
 }
 
-/// Sends `sig` to `pid`.
+/// Sends `sig` to `pid`. `Children` signals its own unreaped children (a pid that cannot have
+/// been recycled); `clean` signals the orphans it has just found by their `--prefix`.
 #[allow(unsafe_code)]
-fn send_signal(pid: u32, sig: i32) {
-    // SAFETY: kill(2) has no memory-safety preconditions; the pid is our own unreaped child, so
-    // it cannot have been recycled for another process.
+pub(crate) fn send_signal(pid: u32, sig: i32) {
+    // SAFETY: kill(2) has no memory-safety preconditions.
     let _ = unsafe { libc::kill(pid as libc::pid_t, sig) };
 }
 

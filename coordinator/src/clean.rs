@@ -24,7 +24,7 @@ pub fn run() -> String {
         for record in &orphaned {
             let pids = processes_of(&record.prefix);
             for &pid in &pids {
-                send(pid, libc::SIGKILL);
+                crate::children::send_signal(pid, libc::SIGKILL);
             }
             wait_gone(&pids, Duration::from_secs(2));
             notes.push_str(&format!(
@@ -83,12 +83,6 @@ fn processes_of(prefix: &str) -> Vec<u32> {
             args.windows(2).any(|w| w[0] == b"--prefix" && w[1] == prefix.as_bytes())
         })
         .collect()
-}
-
-#[allow(unsafe_code)]
-fn send(pid: u32, sig: i32) {
-    // SAFETY: kill(2) has no memory-safety preconditions.
-    let _ = unsafe { libc::kill(pid as libc::pid_t, sig) };
 }
 
 fn wait_gone(pids: &[u32], limit: Duration) {
