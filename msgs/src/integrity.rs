@@ -103,6 +103,14 @@ pub fn bounded<T>(payload: &[T], capacity: usize) -> Result<&[T], Reject> {
     }
 }
 
+/// [`bounded`], then the channel's integrity `check` on the bounded payload: the payload only
+/// if both pass. Every slice reader goes through it.
+pub fn checked<T>(payload: &[T], capacity: usize, check: impl FnOnce(&[T]) -> Result<(), Reject>) -> Result<&[T], Reject> {
+    let payload = bounded(payload, capacity)?;
+    check(payload)?;
+    Ok(payload)
+}
+
 fn all_finite<'a>(v: impl IntoIterator<Item = &'a f64>) -> bool {
     v.into_iter().all(|x| x.is_finite())
 }
@@ -353,6 +361,22 @@ impl LinkHeader {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn checked_bounds_the_length_before_the_check_runs() {
+        let v = [1u32, 2, 3];
+        assert_eq!(checked(&v, 3, |_| Ok(())), Ok(&v[..]));
+        let mut ran = false;
+        assert_eq!(
+            checked(&v, 2, |_| {
+                ran = true;
+                Ok(())
+            }),
+            Err(Reject::Dimension)
+        );
+        assert!(!ran, "an over-long payload is never handed to the check");
+        assert_eq!(checked(&v, 3, |_| Err(Reject::Checksum)), Err(Reject::Checksum));
+    }
 
     fn est() -> Estimate {
         let mut e = Estimate { agent: 2, nx: 2, tick: 5, seq: 5, t: 0.05, ..Estimate::default() };

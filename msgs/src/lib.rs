@@ -28,7 +28,7 @@ pub use agent_to_agent::{AssumedPlan, Estimate, FLAG_ISOLATED};
 pub use agent_to_coordinator::{EdgeHealth, HealthHeader};
 pub use agent_to_world::Command;
 pub use coordinator_to_agent::LinkHeader;
-pub use integrity::{bounded, Reject, PROTOCOL_VERSION};
+pub use integrity::{bounded, checked, Reject, PROTOCOL_VERSION};
 pub use ownership::{leftovers, RunLock};
 pub use runtime::{create_node, create_waitset, run_config, wait_until, RuntimeError};
 pub use topology::{lookahead_for, Topology, LOOKAHEAD};

@@ -130,7 +130,7 @@ impl World {
     fn drain_rosters<S: Service>(&mut self, ports: &Ports<S>) -> Result<(), RuntimeError> {
         while let Some(s) = ports.links.receive().map_err(|e| RuntimeError::ipc("links receive", e))? {
             let h = *s.user_header();
-            let payload = match swarm_msgs::bounded(s.payload(), self.links_len).and_then(|p| h.check(p, self.last_links_seq).map(|()| p)) {
+            let payload = match swarm_msgs::checked(s.payload(), self.links_len, |p| h.check(p, self.last_links_seq)) {
                 Ok(p) if h.n_agents as usize == self.gave_up.len() => p,
                 Ok(_) => {
                     tracing::warn!(tick = h.tick, agents = h.n_agents, "link weights of another graph rejected");

@@ -2,25 +2,33 @@
 //! each checked (bounds, integrity, sequence) before it is kept.
 
 use iceoryx2::port::subscriber::Subscriber;
-use swarm_msgs::{bounded, Estimate, Measurement, RuntimeError, TickHeader, VerdictHeader};
+use swarm_msgs::{checked, Estimate, Measurement, Reject, RuntimeError, TickHeader, VerdictHeader};
 use tracing::warn;
 
 use super::{ipc_err, Ipc, Transport};
 
 impl Transport {
+    /// A checked payload, or None after counting and logging why it was rejected.
+    fn accept<'a, T>(&mut self, what: &str, tick: u64, checked: Result<&'a [T], Reject>) -> Option<&'a [T]> {
+        match checked {
+            Ok(payload) => Some(payload),
+            Err(r) => {
+                self.rejected += 1;
+                warn!(tick, reason = r.name(), "{what} rejected");
+                None
+            }
+        }
+    }
+
     pub(super) fn drain_ticks(&mut self, sub: &Subscriber<Ipc, [Measurement], TickHeader>) -> Result<(), RuntimeError> {
         while let Some(s) = ipc!("world/tick receive", sub.receive())? {
             self.received += 1;
             let header = *s.user_header();
-            let checked =
-                bounded(s.payload(), self.given_up.len()).and_then(|p| header.check_entry(p, self.id - 1, self.last_tick_seq).map(|()| p));
-            let payload = match checked {
-                Ok(p) => p,
-                Err(r) => {
-                    self.rejected += 1;
-                    warn!(tick = header.tick, reason = r.name(), "world tick rejected");
-                    continue;
-                }
+            let (id, last) = (self.id, self.last_tick_seq);
+            let Some(payload) =
+                self.accept("world tick", header.tick, checked(s.payload(), self.given_up.len(), |p| header.check_entry(p, id - 1, last)))
+            else {
+                continue;
             };
             self.last_tick_seq = Some(header.seq);
             let x = payload.get(self.id - 1).map(|m| m.x[..self.nx].to_vec());
@@ -39,14 +47,8 @@ impl Transport {
             self.received += 1;
             let h = *s.user_header();
             let capacity = self.weights_scratch.len() + self.given_up.len();
-            let payload = match bounded(s.payload(), capacity).and_then(|p| h.check(p, self.last_links_seq).map(|()| p)) {
-                Ok(p) => p,
-                Err(r) => {
-                    self.rejected += 1;
-                    warn!(tick = h.tick, reason = r.name(), "link weights rejected");
-                    continue;
-                }
-            };
+            let last = self.last_links_seq;
+            let Some(payload) = self.accept("link weights", h.tick, checked(s.payload(), capacity, |p| h.check(p, last))) else { continue };
             let all = h.weights(payload);
             if all.len() != self.weights_scratch.len() || h.n_agents as usize != self.given_up.len() {
                 self.rejected += 1;
@@ -65,13 +67,9 @@ impl Transport {
         while let Some(s) = ipc!("world/verdict receive", self.verdicts.receive())? {
             self.received += 1;
             let h = *s.user_header();
-            let payload = match bounded(s.payload(), self.given_up.len()).and_then(|p| h.check(p, self.last_verdict_seq).map(|()| p)) {
-                Ok(p) => p,
-                Err(r) => {
-                    self.rejected += 1;
-                    warn!(tick = h.tick, reason = r.name(), "verdict rejected");
-                    continue;
-                }
+            let last = self.last_verdict_seq;
+            let Some(payload) = self.accept("verdict", h.tick, checked(s.payload(), self.given_up.len(), |p| h.check(p, last))) else {
+                continue;
             };
             self.last_verdict_seq = Some(h.seq);
             VerdictHeader::merge_into(payload, &mut self.given_up);

@@ -300,7 +300,7 @@ impl Session {
         while let Some(s) = ipc("world/verdict receive", self.verdicts.receive())? {
             self.counters.received += 1;
             let h = *s.user_header();
-            if let Ok(payload) = swarm_msgs::bounded(s.payload(), self.m).and_then(|p| h.check(p, self.last_verdict_seq).map(|()| p)) {
+            if let Ok(payload) = swarm_msgs::checked(s.payload(), self.m, |p| h.check(p, self.last_verdict_seq)) {
                 self.last_verdict_seq = Some(h.seq);
                 VerdictHeader::merge_into(payload, &mut self.verdict);
             }
