@@ -1,10 +1,9 @@
-//! Issues 4 and 11: the in-process baseline (`coordinator --in-process`) writes the same
-//! `timeseries.csv` and `links.csv`, byte for byte, as the multi-process run of the same
-//! scenario and seed, with one agent thread or several, for every shipped scenario it can run:
-//! all of `configs/` and the link faults of `configs/faults/`. The exceptions are the process
-//! faults (`crash3`, `hang2`, `restart3`): the in-process run has no processes to kill, stop or
-//! restart and refuses them (exit 2) — not yet a physical necessity, the fates could be
-//! scheduled in the lockstep (issue 11).
+//! Issues 4 and 11, the determinism contract of the one closed loop: for every shipped scenario
+//! (every file of `configs/` and `configs/faults/`, link and process faults included), one
+//! thread, two threads and the processes give byte-identical `timeseries.csv` and `links.csv`
+//! and the same exit code. There is no exception: a crash, hang or restart is a fate in the
+//! lockstep schedule (`swarm_lockstep::fates`), executed at the same tick by both. A new file
+//! in either folder fails `every_shipped_scenario_is_covered` until it has a case here.
 
 #[path = "support.rs"]
 mod support;
@@ -56,10 +55,58 @@ fn assert_identical(graph: &str, agents: &str, duration: &str, rows: usize, extr
     }
 }
 
+/// Every shipped scenario with the agent count and duration its parity case runs: the fault
+/// scenarios over their whole 30 s (their windows lie in it), the others shorter.
+const CASES: &[(&str, &str, &str, usize)] = &[
+    // Section 6.5.2: ticks 0..=200 at comm_dt 0.01, 5 agents.
+    ("configs/ch6.toml", "5", "2", 201),
+    // Section 6.5.1: 3 third-order followers.
+    ("configs/ch6-numerical.toml", "3", "3", 301),
+    // A generated graph takes any agent count.
+    ("configs/swarm.toml", "10", "3", 301),
+    ("configs/faults/corrupt10.toml", "5", "30", 3001),
+    ("configs/faults/drop.toml", "5", "30", 3001),
+    ("configs/faults/pin_cut.toml", "5", "30", 3001),
+    ("configs/faults/crash3.toml", "5", "30", 3001),
+    ("configs/faults/hang2.toml", "5", "30", 3001),
+    ("configs/faults/restart3.toml", "5", "30", 3001),
+];
+
+/// The rows a case writes: every agent at every tick, less the ticks its process faults take.
+fn rows(graph: &str, agents: &str, ticks: usize) -> usize {
+    let m: usize = agents.parse().expect("agents");
+    match graph {
+        // Agent 3 gone from t = 10 s on.
+        "configs/faults/crash3.toml" => ticks * m - 2001,
+        // Agent 2 gone from t = 5 s on.
+        "configs/faults/hang2.toml" => ticks * m - 2501,
+        // Agent 3 gone over [10, 15] s, and its first tick back has no estimate yet.
+        "configs/faults/restart3.toml" => ticks * m - 502,
+        _ => ticks * m,
+    }
+}
+
+fn case(graph: &str) {
+    let &(g, agents, duration, ticks) = CASES.iter().find(|c| c.0 == graph).expect("a case of CASES");
+    assert_identical(g, agents, duration, rows(g, agents, ticks), &[]);
+}
+
+#[test]
+fn every_shipped_scenario_is_covered() {
+    for dir in ["configs", "configs/faults"] {
+        for entry in std::fs::read_dir(root().join(dir)).expect("configs") {
+            let path = entry.expect("entry").path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                let name = format!("{dir}/{}", path.file_name().expect("name").to_string_lossy());
+                assert!(CASES.iter().any(|c| c.0 == name), "{name} has no parity case in CASES");
+            }
+        }
+    }
+}
+
 #[test]
 fn ch6_in_process_equals_multi_process() {
-    // 2 s at comm_dt 0.01: ticks 0..=200, 5 agents.
-    assert_identical("configs/ch6.toml", "5", "2", 201 * 5, &[]);
+    case("configs/ch6.toml");
 }
 
 #[test]
@@ -69,34 +116,26 @@ fn ch6_with_the_feasible_law_in_process_equals_multi_process() {
 
 #[test]
 fn ch6_numerical_in_process_equals_multi_process() {
-    // Section 6.5.1: 3 third-order followers, 3 s.
-    assert_identical("configs/ch6-numerical.toml", "3", "3", 301 * 3, &[]);
-}
-
-/// Every link fault of `configs/faults/`, over the whole 30 s run (their windows lie in it).
-#[test]
-fn link_fault_scenarios_in_process_equal_multi_process() {
-    for name in ["corrupt10", "drop", "pin_cut"] {
-        assert_identical(&format!("configs/faults/{name}.toml"), "5", "30", 3001 * 5, &[]);
-    }
-}
-
-#[test]
-fn process_faults_are_refused_in_process_before_anything_starts() {
-    for name in ["crash3", "hang2", "restart3"] {
-        let (out, prefix) = unique("ipr");
-        let graph = format!("configs/faults/{name}.toml");
-        let args = ["--agents", "5", "--graph", &graph, "--in-process", "--quiet", "--out", &out.to_string_lossy(), "--prefix", &prefix];
-        let output = run(coordinator(&args), Duration::from_secs(60));
-        assert_eq!(output.status.code(), Some(2), "{name}: {}", text(&output.stderr));
-        assert!(text(&output.stderr).contains("process fault"), "{name}: {}", text(&output.stderr));
-        assert!(!out.exists(), "{name}: a refused run writes nothing");
-    }
+    case("configs/ch6-numerical.toml");
 }
 
 #[test]
 fn generated_swarm_of_10_in_process_equals_multi_process() {
-    assert_identical("configs/swarm.toml", "10", "3", 301 * 10, &[]);
+    case("configs/swarm.toml");
+}
+
+#[test]
+fn link_fault_scenarios_in_process_equal_multi_process() {
+    for name in ["corrupt10", "drop", "pin_cut"] {
+        case(&format!("configs/faults/{name}.toml"));
+    }
+}
+
+#[test]
+fn process_fault_scenarios_in_process_equal_multi_process() {
+    for name in ["crash3", "hang2", "restart3"] {
+        case(&format!("configs/faults/{name}.toml"));
+    }
 }
 
 #[test]

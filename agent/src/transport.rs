@@ -31,7 +31,8 @@ use swarm_msgs::{
     LinkHeader, Measurement, RuntimeError, TickHeader, Topology, VerdictHeader,
 };
 
-use crate::{AgentArgs, AgentProcessError, TickInput, TickOutput};
+use crate::{AgentArgs, AgentProcessError};
+use swarm_lockstep::{TickInput, TickOutput};
 
 type Ipc = ipc::Service;
 
@@ -153,7 +154,7 @@ impl Transport {
         ipc!("estimate connections", estimate.update_connections())?;
         let nx = scenario.agents[id - 1].x0.len();
         let neighbour_buf = vec![VecDeque::new(); neighbours.len()];
-        let in_edges = crate::InEdges::new(graph, id);
+        let in_edges = swarm_lockstep::InEdges::new(graph, id);
         let in_edge_index = in_edges.neighbours.iter().map(|&(_, e)| e).chain(in_edges.pin).collect();
         Ok(Transport {
             id,

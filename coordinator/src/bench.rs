@@ -168,7 +168,7 @@ fn multi(b: &BenchArgs, n: usize, r: usize, dir: PathBuf) -> Result<Sample, Coor
     Ok(s)
 }
 
-fn in_process(b: &BenchArgs, n: usize, r: usize, dir: PathBuf) -> Result<(Sample, inprocess::InProcessTiming), CoordError> {
+fn in_process(b: &BenchArgs, n: usize, r: usize, dir: PathBuf) -> Result<(Sample, swarm_lockstep::InProcessRun), CoordError> {
     let p = crate::setup::prepare(&run_args(b, n, dir, format!("bi{}_", std::process::id()), true))?;
     reset_own_peak();
     let (outcome, timing) = inprocess::run_prepared(&p, inprocess::default_threads())?;
@@ -180,7 +180,7 @@ fn in_process(b: &BenchArgs, n: usize, r: usize, dir: PathBuf) -> Result<(Sample
 }
 
 /// Per MPC period: multi-process latency minus the slowest agent's compute, per tick.
-fn overhead(multi: &mut Sample, timing: &inprocess::InProcessTiming) {
+fn overhead(multi: &mut Sample, timing: &swarm_lockstep::InProcessRun) {
     let n = multi.ticks_per_mpc;
     let wall = per_period(multi.tick_wall_us.get(1..).unwrap_or(&[]), n);
     let compute = per_period(timing.compute_max_us.get(1..).unwrap_or(&[]), n);

@@ -9,8 +9,6 @@ pub mod bench_report;
 pub mod children;
 pub mod clean;
 pub mod cli;
-pub mod collect;
-pub mod health;
 pub mod inprocess;
 pub mod limits;
 pub mod memory;
@@ -31,9 +29,9 @@ use thiserror::Error;
 
 use children::{ChildEnv, Children};
 use cli::RunArgs;
-use collect::Collector;
 use session::Session;
 use setup::Prepared;
+use swarm_lockstep::rows::Collector;
 
 /// Why a run did not complete.
 #[derive(Debug, Error)]
@@ -183,7 +181,7 @@ fn run_prepared(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome,
         root: lock.root().to_path_buf(),
         lock_fd: lock.raw_fd(),
     };
-    session.health = Some(health::HealthLog::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?);
+    session.health = Some(swarm_lockstep::health::HealthLog::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?);
     let started = Instant::now();
     let outcome = supervise(p, &env, &mut session, &mut collector, quiet);
     session.cleanup_dead_nodes();
@@ -192,7 +190,8 @@ fn run_prepared(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome,
     if let Some(log) = health_log.as_mut() {
         log.flush().map_err(|e| CoordError::io(&p.out_dir, e))?;
     }
-    let faults = summary::faults_json(&p.scenario, &session, &collector, health_log.as_ref());
+    let fates = summary::FateRecord { faults: &session.faults, held: &session.held, world_held_inputs: counters.world_held_inputs };
+    let faults = summary::faults_json(&p.scenario, &fates, &collector, health_log.as_ref());
     drop(session);
     collector.flush().map_err(|e| CoordError::io(&p.out_dir, e))?;
     // Every way out writes a summary; a partial run's covers the rows it finalised.

@@ -16,6 +16,7 @@ use std::time::Instant;
 use serde_json::{json, Value};
 use swarm_core::faults::{process_events, ProcessEvent, ProcessFault};
 use swarm_core::Scenario;
+use swarm_lockstep::fates::{Fates, Life};
 
 /// What happened to one agent.
 #[derive(Debug, Clone, Default)]
@@ -80,6 +81,28 @@ impl ProcessFaults {
 
     pub fn done(&mut self) {
         self.pending.pop_front();
+    }
+
+    /// The fates of an in-process run, recorded as the processes record them (without their
+    /// wall-clock figures: detection delays, connect times).
+    pub fn from_lockstep(s: &Scenario, fates: &Fates) -> Self {
+        let mut out = ProcessFaults::new(s);
+        for ev in &fates.events {
+            let extra = match (ev.detected_tick, ev.first_tick) {
+                (Some(d), _) => json!({ "detected_tick": d, "deadline_s": s.timing.tick_deadline, "treated_as": "crashed" }),
+                (None, Some(first)) => json!({ "first_tick": first }),
+                (None, None) => json!({}),
+            };
+            out.record(ev.agent, ev.tick, ev.fault, extra);
+        }
+        out.pending.clear();
+        for (n, life) in fates.lives().iter().enumerate() {
+            out.incarnation[n] = match *life {
+                Life::Serving(k) | Life::Hung(k) => k,
+                Life::Gone => 0,
+            };
+        }
+        out
     }
 
     /// The roster entry of agent `i` (from 1) for tick k.

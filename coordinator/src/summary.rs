@@ -4,9 +4,11 @@ use serde_json::{json, Value};
 use swarm_core::metrics::percentile;
 use swarm_core::Scenario;
 
-use crate::collect::{AgentStats, Collector, Errors};
-use crate::health::HealthLog;
-use crate::session::{Counters, Session};
+use swarm_lockstep::health::HealthLog;
+use swarm_lockstep::rows::{AgentStats, Collector, Errors};
+
+use crate::process_faults::ProcessFaults;
+use crate::session::Counters;
 
 /// Exit code of a run that completed but was degraded: a process fault removed an agent, a
 /// receiver rejected data (corrupted, duplicated, stale-by-sequence, non-finite, malformed), or
@@ -112,15 +114,23 @@ pub fn table(c: &Collector, t: Timing) -> String {
     out
 }
 
+/// What a run's supervisor knows of the agents' fates: the executed process faults, and per
+/// agent the ticks it had no command of its own; the world's count of held inputs.
+pub struct FateRecord<'a> {
+    pub faults: &'a ProcessFaults,
+    pub held: &'a [u64],
+    pub world_held_inputs: u64,
+}
+
 /// `summary.json` → `faults`: each agent's fate, each edge's counters, and the run's outcome
-/// (`outcome.exit_code`: 0 clean, 3 degraded).
-pub fn faults_json(scenario: &Scenario, session: &Session, c: &Collector, health: Option<&HealthLog>) -> Value {
+/// (`outcome.exit_code`: 0 clean, 3 degraded). The same for the processes and in process.
+pub fn faults_json(scenario: &Scenario, fates: &FateRecord<'_>, c: &Collector, health: Option<&HealthLog>) -> Value {
     let m = scenario.n_agents();
     let (isolated, absent) = health.map_or((vec![0; m], vec![0; m]), |h| (h.isolated_ticks.clone(), h.absent_ticks.clone()));
-    let agents = session.faults.json(&isolated, &absent, &session.held);
+    let agents = fates.faults.json(&isolated, &absent, fates.held);
     let rejected = health.map_or(0, HealthLog::rejected);
     let mut reasons = Vec::new();
-    if session.faults.any_removed() {
+    if fates.faults.any_removed() {
         reasons.push("a process fault removed an agent".to_string());
     }
     reasons.extend(degraded_reasons(scenario, c, rejected, &isolated));
@@ -128,22 +138,10 @@ pub fn faults_json(scenario: &Scenario, session: &Session, c: &Collector, health
         "agents": agents,
         "links": health.map_or(Value::Null, |h| h.edges_json(scenario.timing.comm_dt)),
         "rejected_total": rejected,
-        "inputs_held_by_world": session.counters.world_held_inputs,
+        "inputs_held_by_world": fates.world_held_inputs,
         "absent_rows": c.absent_rows,
         "staleness_ticks": scenario.degraded.staleness_ticks,
         "outcome": outcome(reasons),
-    })
-}
-
-/// `summary.json` → `faults` of an in-process run: link faults only (it has no processes to
-/// remove), judged by the same reasons as a multi-process run.
-pub fn link_faults_json(scenario: &Scenario, c: &Collector, health: &HealthLog) -> Value {
-    let rejected = health.rejected();
-    json!({
-        "links": health.edges_json(scenario.timing.comm_dt),
-        "rejected_total": rejected,
-        "staleness_ticks": scenario.degraded.staleness_ticks,
-        "outcome": outcome(degraded_reasons(scenario, c, rejected, &health.isolated_ticks)),
     })
 }
 

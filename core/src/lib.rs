@@ -18,7 +18,6 @@ pub mod mpc;
 pub mod observer;
 pub mod plant;
 pub mod scenario;
-pub mod sim;
 pub mod sliding;
 
 pub use scenario::{Scenario, ScenarioError};

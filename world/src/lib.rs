@@ -20,14 +20,9 @@ use std::time::{Duration, Instant};
 
 use iceoryx2::prelude::*;
 use swarm_core::graph::Graph;
-use swarm_core::leader::Leader;
-use swarm_core::plant::Plant;
-use swarm_core::scenario::MissingInput;
 use swarm_core::Scenario;
-use swarm_msgs::{
-    create_node, create_waitset, lookahead_for, pack, run_config, signals, wait_until, Measurement, RuntimeError, TickHeader, Topology,
-    VerdictHeader, MAX_U,
-};
+use swarm_lockstep::{WireCounters, WorldStep};
+use swarm_msgs::{create_node, create_waitset, lookahead_for, run_config, signals, wait_until, RuntimeError, Topology, VerdictHeader};
 use tracing::{debug, info};
 
 /// How long the world waits for every agent to connect.
@@ -48,9 +43,8 @@ pub use process::{load_scenario, WorldArgs, WorldError, WorldReport};
 /// The world's loop state.
 struct World {
     scenario: Scenario,
-    plant: Plant,
-    leader: Leader,
-    u_prev: Vec<[f64; MAX_U]>,
+    /// Plant, leader and applied inputs (the lockstep's world step).
+    step: WorldStep,
     sent: u64,
     received: u64,
     wall_ns_prev: u64,
@@ -71,8 +65,6 @@ struct World {
     served: Vec<Option<u64>>,
     /// In-neighbours of each agent (ids from 1), to tell a hung agent from one waiting for it.
     in_neighbours: Vec<Vec<usize>>,
-    /// Inputs applied with the missing-input policy, summed over agents.
-    held_inputs: u64,
     /// Commands rejected by the integrity check.
     rejected: u64,
     /// Elements of a link-weight vector: every edge's weight, then every agent's roster entry.
@@ -81,29 +73,11 @@ struct World {
 
 impl World {
     fn publish<S: Service>(&mut self, ports: &Ports<S>, k: u64, shutdown: bool) -> Result<(), RuntimeError> {
-        let xi0 = self.leader.state_at_tick(k);
-        let header = TickHeader {
-            tick: k,
-            t: self.scenario.tick_time(k),
-            wall_ns_prev: self.wall_ns_prev,
-            world_sent: self.sent + 1,
-            world_received: self.received,
-            shutdown: u32::from(shutdown),
-            n_agents: self.plant.states.len() as u32,
-            nx: xi0.len() as u32,
-            xi0: pack(xi0.as_slice()),
-            seq: k,
-            held_inputs: self.held_inputs,
-            ..TickHeader::default()
-        };
-        let mut payload: Vec<Measurement> = (0..self.plant.states.len())
-            .map(|i| Measurement { x: pack(self.plant.states[i].as_slice()), u_prev: self.u_prev[i], checksum: 0 })
-            .collect();
-        let mut header = header;
-        header.seal(&mut payload);
+        let counters = WireCounters { wall_ns_prev: self.wall_ns_prev, sent: self.sent + 1, received: self.received };
+        let (header, payload) = self.step.tick(k, shutdown, counters);
         // A restarted agent subscribes late: connect it before sending.
         let _ = iceoryx2::port::update_connections::UpdateConnections::update_connections(&ports.tick);
-        let mut sample = ports.tick.loan_slice_uninit(self.plant.states.len()).map_err(|e| RuntimeError::ipc("world/tick loan", e))?;
+        let mut sample = ports.tick.loan_slice_uninit(payload.len()).map_err(|e| RuntimeError::ipc("world/tick loan", e))?;
         *sample.user_header_mut() = header;
         let sample = sample.write_from_fn(|i| payload[i]);
         sample.send().map_err(|e| RuntimeError::ipc("world/tick send", e))?;
@@ -203,8 +177,7 @@ impl World {
             if present(self, i) && !wait[i] {
                 got[i] = true;
                 if advance {
-                    let u = self.u_prev[i];
-                    self.advance(i, &u);
+                    self.step.keep(i);
                 }
             }
         }
@@ -232,7 +205,7 @@ impl World {
             }
             if missing.is_empty() || now >= deadline {
                 for i in (0..m).filter(|&i| !got[i]) {
-                    self.hold(i, advance);
+                    self.step.hold(i, advance);
                 }
                 self.prev_roster = roster.to_vec();
                 return Ok(());
@@ -256,7 +229,7 @@ impl World {
                 if s.tick == k && wait[i] && !got[i] {
                     got[i] = true;
                     if advance {
-                        self.advance(i, &s.u);
+                        self.step.apply(i, &s.u);
                     }
                 }
             }
@@ -289,29 +262,6 @@ impl World {
         ports.progress_notifier.notify().map_err(|e| RuntimeError::ipc("world/progress notify", e))?;
         Ok(())
     }
-
-    /// Integrates an agent without a command of this tick with `[degraded].missing_input`.
-    fn hold(&mut self, i: usize, advance: bool) {
-        self.held_inputs += 1;
-        if !advance {
-            return;
-        }
-        let u = match self.scenario.degraded.missing_input {
-            MissingInput::Last => self.u_prev[i],
-            MissingInput::Hover => {
-                let a = &self.scenario.agents[i];
-                let hover: Vec<f64> = a.u_min.iter().zip(&a.u_max).map(|(l, h)| 0.0f64.clamp(*l, *h)).collect();
-                pack(&hover)
-            }
-        };
-        self.advance(i, &u);
-    }
-
-    fn advance(&mut self, i: usize, u: &[f64; MAX_U]) {
-        let nu = self.plant.models[i].nu();
-        self.plant.advance_agent(i, &u[..nu]);
-        self.u_prev[i] = *u;
-    }
 }
 
 /// Runs the world until the shutdown header is out.
@@ -333,9 +283,7 @@ pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
     let (_g_term1, _g_term2) = (signals::attach_wake(&waitset)?, signals::attach_wake(&roster_waitset)?);
     let m = scenario.n_agents();
     let mut world = World {
-        plant: Plant::new(&scenario),
-        leader: Leader::new(&scenario.leader, scenario.timing.comm_dt),
-        u_prev: vec![[0.0; MAX_U]; m],
+        step: WorldStep::new(&scenario),
         sent: 0,
         received: 0,
         wall_ns_prev: 0,
@@ -349,7 +297,6 @@ pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
         prev_roster: Vec::new(),
         served: vec![None; m],
         in_neighbours: (1..=m).map(|i| graph.in_neighbours(i)).collect(),
-        held_inputs: 0,
         rejected: 0,
         links_len: graph.edges().len() + m,
         scenario,
@@ -367,6 +314,6 @@ pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
     debug!("shutdown published, lingering until every reader disconnected");
     let tick_svc = topo.world_tick(&node)?;
     let _ = wait_until(&node, "readers to disconnect", LINGER, || tick_svc.dynamic_config().number_of_subscribers() == 0);
-    info!(held_inputs = world.held_inputs, rejected = world.rejected, "world done");
-    Ok(WorldReport { ticks: last + 1, non_finite_states: world.plant.non_finite_states, held_inputs: world.held_inputs })
+    info!(held_inputs = world.step.held_inputs, rejected = world.rejected, "world done");
+    Ok(WorldReport { ticks: last + 1, non_finite_states: world.step.non_finite_states(), held_inputs: world.step.held_inputs })
 }

@@ -31,10 +31,10 @@ use swarm_msgs::{
 };
 
 use crate::children::{describe, Children, Role};
-use crate::collect::{Collector, TickRow};
-use crate::health::HealthLog;
 use crate::process_faults::ProcessFaults;
 use crate::CoordError;
+use swarm_lockstep::health::HealthLog;
+use swarm_lockstep::rows::{Collector, TickRow};
 
 mod faults;
 mod rows;

@@ -14,13 +14,16 @@ use swarm_core::graph::Graph;
 use swarm_core::Scenario;
 use swarm_msgs::EdgeHealth;
 
-use crate::collect::{put, put_int, TimeText};
+use crate::rows::{put, put_int, TimeText};
 
 /// Totals of one edge over the run.
 #[derive(Debug, Clone, Default)]
 pub struct EdgeTotals {
+    /// Sender j (0 = the leader).
     pub from: usize,
+    /// Receiver i.
     pub to: usize,
+    /// Counters summed over the run.
     pub sum: EdgeHealth,
     last: EdgeHealth,
 }
@@ -83,6 +86,7 @@ pub struct HealthLog {
 }
 
 impl HealthLog {
+    /// `links.csv` in `out_dir`, with its header.
     pub fn create(scenario: &Scenario, out_dir: &Path) -> std::io::Result<Self> {
         let edges: Vec<EdgeTotals> = Graph::from_spec(&scenario.graph)
             .edges()
@@ -144,6 +148,7 @@ impl HealthLog {
         }
     }
 
+    /// Writes out what is buffered.
     pub fn flush(&mut self) -> std::io::Result<()> {
         self.csv.flush()
     }

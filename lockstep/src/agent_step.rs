@@ -1,4 +1,5 @@
-//! One tick of the agent process behind its faulty, guarded in-edges: samples go through
+//! The agent step: one tick of one follower behind its faulty, guarded in-edges, the same code
+//! in the agent process and in the in-process scheduler. Samples go through
 //! [`InLinks`] (fault injection + integrity filter), the survivors are offered to the core's
 //! cache, and the observer runs on each in-neighbour's last good sample (`observe_cached`).
 //!
@@ -16,10 +17,11 @@ use swarm_core::Scenario;
 use swarm_msgs::{EdgeHealth, Measurement, FLAG_ISOLATED, MAX_X};
 
 use crate::links::{Accepted, Frame, InLinks};
-use crate::{command_message, estimate_unsealed, plan_message, InEdges, TickInput, TickOutput};
+use crate::messages::{command_message, estimate_unsealed, plan_message, InEdges, TickInput, TickOutput};
+use crate::Clock;
 
 /// The agent's receive-side state across ticks.
-pub struct GuardedStep {
+pub struct AgentStep {
     links: InLinks,
     /// Last accepted leader state (tick, ξ₀).
     pin: Option<(u64, Vec<f64>)>,
@@ -28,12 +30,15 @@ pub struct GuardedStep {
     comm_dt: f64,
     /// A restarted agent seeds its estimates from its in-neighbours' first samples.
     seed_pending: bool,
+    /// Ticks on which no fresh leader data reached this agent.
     pub isolated_ticks: u64,
 }
 
-impl GuardedStep {
+impl AgentStep {
+    /// Agent `id`'s receive side; `rejoin`: a restarted agent, which seeds its estimates from
+    /// its in-neighbours' first samples.
     pub fn new(scenario: &Scenario, graph: &Graph, id: usize, rejoin: bool) -> Self {
-        GuardedStep {
+        AgentStep {
             links: InLinks::new(scenario, graph, id),
             pin: None,
             s0: matrix_from_rows(&scenario.leader.s0),
@@ -44,12 +49,21 @@ impl GuardedStep {
         }
     }
 
+    /// The counters of every in-edge.
     pub fn health(&self) -> Vec<EdgeHealth> {
         self.links.health()
     }
 
-    /// Tick k: `payload` is the world tick's full measurement slice (the pinning edge carries it).
-    pub fn step(&mut self, core: &mut AgentCore, edges: &InEdges, input: &TickInput<'_>, payload: &[Measurement]) -> TickOutput {
+    /// Tick k: `payload` is the world tick's full measurement slice (the pinning edge carries it);
+    /// `clock` times the control law (the `solve_us` of `mpc.csv`).
+    pub fn step(
+        &mut self,
+        core: &mut AgentCore,
+        edges: &InEdges,
+        input: &TickInput<'_>,
+        payload: &[Measurement],
+        clock: &impl Clock,
+    ) -> TickOutput {
         let k = input.header.tick;
         self.receive(core, edges, input, payload);
         if self.seed_pending {
@@ -59,9 +73,9 @@ impl GuardedStep {
             self.seed_pending = false;
         }
         let mpc = core.is_mpc_instant(k);
-        let start = std::time::Instant::now();
+        let start = clock.now_ns();
         let out = core.control(k, input.x);
-        let solve_ns = if mpc { start.elapsed().as_nanos() as u64 } else { 0 };
+        let solve_ns = if mpc { clock.now_ns().saturating_sub(start) } else { 0 };
         let plan = out.plan.as_ref().map(|p| plan_message(core.id, core.model.nx(), core.model.nu(), p));
         let weights: Vec<(usize, f64)> = edges.neighbours.iter().map(|&(j, e)| (j, input.weights[e])).collect();
         let pin_xi = self.pin_at(k, core.is_pinned() && edges.pin.is_some());

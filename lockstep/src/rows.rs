@@ -42,6 +42,7 @@ pub struct TimeText {
 }
 
 impl TimeText {
+    /// The text of `t`.
     pub fn get(&mut self, t: f64) -> &[u8] {
         if self.t != Some(t) {
             use std::fmt::Write as _;
@@ -56,9 +57,13 @@ impl TimeText {
 /// The four tracking errors of one agent at one tick.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Errors {
+    /// ‖x_i − ξ₀ − Δ_i‖.
     pub form_err: f64,
+    /// ‖ξ̂_i − ξ₀‖.
     pub xi_err: f64,
+    /// ‖Ŝ_i − S₀‖_F.
     pub s_err: f64,
+    /// ‖Δ̂_i − Δ_i‖.
     pub delta_err: f64,
 }
 
@@ -76,17 +81,27 @@ impl Errors {
 /// Aggregates of one agent over the run.
 #[derive(Debug, Clone, Default)]
 pub struct AgentStats {
+    /// At the agent's first row.
     pub initial: Errors,
+    /// At its last row.
     pub last: Errors,
+    /// The largest of each over the run.
     pub worst: Errors,
+    /// Largest distance of u from its box.
     pub max_u_violation: f64,
+    /// MPC instants.
     pub solves: u64,
+    /// Instants that ended without a solution (fallback law applied).
     pub fallbacks: u64,
     /// Solves ended by the wall-clock `time_limit` (status `max_time`).
     pub max_time: u64,
+    /// Wall time of each solve, µs.
     pub solve_us: Vec<f64>,
+    /// Messages the agent sent (its last command's count).
     pub msgs_sent: u64,
+    /// Messages it received.
     pub msgs_received: u64,
+    /// Rows written.
     pub rows: u64,
     /// Rows with a non-finite error or input (`f64::max` would hide a NaN in `worst`).
     pub non_finite_rows: u64,
@@ -114,7 +129,9 @@ pub struct Collector {
     max_nu: usize,
     ts: BufWriter<File>,
     mpc: BufWriter<File>,
+    /// Per agent, its aggregates.
     pub stats: Vec<AgentStats>,
+    /// Closed-loop cost J (from the rows at MPC instants).
     pub cost: ClosedLoopCost,
     /// Rows that could not be written because a sample was missing.
     pub lost: u64,
@@ -130,13 +147,18 @@ pub struct Collector {
 
 /// One tick's inputs to the metrics.
 pub struct TickRow<'a> {
+    /// The world tick (t_k, ξ₀(t_k)).
     pub header: &'a TickHeader,
+    /// Every x_i(t_k).
     pub measurements: &'a [Measurement],
+    /// Every agent's estimate valid at t_k (None: missing).
     pub estimates: &'a [Option<&'a Estimate>],
+    /// Every agent's command of tick k (None: missing).
     pub commands: &'a [Option<Command>],
 }
 
 impl Collector {
+    /// `timeseries.csv` and `mpc.csv` in `out_dir`, with their headers.
     pub fn create(scenario: &Scenario, out_dir: &Path) -> std::io::Result<Self> {
         let agents: Vec<AgentTruth> = scenario
             .agents
@@ -273,6 +295,7 @@ impl Collector {
         Ok(())
     }
 
+    /// Writes out what is buffered.
     pub fn flush(&mut self) -> std::io::Result<()> {
         self.ts.flush()?;
         self.mpc.flush()

@@ -26,10 +26,13 @@ pub enum Frame {
 /// What came through an edge this tick.
 #[derive(Debug, Clone)]
 pub enum Accepted {
+    /// A neighbour's estimate that passed the filter.
     Estimate(Box<Estimate>),
     /// Leader state ξ₀ valid at `tick`.
     Pin {
+        /// The tick it is valid at.
         tick: u64,
+        /// ξ₀(t_tick).
         xi0: Vec<f64>,
     },
 }
@@ -57,6 +60,7 @@ pub struct InLinks {
 }
 
 impl InLinks {
+    /// The in-edges of agent `id` with the scenario's link-fault plan.
     pub fn new(scenario: &Scenario, graph: &Graph, id: usize) -> Self {
         let plan = LinkFaultPlan::new(scenario);
         let edges = plan

@@ -1,0 +1,69 @@
+use super::*;
+
+/// ch6 (δ = 0.1 s, comm_dt = 0.01 s: a sync tick every 10) with extra `[[faults]]`.
+fn ch6_with(faults: &str) -> Scenario {
+    let text = format!("{}\n{faults}", include_str!("../../../configs/ch6.toml"));
+    Scenario::from_toml_str(&text, &[]).expect("scenario")
+}
+
+fn fault(agent: usize, t: f64, kind: &str) -> String {
+    format!("[[faults]]\ntarget = {{ agent = {agent} }}\nwindow = [{t}, {t}]\nfault = {{ kind = \"{kind}\" }}\n")
+}
+
+#[test]
+fn a_crash_takes_the_agent_out_of_the_roster_from_its_tick() {
+    let mut f = Fates::new(&ch6_with(&fault(3, 0.05, "crash")));
+    for k in 0..5 {
+        assert!(f.begin_tick(k).is_empty());
+        assert!(f.serves(3));
+        assert_eq!(f.roster()[2], 1);
+    }
+    f.begin_tick(5);
+    assert!(!f.serves(3));
+    assert_eq!(f.roster(), vec![1, 1, 0, 1, 1]);
+    assert_eq!(f.no_command(3, 5, false, &f.roster()), NoCommand::Hold, "a crashed agent gets the missing-input policy at once");
+    assert_eq!(f.events.len(), 1);
+}
+
+#[test]
+fn a_hang_keeps_the_last_input_until_the_next_sync_tick_then_is_given_up() {
+    let mut f = Fates::new(&ch6_with(&fault(2, 0.03, "hang")));
+    let mut outcome = Vec::new();
+    for k in 0..=12 {
+        f.begin_tick(k);
+        let roster = f.roster();
+        if !f.serves(2) {
+            outcome.push((k, roster[1], f.no_command(2, k, k % 10 == 0, &roster)));
+        }
+        f.end_tick(roster);
+    }
+    let keep = |k| (k, 1, NoCommand::Keep);
+    assert_eq!(outcome[..7], [keep(3), keep(4), keep(5), keep(6), keep(7), keep(8), keep(9)]);
+    assert_eq!(outcome[7], (10, 1, NoCommand::Hold), "given up at the sync tick");
+    assert_eq!(outcome[8], (11, 0, NoCommand::Hold), "then out of the roster");
+    assert_eq!(f.events[0].detected_tick, Some(10));
+    assert_eq!(f.lives()[1], Life::Gone);
+}
+
+#[test]
+fn a_restart_serves_from_the_next_tick_as_a_new_incarnation() {
+    let mut f = Fates::new(&ch6_with(&(fault(3, 0.05, "crash") + &fault(3, 0.08, "restart"))));
+    for k in 0..=8 {
+        assert!(f.begin_tick(k).is_empty(), "tick {k}");
+    }
+    assert_eq!(f.roster()[2], 0, "still absent at the restart's own tick");
+    assert_eq!(f.begin_tick(9), vec![3]);
+    assert!(f.serves(3));
+    assert_eq!(f.roster()[2], 2);
+    assert_eq!(f.events[1].first_tick, Some(9));
+}
+
+#[test]
+fn a_restart_of_a_serving_agent_is_skipped() {
+    let mut f = Fates::new(&ch6_with(&fault(1, 0.02, "restart")));
+    for k in 0..=5 {
+        assert!(f.begin_tick(k).is_empty());
+    }
+    assert!(f.serves(1));
+    assert!(f.events.is_empty());
+}

@@ -1,0 +1,269 @@
+//! The in-process scheduler: one lockstep over the ticks with every agent in this process, on
+//! one thread or on k worker threads (agents dealt round-robin, inputs and outputs over crossbeam
+//! channels). It drives the same agent step, world step, fates and row assembly as the
+//! processes, with the lockstep semantics of the processes: at tick k every agent sees x_i(t_k),
+//! the estimates its in-neighbours published for t_k at the end of tick k−1 (as wire
+//! `Estimate`s) and the weights of tick k. The rows are assembled in agent order, so the bytes do
+//! not depend on the thread count or on scheduling.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use swarm_core::agent::AgentError;
+use swarm_core::links::LinkSchedule;
+use swarm_core::Scenario;
+use swarm_msgs::{Estimate, Measurement, RuntimeError, TickHeader};
+use thiserror::Error;
+
+use crate::fates::{Fates, NoCommand};
+use crate::health::HealthLog;
+use crate::rows::{Collector, TickRow};
+use crate::worker::{AgentTick, Worker};
+use crate::world_step::{WireCounters, WorldStep};
+
+/// Why an in-process run stopped.
+#[derive(Debug, Error)]
+pub enum LockstepError {
+    /// An agent could not be built (bad scenario for this model).
+    #[error(transparent)]
+    Agent(#[from] AgentError),
+    /// An output file could not be written.
+    #[error("{what}: {source}")]
+    Io {
+        /// Which file.
+        what: &'static str,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// A worker thread stopped (it panicked).
+    #[error("an in-process agent thread stopped")]
+    Stopped,
+    /// SIGINT/SIGTERM.
+    #[error(transparent)]
+    Runtime(#[from] RuntimeError),
+}
+
+/// What an in-process run reports besides its rows.
+#[derive(Debug, Clone, Default)]
+pub struct InProcessRun {
+    /// Wall time of the whole loop, s.
+    pub wall: f64,
+    /// Per tick: the agents' compute (sum of every agent step), µs.
+    pub compute_us: Vec<f64>,
+    /// Per tick: the slowest agent step, µs.
+    pub compute_max_us: Vec<f64>,
+    /// The process faults as they were executed, and each agent's final life.
+    pub fates: Option<Fates>,
+    /// Per agent: ticks without a command of its own (crashed, hung, not yet rejoined).
+    pub gone_ticks: Vec<u64>,
+    /// Inputs the world applied with the missing-input policy.
+    pub world_held_inputs: u64,
+    /// States that went non-finite and were frozen.
+    pub non_finite_states: u64,
+}
+
+/// What every worker reads at tick k.
+pub(crate) struct TickShared {
+    pub k: u64,
+    pub header: TickHeader,
+    pub measurements: Vec<Measurement>,
+    pub weights: Vec<f64>,
+    /// Every agent's estimate valid at t_k (published at the end of tick k − 1), None where it
+    /// published none.
+    pub current: Vec<Option<Estimate>>,
+    /// The roster of tick k (incarnations, 0 = absent).
+    pub roster: Vec<u32>,
+    /// Whether each agent serves tick k.
+    pub serving: Vec<bool>,
+    /// Agents whose new incarnation starts at tick k.
+    pub fresh: Vec<usize>,
+}
+
+/// `rx.recv()` after polling it for a short while: the threads are at most one per core and
+/// their shares of a tick take about as long, so the wait is short; a blocking wait costs a
+/// wake-up of ~0.1 ms on a small VM (as much as a tick's work at N = 20).
+fn recv_soon<T>(rx: &crossbeam::channel::Receiver<T>) -> Result<T, LockstepError> {
+    const SPIN: std::time::Duration = std::time::Duration::from_micros(200);
+    let start = Instant::now();
+    loop {
+        match rx.try_recv() {
+            Ok(v) => return Ok(v),
+            Err(crossbeam::channel::TryRecvError::Disconnected) => return Err(LockstepError::Stopped),
+            Err(crossbeam::channel::TryRecvError::Empty) if start.elapsed() < SPIN => std::hint::spin_loop(),
+            Err(crossbeam::channel::TryRecvError::Empty) => return rx.recv().map_err(|_| LockstepError::Stopped),
+        }
+    }
+}
+
+/// The default number of agent threads: one per core.
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Runs every tick of a validated `scenario` with the agents on `threads` worker threads,
+/// feeding `collector` and `health` exactly as the coordinator's session does for the processes.
+pub fn run_lockstep(
+    scenario: &Scenario,
+    collector: &mut Collector,
+    health: &mut HealthLog,
+    threads: usize,
+) -> Result<InProcessRun, LockstepError> {
+    let workers = Worker::deal(scenario, threads)?;
+    let mut current = vec![None; scenario.n_agents()];
+    workers.iter().for_each(|w| w.initial_estimates(&mut current));
+    let mut workers = workers.into_iter();
+    // The first share runs on this thread (with one thread, no hand-off at all).
+    let Some(mut own) = workers.next() else { return Ok(InProcessRun::default()) };
+    std::thread::scope(|scope| {
+        // A channel pair per worker: a worker that panics drops its sender, so the wait for its
+        // share ends in an error instead of blocking for ever.
+        let mut links = Vec::new();
+        for mut w in workers {
+            let (tx, rx) = crossbeam::channel::bounded::<Arc<TickShared>>(1);
+            let (done, done_rx) = crossbeam::channel::bounded::<Result<Vec<AgentTick>, AgentError>>(1);
+            links.push((tx, done_rx));
+            scope.spawn(move || {
+                while let Ok(shared) = recv_soon(&rx) {
+                    if done.send(w.tick(&shared)).is_err() {
+                        return;
+                    }
+                }
+            });
+        }
+        let mut run = Loop::new(scenario, collector, health, current);
+        let start = Instant::now();
+        for k in 0..=scenario.ticks() {
+            // Set only where a process installed the handler (bench): Ctrl-C then ends this
+            // loop too.
+            swarm_msgs::signals::check()?;
+            let tick_start = Instant::now();
+            let shared = Arc::new(run.begin(k));
+            for (tx, _) in &links {
+                tx.send(Arc::clone(&shared)).map_err(|_| LockstepError::Stopped)?;
+            }
+            let mut outs = own.tick(&shared)?;
+            for (_, done_rx) in &links {
+                outs.extend(recv_soon(done_rx)??);
+            }
+            run.end(&shared, outs)?;
+            run.collector.tick_wall_us.push(tick_start.elapsed().as_secs_f64() * 1e6);
+        }
+        run.out.wall = start.elapsed().as_secs_f64();
+        drop(links); // ends the workers
+        Ok(run.finish())
+    })
+}
+
+/// The scheduler's state between ticks: the world, the fates, the estimates in flight.
+struct Loop<'a> {
+    scenario: &'a Scenario,
+    collector: &'a mut Collector,
+    health: &'a mut HealthLog,
+    world: WorldStep,
+    fates: Fates,
+    schedule: LinkSchedule,
+    current: Vec<Option<Estimate>>,
+    out: InProcessRun,
+}
+
+impl<'a> Loop<'a> {
+    fn new(scenario: &'a Scenario, collector: &'a mut Collector, health: &'a mut HealthLog, current: Vec<Option<Estimate>>) -> Self {
+        let m = scenario.n_agents();
+        Loop {
+            world: WorldStep::new(scenario),
+            fates: Fates::new(scenario),
+            schedule: LinkSchedule::new(scenario),
+            current,
+            out: InProcessRun { gone_ticks: vec![0; m], ..InProcessRun::default() },
+            scenario,
+            collector,
+            health,
+        }
+    }
+
+    /// Tick k's inputs: the faults of tick k, the world tick, the weights, the roster.
+    fn begin(&mut self, k: u64) -> TickShared {
+        let fresh = self.fates.begin_tick(k);
+        for &i in &fresh {
+            self.health.restarted(i);
+        }
+        let (header, measurements) = self.world.tick(k, false, WireCounters::default());
+        let m = self.scenario.n_agents();
+        TickShared {
+            k,
+            header,
+            measurements,
+            weights: self.schedule.weights_at(self.scenario.tick_time(k)),
+            current: std::mem::take(&mut self.current),
+            roster: self.fates.roster(),
+            serving: (1..=m).map(|i| self.fates.serves(i)).collect(),
+            fresh,
+        }
+    }
+
+    /// Tick k's outputs, in agent order: the world advances, the rows and links rows are
+    /// written, the estimates valid at t_{k+1} go in flight.
+    fn end(&mut self, shared: &TickShared, mut outs: Vec<AgentTick>) -> Result<(), LockstepError> {
+        let (k, m, last) = (shared.k, self.scenario.n_agents(), self.scenario.ticks());
+        outs.sort_by_key(|t| t.agent);
+        let mut commands = vec![None; m];
+        let mut next = vec![None; m];
+        let (mut compute, mut slowest) = (0.0, 0.0f64);
+        for t in &outs {
+            commands[t.agent - 1] = Some(t.output.command);
+            next[t.agent - 1] = Some(t.output.estimate);
+            compute += t.us;
+            slowest = slowest.max(t.us);
+        }
+        let sync = self.scenario.is_sync_tick(k);
+        for i in 0..m {
+            match &commands[i] {
+                Some(c) if k < last => self.world.apply(i, &c.u),
+                Some(_) => {}
+                None => match self.fates.no_command(i + 1, k, sync, &shared.roster) {
+                    NoCommand::Keep if k < last => self.world.keep(i),
+                    NoCommand::Keep => {}
+                    NoCommand::Hold => self.world.hold(i, k < last),
+                },
+            }
+            let gone = commands[i].is_none();
+            self.out.gone_ticks[i] += u64::from(gone);
+            self.health.absent_ticks[i] += u64::from(gone);
+            // A rejoined agent's first tick has its command but no estimate yet: no row.
+            self.collector.absent[i] = gone || shared.current[i].is_none();
+        }
+        self.fates.end_tick(shared.roster.clone());
+        let estimates: Vec<Option<&Estimate>> = shared.current.iter().map(Option::as_ref).collect();
+        let row = TickRow { header: &shared.header, measurements: &shared.measurements, estimates: &estimates, commands: &commands };
+        self.collector.add(&row).map_err(|source| LockstepError::Io { what: "timeseries.csv", source })?;
+        for t in &outs {
+            self.health
+                .add(shared.header.t, t.agent, t.isolated_ticks, &t.edges, &shared.weights)
+                .map_err(|source| LockstepError::Io { what: "links.csv", source })?;
+        }
+        self.current = next;
+        self.out.compute_us.push(compute);
+        self.out.compute_max_us.push(slowest);
+        Ok(())
+    }
+
+    fn finish(mut self) -> InProcessRun {
+        self.out.world_held_inputs = self.world.held_inputs;
+        self.out.non_finite_states = self.world.non_finite_states();
+        self.out.fates = Some(self.fates);
+        self.out
+    }
+}
+
+/// Runs a validated `scenario` on `threads` threads and writes `timeseries.csv`, `mpc.csv` and
+/// `links.csv` into the existing directory `dir`: the rows of `coordinator --in-process` without
+/// its summary (for tests, examples and tuning).
+pub fn run_into(scenario: &Scenario, dir: &std::path::Path, threads: usize) -> Result<(Collector, InProcessRun), LockstepError> {
+    let io = |what| move |source| LockstepError::Io { what, source };
+    let mut collector = Collector::create(scenario, dir).map_err(io("timeseries.csv"))?;
+    let mut health = HealthLog::create(scenario, dir).map_err(io("links.csv"))?;
+    let run = run_lockstep(scenario, &mut collector, &mut health, threads)?;
+    collector.flush().map_err(io("timeseries.csv"))?;
+    health.flush().map_err(io("links.csv"))?;
+    Ok((collector, run))
+}

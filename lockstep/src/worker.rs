@@ -1,0 +1,121 @@
+//! One worker thread's share of the agents in the in-process scheduler: each agent's core (observer
+//! + control law), its receive side ([`AgentStep`]) and what its transport would know (its
+//! in-edges, the roster it last served).
+
+use std::time::Instant;
+
+use swarm_core::agent::{AgentCore, AgentError};
+use swarm_core::graph::Graph;
+use swarm_core::Scenario;
+use swarm_msgs::{EdgeHealth, Estimate};
+
+use crate::agent_step::AgentStep;
+use crate::messages::{estimate_message, InEdges, TickInput, TickOutput};
+use crate::threads::TickShared;
+use crate::WallClock;
+
+/// One agent's tick as the scheduler collects it.
+pub(crate) struct AgentTick {
+    /// Agent, from 1.
+    pub agent: usize,
+    pub output: TickOutput,
+    /// Wall time of the agent step, µs.
+    pub us: f64,
+    /// Its in-edge counters after the tick.
+    pub edges: Vec<EdgeHealth>,
+    /// Its isolated ticks so far (this incarnation).
+    pub isolated_ticks: u64,
+}
+
+/// One agent with what its process would hold.
+struct Slot {
+    id: usize,
+    core: AgentCore,
+    step: AgentStep,
+    edges: InEdges,
+    nx: usize,
+    /// The roster entries of its in-neighbours at the last tick it served (None: none yet).
+    prev_roster: Option<Vec<u32>>,
+}
+
+impl Slot {
+    fn new(scenario: &Scenario, graph: &Graph, id: usize, rejoin: bool) -> Result<Self, AgentError> {
+        Ok(Slot {
+            id,
+            core: AgentCore::new(scenario, id)?,
+            step: AgentStep::new(scenario, graph, id, rejoin),
+            edges: InEdges::new(graph, id),
+            nx: scenario.agents[id - 1].x0.len(),
+            prev_roster: None,
+        })
+    }
+
+    /// The estimate valid at t_k of each in-neighbour, as the agent's transport hands it over: an
+    /// in-neighbour absent from the roster, or with another incarnation than at the last tick
+    /// served (it just rejoined), is not read.
+    fn neighbours(&self, shared: &TickShared) -> (Vec<Option<Estimate>>, Vec<u32>) {
+        let roster: Vec<u32> = self.edges.neighbours.iter().map(|&(j, _)| shared.roster[j - 1]).collect();
+        let inputs = self
+            .edges
+            .neighbours
+            .iter()
+            .enumerate()
+            .map(|(n, &(j, _))| {
+                let continuing = self.prev_roster.as_ref().is_none_or(|p| p[n] == roster[n]);
+                (roster[n] != 0 && continuing).then_some(shared.current[j - 1]).flatten()
+            })
+            .collect();
+        (inputs, roster)
+    }
+}
+
+/// The agents of one thread.
+pub(crate) struct Worker {
+    slots: Vec<Slot>,
+    scenario: Scenario,
+    graph: Graph,
+}
+
+impl Worker {
+    /// Deals agents 1..=m round-robin to `threads` workers.
+    pub fn deal(scenario: &Scenario, threads: usize) -> Result<Vec<Worker>, AgentError> {
+        let graph = Graph::from_spec(&scenario.graph);
+        let m = scenario.n_agents();
+        let threads = threads.clamp(1, m.max(1));
+        let mut out: Vec<Worker> =
+            (0..threads).map(|_| Worker { slots: Vec::new(), scenario: scenario.clone(), graph: graph.clone() }).collect();
+        for i in 1..=m {
+            out[(i - 1) % threads].slots.push(Slot::new(scenario, &graph, i, false)?);
+        }
+        Ok(out)
+    }
+
+    /// Each agent's estimate valid at t_0, as it publishes it before its first tick.
+    pub fn initial_estimates(&self, into: &mut [Option<Estimate>]) {
+        for slot in &self.slots {
+            into[slot.id - 1] = Some(estimate_message(&slot.core, 0, 0.0));
+        }
+    }
+
+    /// Tick k of every agent of this worker that serves it.
+    pub fn tick(&mut self, shared: &TickShared) -> Result<Vec<AgentTick>, AgentError> {
+        let mut out = Vec::with_capacity(self.slots.len());
+        for slot in &mut self.slots {
+            if shared.fresh.contains(&slot.id) {
+                *slot = Slot::new(&self.scenario, &self.graph, slot.id, true)?;
+            }
+            if !shared.serving[slot.id - 1] {
+                continue;
+            }
+            let (neighbours, roster) = slot.neighbours(shared);
+            let meas = &shared.measurements[slot.id - 1];
+            let input = TickInput { header: &shared.header, x: &meas.x[..slot.nx], weights: &shared.weights, neighbours: &neighbours };
+            let t0 = Instant::now();
+            let output = slot.step.step(&mut slot.core, &slot.edges, &input, &shared.measurements, &WallClock);
+            let us = t0.elapsed().as_secs_f64() * 1e6;
+            slot.prev_roster = Some(roster);
+            out.push(AgentTick { agent: slot.id, output, us, edges: slot.step.health(), isolated_ticks: slot.step.isolated_ticks });
+        }
+        Ok(out)
+    }
+}
