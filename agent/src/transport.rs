@@ -241,14 +241,7 @@ impl Transport {
         let (mut t_wait, mut wakes) = (Duration::ZERO, 0u64);
         let t_start = std::time::Instant::now();
         loop {
-            self.drain_ticks(&tick_sub)?;
-            self.drain_weights()?;
-            self.drain_verdicts()?;
-            while self.pending.front().is_some_and(|(h, _, _)| h.tick < first_tick && h.shutdown == 0) {
-                self.pending.pop_front();
-            }
-            self.weights.retain(|&t, _| t >= first_tick);
-            let need_weights = match self.serve_pending(first_tick, &mut on_tick)? {
+            let need_weights = match self.drain_and_serve(&tick_sub, first_tick, &mut on_tick)? {
                 Next::Served => {
                     served += 1;
                     continue;
@@ -267,7 +260,6 @@ impl Transport {
             // only while it waits for them.
             let links_guard = if need_weights { Some(ipc!("waitset attach", waitset.attach_notification(&links_listener))?) } else { None };
             let w0 = std::time::Instant::now();
-            // Only the listeners that fired are drained (each try_wait is a syscall).
             let (mut tick_fired, mut links_fired) = (false, false);
             let mut neighbours_fired = vec![false; neighbour_listeners.len()];
             signals::check()?;
@@ -289,20 +281,34 @@ impl Transport {
             if std::os::unix::process::parent_id() != self.parent {
                 return Err(AgentProcessError::Orphaned);
             }
+            drop(links_guard);
             // Consume the wake-ups before draining again: a notification for data published
             // after this point stays pending and wakes the next wait at once, so none is lost.
-            if tick_fired {
-                ipc!("world/tick listener", tick_listener.try_wait(|_| {}))?;
-            }
-            drop(links_guard);
-            // Drained now and then while detached, so its socket never fills.
-            if links_fired || wakes.is_multiple_of(16) {
-                ipc!("links listener", links_listener.try_wait(|_| {}))?;
-            }
-            for (l, _) in neighbour_listeners.iter().zip(&neighbours_fired).filter(|(_, f)| **f) {
-                ipc!("estimate listener", l.try_wait(|_| {}))?;
+            // Only the listeners that fired are drained (each try_wait is a syscall); the links
+            // listener now and then while detached, so its socket never fills.
+            let fired = [(&tick_listener, tick_fired), (&links_listener, links_fired || wakes.is_multiple_of(16))];
+            for (l, _) in fired.into_iter().chain(neighbour_listeners.iter().zip(neighbours_fired)).filter(|(_, f)| *f) {
+                ipc!("listener", l.try_wait(|_| {}))?;
             }
         }
+    }
+
+    /// Drains every input, drops what precedes `first_tick`, and serves the oldest pending tick
+    /// if it is ready.
+    fn drain_and_serve(
+        &mut self,
+        tick_sub: &Subscriber<Ipc, [Measurement], TickHeader>,
+        first_tick: u64,
+        on_tick: &mut impl FnMut(&TickInput<'_>, &[Measurement]) -> Served,
+    ) -> Result<Next, RuntimeError> {
+        self.drain_ticks(tick_sub)?;
+        self.drain_weights()?;
+        self.drain_verdicts()?;
+        while self.pending.front().is_some_and(|(h, _, _)| h.tick < first_tick && h.shutdown == 0) {
+            self.pending.pop_front();
+        }
+        self.weights.retain(|&t, _| t >= first_tick);
+        self.serve_pending(first_tick, on_tick)
     }
 
     /// Serves the oldest pending tick if its weights and its in-neighbours' estimates are in.

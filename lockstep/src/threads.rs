@@ -216,8 +216,8 @@ impl<'a> Loop<'a> {
             slowest = slowest.max(t.us);
         }
         let sync = self.scenario.is_sync_tick(k);
-        for i in 0..m {
-            match &commands[i] {
+        for (i, command) in commands.iter().enumerate() {
+            match command {
                 Some(c) if k < last => self.world.apply(i, &c.u),
                 Some(_) => {}
                 None => match self.fates.no_command(i + 1, k, sync, &shared.roster) {
@@ -226,7 +226,7 @@ impl<'a> Loop<'a> {
                     NoCommand::Hold => self.world.hold(i, k < last),
                 },
             }
-            let gone = commands[i].is_none();
+            let gone = command.is_none();
             self.out.gone_ticks[i] += u64::from(gone);
             self.health.absent_ticks[i] += u64::from(gone);
             // A rejoined agent's first tick has its command but no estimate yet: no row.

@@ -1,6 +1,6 @@
-//! One worker thread's share of the agents in the in-process scheduler: each agent's core (observer
-//! + control law), its receive side ([`AgentStep`]) and what its transport would know (its
-//! in-edges, the roster it last served).
+//! One worker thread's share of the agents in the in-process scheduler: each agent's core (its
+//! observer and control law), its receive side ([`AgentStep`]) and what its transport would know
+//! (its in-edges, the roster it last served).
 
 use std::time::Instant;
 

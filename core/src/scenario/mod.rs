@@ -15,6 +15,7 @@ mod merge;
 mod overrides;
 mod types;
 mod validate;
+mod validate_faults;
 
 pub use extends::{ScenarioSource, MAX_EXTENDS_DEPTH};
 pub use faults::*;

@@ -1,6 +1,6 @@
 use super::*;
 
-/// ch6 (δ = 0.1 s, comm_dt = 0.01 s: a sync tick every 10) with extra `[[faults]]`.
+/// ch6 (comm_dt = 0.01 s) with extra `[[faults]]`.
 fn ch6_with(faults: &str) -> Scenario {
     let text = format!("{}\n{faults}", include_str!("../../../configs/ch6.toml"));
     Scenario::from_toml_str(&text, &[]).expect("scenario")
@@ -27,21 +27,22 @@ fn a_crash_takes_the_agent_out_of_the_roster_from_its_tick() {
 
 #[test]
 fn a_hang_keeps_the_last_input_until_the_next_sync_tick_then_is_given_up() {
-    let mut f = Fates::new(&ch6_with(&fault(2, 0.03, "hang")));
+    let s = ch6_with(&fault(2, 0.03, "hang"));
+    let mut f = Fates::new(&s);
     let mut outcome = Vec::new();
-    for k in 0..=12 {
+    for k in 0..=22 {
         f.begin_tick(k);
         let roster = f.roster();
         if !f.serves(2) {
-            outcome.push((k, roster[1], f.no_command(2, k, k % 10 == 0, &roster)));
+            outcome.push((k, roster[1], f.no_command(2, k, s.is_sync_tick(k), &roster)));
         }
         f.end_tick(roster);
     }
-    let keep = |k| (k, 1, NoCommand::Keep);
-    assert_eq!(outcome[..7], [keep(3), keep(4), keep(5), keep(6), keep(7), keep(8), keep(9)]);
-    assert_eq!(outcome[7], (10, 1, NoCommand::Hold), "given up at the sync tick");
-    assert_eq!(outcome[8], (11, 0, NoCommand::Hold), "then out of the roster");
-    assert_eq!(f.events[0].detected_tick, Some(10));
+    // δ = 0.2 s: the sync ticks are 0, 20, 40, ...
+    assert!(outcome[..17].iter().zip(3..).all(|(o, k)| *o == (k, 1, NoCommand::Keep)), "{outcome:?}");
+    assert_eq!(outcome[17], (20, 1, NoCommand::Hold), "given up at the sync tick");
+    assert_eq!(outcome[18], (21, 0, NoCommand::Hold), "then out of the roster");
+    assert_eq!(f.events[0].detected_tick, Some(20));
     assert_eq!(f.lives()[1], Life::Gone);
 }
 
@@ -59,11 +60,21 @@ fn a_restart_serves_from_the_next_tick_as_a_new_incarnation() {
 }
 
 #[test]
-fn a_restart_of_a_serving_agent_is_skipped() {
-    let mut f = Fates::new(&ch6_with(&fault(1, 0.02, "restart")));
-    for k in 0..=5 {
-        assert!(f.begin_tick(k).is_empty());
-    }
+fn a_second_restart_of_a_serving_agent_is_skipped() {
+    let faults = fault(1, 0.02, "crash") + &fault(1, 0.03, "restart") + &fault(1, 0.05, "restart");
+    let mut f = Fates::new(&ch6_with(&faults));
+    let fresh: Vec<Vec<usize>> = (0..=6).map(|k| f.begin_tick(k)).collect();
+    assert_eq!(fresh[4], vec![1]);
     assert!(f.serves(1));
-    assert!(f.events.is_empty());
+    assert_eq!(f.roster()[0], 2, "the second restart made no third incarnation");
+    assert_eq!(f.events.len(), 2);
+}
+
+#[test]
+fn a_restart_before_its_hang_is_detected_is_refused_by_validation() {
+    let text = format!("{}\n{}{}", include_str!("../../../configs/ch6.toml"), fault(2, 0.03, "hang"), fault(2, 0.07, "restart"));
+    let err = Scenario::from_toml_str(&text, &[]).expect_err("refused").to_string();
+    assert!(err.contains("faults[1].window") && err.contains("t = 0.2 s"), "{err}");
+    let later = format!("{}\n{}{}", include_str!("../../../configs/ch6.toml"), fault(2, 0.03, "hang"), fault(2, 0.21, "restart"));
+    assert!(Scenario::from_toml_str(&later, &[]).is_ok());
 }

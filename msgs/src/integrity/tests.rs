@@ -1,0 +1,91 @@
+use super::*;
+
+#[test]
+fn checked_bounds_the_length_before_the_check_runs() {
+    let v = [1u32, 2, 3];
+    assert_eq!(checked(&v, 3, |_| Ok(())), Ok(&v[..]));
+    let mut ran = false;
+    assert_eq!(
+        checked(&v, 2, |_| {
+            ran = true;
+            Ok(())
+        }),
+        Err(Reject::Dimension)
+    );
+    assert!(!ran, "an over-long payload is never handed to the check");
+    assert_eq!(checked(&v, 3, |_| Err(Reject::Checksum)), Err(Reject::Checksum));
+}
+
+fn est() -> Estimate {
+    let mut e = Estimate { agent: 2, nx: 2, tick: 5, seq: 5, t: 0.05, ..Estimate::default() };
+    e.xi[0] = 1.0;
+    e.sealed()
+}
+
+#[test]
+fn any_single_word_change_and_paired_sign_flips_change_the_sum() {
+    let words: Vec<u64> = (0..64u64).map(|i| i.wrapping_mul(0x9e37_79b9_7f4a_7c15)).collect();
+    let sum = |w: &[u64]| w.iter().fold(Fnv64::default(), |h, v| h.u64(*v)).finish();
+    let base = sum(&words);
+    for i in 0..words.len() {
+        for bit in [0, 1, 31, 52, 63] {
+            let mut w = words.clone();
+            w[i] ^= 1 << bit;
+            assert_ne!(sum(&w), base, "word {i} bit {bit}");
+        }
+    }
+    // Without the rotation, flipping bit 63 of two words cancels out (multiplication only
+    // carries upwards): two sign flips must be caught.
+    for (i, j) in [(0, 1), (3, 40), (10, 63)] {
+        let mut w = words.clone();
+        w[i] ^= 1 << 63;
+        w[j] ^= 1 << 63;
+        assert_ne!(sum(&w), base, "sign bits of words {i} and {j}");
+    }
+    assert_ne!(Fnv64::default().bytes(b"a").finish(), Fnv64::default().bytes(b"a\0").finish());
+}
+
+#[test]
+fn every_reason_is_recognised() {
+    let e = est();
+    assert_eq!(e.check(2, 2, None), Ok(()));
+    assert_eq!(e.check(2, 2, Some(5)), Err(Reject::Duplicate));
+    assert_eq!(e.check(2, 2, Some(6)), Err(Reject::Stale));
+    assert_eq!(e.check(3, 2, None), Err(Reject::Sender));
+    assert_eq!(e.check(2, 3, None), Err(Reject::Dimension));
+    let mut bad = e;
+    bad.xi[1] = 2.0;
+    assert_eq!(bad.check(2, 2, None), Err(Reject::Checksum));
+    let nan = Estimate { xi: [f64::NAN; MAX_X], ..e }.sealed();
+    assert_eq!(nan.check(2, 2, None), Err(Reject::NonFinite));
+    let old = Estimate { version: 1, ..e };
+    let old = Estimate { checksum: old.digest(), ..old };
+    assert_eq!(old.check(2, 2, None), Err(Reject::Version));
+}
+
+#[test]
+fn an_agent_checks_the_header_and_its_own_entry() {
+    let mut payload = vec![Measurement::default(); 3];
+    payload[1].x[0] = 2.0;
+    let mut h = TickHeader { tick: 4, seq: 4, n_agents: 3, nx: 2, ..TickHeader::default() };
+    h.seal(&mut payload);
+    assert_eq!(h.check(&payload, None), Ok(()));
+    assert_eq!(h.check_entry(&payload, 1, None), Ok(()));
+    let mut other = payload.clone();
+    other[2].x[3] = 1e-9;
+    assert_eq!(h.check_entry(&other, 1, None), Ok(()), "entry 2 is not agent 2's business");
+    assert_eq!(h.check_entry(&other, 2, None), Err(Reject::Checksum));
+    assert_eq!(h.check(&other, None), Err(Reject::Checksum));
+    let mut forged = payload.clone();
+    forged[2].x[3] = 1e-9;
+    forged[2].checksum = forged[2].digest(h.seq, 2);
+    assert_eq!(h.check_entry(&forged, 1, None), Err(Reject::Checksum), "the header covers every entry's checksum");
+    assert_eq!(h.check_entry(&payload, 3, None), Err(Reject::Dimension));
+}
+
+#[test]
+fn unused_entries_are_covered_too() {
+    let mut e = est();
+    e.s[100] = 1e-300;
+    assert_eq!(e.check(2, 2, None), Err(Reject::Checksum));
+}
