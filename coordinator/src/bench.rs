@@ -10,7 +10,7 @@
 //! the ticks of the period (p50/p99 over the periods).
 //!
 //! *Lockstep overhead*: per period, that latency minus the sum over its ticks of the slowest
-//! agent's compute (`GuardedStep::step`, timed in the in-process run of the same repeat: same scenario,
+//! agent's compute (`AgentStep::step`, timed in the in-process run of the same repeat: same scenario,
 //! same seed, same arithmetic), divided by the ticks of the period. It is what IPC, wake-ups and
 //! sharing 2 cores between the processes add per tick to the critical path; p50 and mean.
 
