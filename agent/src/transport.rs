@@ -8,9 +8,8 @@
 //! events, a 1 s interval for the orphan check, the termination wake-up of `signals`).
 //!
 //! Tick k is served once its world tick, its weights and the estimate valid at t_k of every
-//! expected in-neighbour are in. Expected: listed in the rosters of ticks k and k − 1 with the
-//! same incarnation (a rejoined neighbour publishes its first estimate one tick after it
-//! rejoins) and not given up by the world (`world/verdict`). The world does not wait for this
+//! expected in-neighbour are in; which ones are expected is the lockstep's agent schedule
+//! (`swarm_lockstep::protocol::AgentSchedule`: rosters and `world/verdict`). The world does not wait for this
 //! agent between sync ticks, so agents pace each other through their estimates alone; the
 //! command notifies the world only at sync ticks, and the estimate event is raised once before
 //! each wait (a batch of ticks costs one wake-up downstream).
@@ -32,6 +31,7 @@ use swarm_msgs::{
 };
 
 use crate::{AgentArgs, AgentProcessError};
+use swarm_lockstep::protocol::AgentSchedule;
 use swarm_lockstep::{TickInput, TickOutput};
 
 type Ipc = ipc::Service;
@@ -73,10 +73,9 @@ pub struct Transport {
     neighbour_buf: Vec<VecDeque<Estimate>>,
     verdicts: Subscriber<Ipc, [u32], VerdictHeader>,
     last_verdict_seq: Option<u64>,
-    /// Per agent: the incarnation the world gave up on (0 = none).
-    given_up: Vec<u32>,
-    /// The in-neighbours' roster entries of the last tick served (None before the first).
-    prev_roster: Option<Vec<u32>>,
+    /// Which in-neighbour estimates each tick needs (rosters, verdicts): the lockstep's agent
+    /// schedule.
+    schedule: AgentSchedule,
     scenario: Scenario,
     plan: Publisher<Ipc, AssumedPlan, ()>,
     command: Publisher<Ipc, Command, ()>,
@@ -171,8 +170,7 @@ impl Transport {
             neighbour_buf,
             verdicts,
             last_verdict_seq: None,
-            given_up: vec![0; scenario.n_agents()],
-            prev_roster: None,
+            schedule: AgentSchedule::new(graph.in_neighbours(id), scenario.n_agents(), args.rejoin.unwrap_or(0)),
             scenario: scenario.clone(),
             plan,
             command,
@@ -323,7 +321,7 @@ impl Transport {
         }
         let k = header.tick;
         let Some((_, roster)) = self.weights.get(&k) else { return Ok(Next::NeedWeights) };
-        let expected = self.expected(roster, k == first_tick && first_tick > 0);
+        let expected = self.schedule.expected(k, roster);
         let Some(neighbours) = self.neighbour_estimates(k, &expected)? else { return Ok(Next::NeedNeighbours) };
         let Some((weights, roster)) = self.weights.remove(&k) else { return Ok(Next::NeedWeights) };
         let Some((header, x, payload)) = self.pending.pop_front() else { return Ok(Next::NeedTick) };
@@ -338,28 +336,8 @@ impl Transport {
         self.publish_outputs(output, notify_world)?;
         self.publish_health(k, &health, isolated_ticks)?;
         self.weights.retain(|&t, _| t > k);
-        self.prev_roster = Some(roster);
+        self.schedule.served(roster);
         Ok(Next::Served)
-    }
-
-    /// Per in-neighbour: whether its estimate valid at the tick of `roster` (the in-neighbours'
-    /// entries) must be waited for (Some(true)), used if present without waiting (Some(false): a
-    /// rejoining agent's first tick, whose subscriptions may have missed it), or ignored (None:
-    /// absent or given up).
-    fn expected(&self, roster: &[u32], rejoin_tick: bool) -> Vec<Option<bool>> {
-        self.in_ids
-            .iter()
-            .enumerate()
-            .map(|(n, &j)| {
-                let r = roster.get(n).copied().unwrap_or(0);
-                let continuing = self.prev_roster.as_ref().is_none_or(|p| p.get(n) == Some(&r));
-                if r == 0 || !continuing || self.given_up[j - 1] == r {
-                    None
-                } else {
-                    Some(!rejoin_tick)
-                }
-            })
-            .collect()
     }
 
     fn publish_health(&mut self, tick: u64, health: &[EdgeHealth], isolated_ticks: u64) -> Result<(), RuntimeError> {

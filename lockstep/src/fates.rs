@@ -9,7 +9,8 @@
 //! - **hang at k**: the agent served ticks 0..k−1 and then stops, but stays in the roster, so
 //!   its out-neighbours still use its estimate valid at t_k. Between sync ticks the world does
 //!   not wait for it and flies its last input; at the first tick ≥ k where the world waits for
-//!   it (a sync tick) it misses the deadline, is given up and treated as crashed.
+//!   it (a sync tick, `protocol::WorldSchedule`) it misses the deadline, is given up and treated
+//!   as crashed ([`Fates::given_up`]).
 //! - **restart at k** (of an agent that is gone): a new incarnation serves from tick k+1 with
 //!   fresh state, seeding its estimates from its in-neighbours' first samples; its first tick
 //!   has a command but no estimate yet, and its out-neighbours take it back from tick k+2.
@@ -48,15 +49,6 @@ pub struct FateEvent {
     pub first_tick: Option<u64>,
 }
 
-/// What the world does at tick k for an agent that sent no command.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum NoCommand {
-    /// Fly its last input, uncounted: the world does not wait for it this tick.
-    Keep,
-    /// `[degraded].missing_input`, counted.
-    Hold,
-}
-
 /// The fates of every agent over the run.
 #[derive(Debug, Clone)]
 pub struct Fates {
@@ -65,8 +57,6 @@ pub struct Fates {
     /// A restarted agent's (first tick, incarnation).
     rejoin: Vec<Option<(u64, u32)>>,
     restarts: Vec<u32>,
-    /// The roster of the previous tick, as the world last saw it.
-    prev_roster: Vec<u32>,
     /// Every executed fault, in order.
     pub events: Vec<FateEvent>,
 }
@@ -80,7 +70,6 @@ impl Fates {
             life: vec![Life::Serving(1); m],
             rejoin: vec![None; m],
             restarts: vec![0; m],
-            prev_roster: Vec::new(),
             events: Vec::new(),
         }
     }
@@ -146,25 +135,13 @@ impl Fates {
             .collect()
     }
 
-    /// The world at tick k for agent `i` (from 1), which sent no command: a hung agent it waits
-    /// for (`sync`, or a roster change) is given up now and treated as crashed.
-    pub fn no_command(&mut self, i: usize, k: u64, sync: bool, roster: &[u32]) -> NoCommand {
-        let n = i - 1;
-        let Life::Hung(_) = self.life[n] else { return NoCommand::Hold };
-        let changed = self.prev_roster.get(n) != roster.get(n);
-        if !sync && !changed {
-            return NoCommand::Keep;
-        }
-        self.life[n] = Life::Gone;
+    /// The world gave agent `i` (from 1) up at tick k (a hang detected by the world schedule):
+    /// treated as crashed, out of the roster from the next tick.
+    pub fn given_up(&mut self, i: usize, k: u64) {
+        self.life[i - 1] = Life::Gone;
         if let Some(ev) = self.events.iter_mut().rev().find(|e| e.agent == i && e.fault == ProcessFault::Hang) {
-            ev.detected_tick = Some(k);
+            ev.detected_tick.get_or_insert(k);
         }
-        NoCommand::Hold
-    }
-
-    /// Ends the current tick (the world's roster of it becomes the previous one).
-    pub fn end_tick(&mut self, roster: Vec<u32>) {
-        self.prev_roster = roster;
     }
 
     /// Every agent's life now.

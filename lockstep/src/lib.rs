@@ -19,6 +19,7 @@ pub mod fates;
 pub mod health;
 pub mod links;
 pub mod messages;
+pub mod protocol;
 pub mod rows;
 pub mod threads;
 mod worker;

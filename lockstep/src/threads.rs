@@ -15,8 +15,9 @@ use swarm_core::Scenario;
 use swarm_msgs::{Estimate, Measurement, RuntimeError, TickHeader};
 use thiserror::Error;
 
-use crate::fates::{Fates, NoCommand};
+use crate::fates::Fates;
 use crate::health::HealthLog;
+use crate::protocol::WorldSchedule;
 use crate::rows::{Collector, TickRow};
 use crate::worker::{AgentTick, Worker};
 use crate::world_step::{WireCounters, WorldStep};
@@ -161,6 +162,8 @@ struct Loop<'a> {
     health: &'a mut HealthLog,
     world: WorldStep,
     fates: Fates,
+    /// Whom the world waits for and gives up, as in the world process.
+    world_schedule: WorldSchedule,
     schedule: LinkSchedule,
     current: Vec<Option<Estimate>>,
     out: InProcessRun,
@@ -172,6 +175,7 @@ impl<'a> Loop<'a> {
         Loop {
             world: WorldStep::new(scenario),
             fates: Fates::new(scenario),
+            world_schedule: WorldSchedule::new(crate::worker::in_neighbours(scenario)),
             schedule: LinkSchedule::new(scenario),
             current,
             out: InProcessRun { gone_ticks: vec![0; m], ..InProcessRun::default() },
@@ -204,7 +208,7 @@ impl<'a> Loop<'a> {
     /// Tick k's outputs, in agent order: the world advances, the rows and links rows are
     /// written, the estimates valid at t_{k+1} go in flight.
     fn end(&mut self, shared: &TickShared, mut outs: Vec<AgentTick>) -> Result<(), LockstepError> {
-        let (k, m, last) = (shared.k, self.scenario.n_agents(), self.scenario.ticks());
+        let (k, m) = (shared.k, self.scenario.n_agents());
         outs.sort_by_key(|t| t.agent);
         let mut commands = vec![None; m];
         let mut next = vec![None; m];
@@ -215,24 +219,14 @@ impl<'a> Loop<'a> {
             compute += t.us;
             slowest = slowest.max(t.us);
         }
-        let sync = self.scenario.is_sync_tick(k);
+        self.world_tick(k, &shared.roster, &commands);
         for (i, command) in commands.iter().enumerate() {
-            match command {
-                Some(c) if k < last => self.world.apply(i, &c.u),
-                Some(_) => {}
-                None => match self.fates.no_command(i + 1, k, sync, &shared.roster) {
-                    NoCommand::Keep if k < last => self.world.keep(i),
-                    NoCommand::Keep => {}
-                    NoCommand::Hold => self.world.hold(i, k < last),
-                },
-            }
             let gone = command.is_none();
             self.out.gone_ticks[i] += u64::from(gone);
             self.health.absent_ticks[i] += u64::from(gone);
             // A rejoined agent's first tick has its command but no estimate yet: no row.
             self.collector.absent[i] = gone || shared.current[i].is_none();
         }
-        self.fates.end_tick(shared.roster.clone());
         let estimates: Vec<Option<&Estimate>> = shared.current.iter().map(Option::as_ref).collect();
         let row = TickRow { header: &shared.header, measurements: &shared.measurements, estimates: &estimates, commands: &commands };
         self.collector.add(&row).map_err(|source| LockstepError::Io { what: "timeseries.csv", source })?;
@@ -245,6 +239,42 @@ impl<'a> Loop<'a> {
         self.out.compute_us.push(compute);
         self.out.compute_max_us.push(slowest);
         Ok(())
+    }
+
+    /// The world's side of tick k, as the world process does it: every command applied; an
+    /// agent it does not wait for this tick flies its last input; one it waits for in vain (a
+    /// hang) is given up, blamed as the world blames, and gets the missing-input policy like an
+    /// absent one.
+    fn world_tick(&mut self, k: u64, roster: &[u32], commands: &[Option<swarm_msgs::Command>]) {
+        let advance = k < self.scenario.ticks();
+        let wait = self.world_schedule.begin(roster, self.scenario.is_sync_tick(k));
+        let mut missing = Vec::new();
+        for (i, command) in commands.iter().enumerate() {
+            match command {
+                Some(c) => {
+                    self.world_schedule.note_command(i, k);
+                    if advance {
+                        self.world.apply(i, &c.u);
+                    }
+                }
+                None if wait[i] => missing.push(i),
+                None if self.world_schedule.present(i, roster) && advance => self.world.keep(i),
+                None if self.world_schedule.present(i, roster) => {}
+                None => self.world.hold(i, advance),
+            }
+        }
+        // Every deadline extension blames at least the agents nobody waits for; the last blames all.
+        let mut extensions = 0;
+        while !missing.is_empty() {
+            let hung = self.world_schedule.give_up(&missing, roster, extensions);
+            for &i in &hung {
+                self.fates.given_up(i + 1, k);
+                self.world.hold(i, advance);
+            }
+            missing.retain(|i| !hung.contains(i));
+            extensions += 1;
+        }
+        self.world_schedule.end(roster);
     }
 
     fn finish(mut self) -> InProcessRun {

@@ -11,6 +11,7 @@ use swarm_msgs::{EdgeHealth, Estimate};
 
 use crate::agent_step::AgentStep;
 use crate::messages::{estimate_message, InEdges, TickInput, TickOutput};
+use crate::protocol::{AgentSchedule, Expect};
 use crate::threads::TickShared;
 use crate::WallClock;
 
@@ -34,39 +35,40 @@ struct Slot {
     step: AgentStep,
     edges: InEdges,
     nx: usize,
-    /// The roster entries of its in-neighbours at the last tick it served (None: none yet).
-    prev_roster: Option<Vec<u32>>,
+    /// Which in-neighbour estimates each tick reads, as its transport decides it.
+    schedule: AgentSchedule,
 }
 
 impl Slot {
-    fn new(scenario: &Scenario, graph: &Graph, id: usize, rejoin: bool) -> Result<Self, AgentError> {
+    /// Agent `id`, serving from `first_tick` (> 0: a restarted agent).
+    fn new(scenario: &Scenario, graph: &Graph, id: usize, first_tick: u64) -> Result<Self, AgentError> {
         Ok(Slot {
             id,
             core: AgentCore::new(scenario, id)?,
-            step: AgentStep::new(scenario, graph, id, rejoin),
+            step: AgentStep::new(scenario, graph, id, first_tick > 0),
             edges: InEdges::new(graph, id),
             nx: scenario.agents[id - 1].x0.len(),
-            prev_roster: None,
+            schedule: AgentSchedule::new(graph.in_neighbours(id), scenario.n_agents(), first_tick),
         })
     }
 
-    /// The estimate valid at t_k of each in-neighbour, as the agent's transport hands it over: an
-    /// in-neighbour absent from the roster, or with another incarnation than at the last tick
-    /// served (it just rejoined), is not read.
+    /// The estimate valid at t_k of each in-neighbour, as the agent's transport hands it over
+    /// (the same [`AgentSchedule`]), and the in-neighbours' roster entries. One it would wait for
+    /// that never comes is a hung neighbour, which the world gives up at this tick: read as absent.
     fn neighbours(&self, shared: &TickShared) -> (Vec<Option<Estimate>>, Vec<u32>) {
-        let roster: Vec<u32> = self.edges.neighbours.iter().map(|&(j, _)| shared.roster[j - 1]).collect();
-        let inputs = self
-            .edges
-            .neighbours
-            .iter()
-            .enumerate()
-            .map(|(n, &(j, _))| {
-                let continuing = self.prev_roster.as_ref().is_none_or(|p| p[n] == roster[n]);
-                (roster[n] != 0 && continuing).then_some(shared.current[j - 1]).flatten()
-            })
-            .collect();
-        (inputs, roster)
+        let ids = self.schedule.in_ids();
+        let roster: Vec<u32> = ids.iter().map(|&j| shared.roster[j - 1]).collect();
+        let got: Vec<Option<Estimate>> = ids.iter().map(|&j| shared.current[j - 1]).collect();
+        let expected = self.schedule.expected(shared.k, &roster);
+        let resolved: Vec<Expect> = expected.iter().map(|e| if *e == Expect::Wait { Expect::IfPresent } else { *e }).collect();
+        (AgentSchedule::inputs(&resolved, &got).unwrap_or_default(), roster)
     }
+}
+
+/// Each agent's in-neighbours (index i − 1 for agent i).
+pub(crate) fn in_neighbours(scenario: &Scenario) -> Vec<Vec<usize>> {
+    let graph = Graph::from_spec(&scenario.graph);
+    (1..=scenario.n_agents()).map(|i| graph.in_neighbours(i)).collect()
 }
 
 /// The agents of one thread.
@@ -85,7 +87,7 @@ impl Worker {
         let mut out: Vec<Worker> =
             (0..threads).map(|_| Worker { slots: Vec::new(), scenario: scenario.clone(), graph: graph.clone() }).collect();
         for i in 1..=m {
-            out[(i - 1) % threads].slots.push(Slot::new(scenario, &graph, i, false)?);
+            out[(i - 1) % threads].slots.push(Slot::new(scenario, &graph, i, 0)?);
         }
         Ok(out)
     }
@@ -102,7 +104,7 @@ impl Worker {
         let mut out = Vec::with_capacity(self.slots.len());
         for slot in &mut self.slots {
             if shared.fresh.contains(&slot.id) {
-                *slot = Slot::new(&self.scenario, &self.graph, slot.id, true)?;
+                *slot = Slot::new(&self.scenario, &self.graph, slot.id, shared.k)?;
             }
             if !shared.serving[slot.id - 1] {
                 continue;
@@ -113,7 +115,7 @@ impl Worker {
             let t0 = Instant::now();
             let output = slot.step.step(&mut slot.core, &slot.edges, &input, &shared.measurements, &WallClock);
             let us = t0.elapsed().as_secs_f64() * 1e6;
-            slot.prev_roster = Some(roster);
+            slot.schedule.served(roster);
             out.push(AgentTick { agent: slot.id, output, us, edges: slot.step.health(), isolated_ticks: slot.step.isolated_ticks });
         }
         Ok(out)

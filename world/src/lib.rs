@@ -21,6 +21,7 @@ use std::time::{Duration, Instant};
 use iceoryx2::prelude::*;
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
+use swarm_lockstep::protocol::WorldSchedule;
 use swarm_lockstep::{WireCounters, WorldStep};
 use swarm_msgs::{create_node, create_waitset, lookahead_for, run_config, signals, wait_until, RuntimeError, Topology, VerdictHeader};
 use tracing::{debug, info};
@@ -52,19 +53,15 @@ struct World {
     rosters: std::collections::BTreeMap<u64, Vec<u32>>,
     last_links_seq: Option<u64>,
     last_command_seq: Vec<Option<u64>>,
-    /// The incarnation of each agent the world gave up on (missed a deadline), 0 = none.
-    gave_up: Vec<u32>,
+    /// Whom the world waits for, and whom it gave up on (the lockstep's world schedule).
+    schedule: WorldSchedule,
     verdicts_sent: u64,
     /// Ticks published since the agents were last woken.
     unnotified: std::cell::Cell<bool>,
     /// Wake the agents once per burst of ticks rather than every tick (see `publish`).
     burst: bool,
-    /// The roster of the previous tick (an incarnation change is a sync point of that agent).
-    prev_roster: Vec<u32>,
-    /// Per agent: the last tick it sent a command for (its progress), this incarnation.
-    served: Vec<Option<u64>>,
-    /// In-neighbours of each agent (ids from 1), to tell a hung agent from one waiting for it.
-    in_neighbours: Vec<Vec<usize>>,
+    /// Number of agents.
+    m: usize,
     /// Commands rejected by the integrity check.
     rejected: u64,
     /// Elements of a link-weight vector: every edge's weight, then every agent's roster entry.
@@ -105,7 +102,7 @@ impl World {
         while let Some(s) = ports.links.receive().map_err(|e| RuntimeError::ipc("links receive", e))? {
             let h = *s.user_header();
             let payload = match swarm_msgs::checked(s.payload(), self.links_len, |p| h.check(p, self.last_links_seq)) {
-                Ok(p) if h.n_agents as usize == self.gave_up.len() => p,
+                Ok(p) if h.n_agents as usize == self.m => p,
                 Ok(_) => {
                     tracing::warn!(tick = h.tick, agents = h.n_agents, "link weights of another graph rejected");
                     continue;
@@ -164,17 +161,10 @@ impl World {
     /// missing-input policy.
     fn collect(&mut self, ports: &Ports, waitset: &WaitSet<ipc::Service>, roster: &[u32], k: u64, advance: bool) -> Result<(), WorldError> {
         let m = ports.commands.len();
-        for i in 0..m {
-            if roster.get(i) != self.prev_roster.get(i) {
-                self.served[i] = None;
-            }
-        }
-        let present = |w: &World, i: usize| roster.get(i).is_some_and(|&r| r != 0 && w.gave_up[i] != r);
-        let sync = self.scenario.is_sync_tick(k);
-        let wait: Vec<bool> = (0..m).map(|i| present(self, i) && (sync || roster.get(i) != self.prev_roster.get(i))).collect();
+        let wait = self.schedule.begin(roster, self.scenario.is_sync_tick(k));
         let mut got = vec![false; m];
         for i in 0..m {
-            if present(self, i) && !wait[i] {
+            if self.schedule.present(i, roster) && !wait[i] {
                 got[i] = true;
                 if advance {
                     self.step.keep(i);
@@ -188,9 +178,8 @@ impl World {
             let missing: Vec<usize> = (0..m).filter(|&i| wait[i] && !got[i]).collect();
             let now = Instant::now();
             if !missing.is_empty() && now >= deadline {
-                let hung: Vec<usize> = missing.iter().copied().filter(|&i| extensions >= 3 || !self.blocked(i, roster)).collect();
+                let hung = self.schedule.give_up(&missing, roster, extensions);
                 for &i in &hung {
-                    self.gave_up[i] = roster[i];
                     tracing::warn!(agent = i + 1, tick = k, "no command within the tick deadline: treated as crashed");
                 }
                 if !hung.is_empty() {
@@ -207,7 +196,7 @@ impl World {
                 for i in (0..m).filter(|&i| !got[i]) {
                     self.step.hold(i, advance);
                 }
-                self.prev_roster = roster.to_vec();
+                self.schedule.end(roster);
                 return Ok(());
             }
             self.wait(ports, waitset, deadline - now)?;
@@ -225,7 +214,7 @@ impl World {
                     continue;
                 }
                 self.last_command_seq[i] = Some(s.seq);
-                self.served[i] = Some(s.tick);
+                self.schedule.note_command(i, s.tick);
                 if s.tick == k && wait[i] && !got[i] {
                     got[i] = true;
                     if advance {
@@ -237,24 +226,14 @@ impl World {
         Ok(())
     }
 
-    /// Whether agent i (index) is waiting for an in-neighbour that has not yet served the tick
-    /// before i's next one (so i's lateness is not its own).
-    fn blocked(&self, i: usize, roster: &[u32]) -> bool {
-        let next = self.served[i].map_or(0, |c| c + 1);
-        self.in_neighbours[i].iter().any(|&j| {
-            let j = j - 1;
-            let alive = roster.get(j).is_some_and(|&r| r != 0 && self.gave_up[j] != r);
-            alive && self.served[j].is_none_or(|c| c + 1 < next)
-        })
-    }
-
     fn publish_verdict(&mut self, ports: &Ports, k: u64) -> Result<(), RuntimeError> {
+        let gave_up = self.schedule.gave_up();
         let mut header = VerdictHeader { tick: k, seq: self.verdicts_sent, ..VerdictHeader::default() };
-        header.seal(&self.gave_up);
+        header.seal(gave_up);
         let _ = iceoryx2::port::update_connections::UpdateConnections::update_connections(&ports.verdict);
-        let mut sample = ports.verdict.loan_slice_uninit(self.gave_up.len()).map_err(|e| RuntimeError::ipc("world/verdict loan", e))?;
+        let mut sample = ports.verdict.loan_slice_uninit(gave_up.len()).map_err(|e| RuntimeError::ipc("world/verdict loan", e))?;
         *sample.user_header_mut() = header;
-        sample.write_from_slice(&self.gave_up).send().map_err(|e| RuntimeError::ipc("world/verdict send", e))?;
+        sample.write_from_slice(gave_up).send().map_err(|e| RuntimeError::ipc("world/verdict send", e))?;
         self.verdicts_sent += 1;
         self.sent += 1;
         // Agents waiting for a given-up neighbour listen to the tick event.
@@ -290,13 +269,11 @@ pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
         rosters: std::collections::BTreeMap::new(),
         last_links_seq: None,
         last_command_seq: vec![None; m],
-        gave_up: vec![0; m],
+        schedule: WorldSchedule::new((1..=m).map(|i| graph.in_neighbours(i)).collect()),
         verdicts_sent: 0,
         unnotified: std::cell::Cell::new(false),
         burst: m > BURST_AGENTS_PER_CORE * std::thread::available_parallelism().map_or(1, |n| n.get()),
-        prev_roster: Vec::new(),
-        served: vec![None; m],
-        in_neighbours: (1..=m).map(|i| graph.in_neighbours(i)).collect(),
+        m,
         rejected: 0,
         links_len: graph.edges().len() + m,
         scenario,

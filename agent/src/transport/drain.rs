@@ -2,8 +2,10 @@
 //! each checked (bounds, integrity, sequence) before it is kept.
 
 use iceoryx2::port::subscriber::Subscriber;
-use swarm_msgs::{checked, Estimate, Measurement, Reject, RuntimeError, TickHeader, VerdictHeader};
+use swarm_msgs::{checked, Estimate, Measurement, Reject, RuntimeError, TickHeader};
 use tracing::warn;
+
+use swarm_lockstep::protocol::{AgentSchedule, Expect};
 
 use super::{ipc_err, Ipc, Transport};
 
@@ -25,9 +27,11 @@ impl Transport {
             self.received += 1;
             let header = *s.user_header();
             let (id, last) = (self.id, self.last_tick_seq);
-            let Some(payload) =
-                self.accept("world tick", header.tick, checked(s.payload(), self.given_up.len(), |p| header.check_entry(p, id - 1, last)))
-            else {
+            let Some(payload) = self.accept(
+                "world tick",
+                header.tick,
+                checked(s.payload(), self.schedule.n_agents(), |p| header.check_entry(p, id - 1, last)),
+            ) else {
                 continue;
             };
             self.last_tick_seq = Some(header.seq);
@@ -46,11 +50,11 @@ impl Transport {
         while let Some(s) = ipc!("links receive", self.links.receive())? {
             self.received += 1;
             let h = *s.user_header();
-            let capacity = self.weights_scratch.len() + self.given_up.len();
+            let capacity = self.weights_scratch.len() + self.schedule.n_agents();
             let last = self.last_links_seq;
             let Some(payload) = self.accept("link weights", h.tick, checked(s.payload(), capacity, |p| h.check(p, last))) else { continue };
             let all = h.weights(payload);
-            if all.len() != self.weights_scratch.len() || h.n_agents as usize != self.given_up.len() {
+            if all.len() != self.weights_scratch.len() || h.n_agents as usize != self.schedule.n_agents() {
                 self.rejected += 1;
                 warn!(tick = h.tick, edges = all.len(), agents = h.n_agents, "link weights of another graph rejected");
                 continue;
@@ -68,20 +72,20 @@ impl Transport {
             self.received += 1;
             let h = *s.user_header();
             let last = self.last_verdict_seq;
-            let Some(payload) = self.accept("verdict", h.tick, checked(s.payload(), self.given_up.len(), |p| h.check(p, last))) else {
+            let Some(payload) = self.accept("verdict", h.tick, checked(s.payload(), self.schedule.n_agents(), |p| h.check(p, last))) else {
                 continue;
             };
             self.last_verdict_seq = Some(h.seq);
-            VerdictHeader::merge_into(payload, &mut self.given_up);
+            self.schedule.merge_verdict(payload);
         }
         Ok(())
     }
 
     /// Each in-neighbour's estimate valid at t_k (None where not expected or not in), or None
     /// while an expected one is still on its way.
-    pub(super) fn neighbour_estimates(&mut self, k: u64, expected: &[Option<bool>]) -> Result<Option<Vec<Option<Estimate>>>, RuntimeError> {
-        let mut out = Vec::with_capacity(self.neighbours.len());
-        for ((sub, buf), exp) in self.neighbours.iter().zip(self.neighbour_buf.iter_mut()).zip(expected) {
+    pub(super) fn neighbour_estimates(&mut self, k: u64, expected: &[Expect]) -> Result<Option<Vec<Option<Estimate>>>, RuntimeError> {
+        let mut got = Vec::with_capacity(self.neighbours.len());
+        for (sub, buf) in self.neighbours.iter().zip(self.neighbour_buf.iter_mut()) {
             while let Some(s) = ipc!("estimate receive", sub.receive())? {
                 self.received += 1;
                 buf.push_back(*s);
@@ -90,13 +94,8 @@ impl Transport {
                 buf.pop_front();
             }
             // Integrity is checked downstream (links), after fault injection.
-            let got = buf.front().filter(|e| e.tick == k).copied();
-            match exp {
-                Some(true) if got.is_none() => return Ok(None),
-                Some(_) => out.push(got),
-                None => out.push(None),
-            }
+            got.push(buf.front().filter(|e| e.tick == k).copied());
         }
-        Ok(Some(out))
+        Ok(AgentSchedule::inputs(expected, &got))
     }
 }

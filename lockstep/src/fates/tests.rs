@@ -21,28 +21,22 @@ fn a_crash_takes_the_agent_out_of_the_roster_from_its_tick() {
     f.begin_tick(5);
     assert!(!f.serves(3));
     assert_eq!(f.roster(), vec![1, 1, 0, 1, 1]);
-    assert_eq!(f.no_command(3, 5, false, &f.roster()), NoCommand::Hold, "a crashed agent gets the missing-input policy at once");
     assert_eq!(f.events.len(), 1);
 }
 
 #[test]
-fn a_hang_keeps_the_last_input_until_the_next_sync_tick_then_is_given_up() {
+fn a_hang_stays_in_the_roster_until_the_world_gives_it_up() {
     let s = ch6_with(&fault(2, 0.03, "hang"));
     let mut f = Fates::new(&s);
-    let mut outcome = Vec::new();
-    for k in 0..=22 {
+    for k in 0..=25 {
         f.begin_tick(k);
-        let roster = f.roster();
-        if !f.serves(2) {
-            outcome.push((k, roster[1], f.no_command(2, k, s.is_sync_tick(k), &roster)));
-        }
-        f.end_tick(roster);
+        assert_eq!(f.serves(2), k < 3, "tick {k}");
+        assert_eq!(f.roster()[1], 1, "tick {k}: listed until given up");
     }
-    // δ = 0.2 s: the sync ticks are 0, 20, 40, ...
-    assert!(outcome[..17].iter().zip(3..).all(|(o, k)| *o == (k, 1, NoCommand::Keep)), "{outcome:?}");
-    assert_eq!(outcome[17], (20, 1, NoCommand::Hold), "given up at the sync tick");
-    assert_eq!(outcome[18], (21, 0, NoCommand::Hold), "then out of the roster");
-    assert_eq!(f.events[0].detected_tick, Some(20));
+    f.given_up(2, 20);
+    f.given_up(2, 21);
+    assert_eq!(f.roster()[1], 0);
+    assert_eq!(f.events[0].detected_tick, Some(20), "the first give-up is the detection");
     assert_eq!(f.lives()[1], Life::Gone);
 }
 
