@@ -14,6 +14,7 @@
 //! processes (the `world` and `agent` crates, with the coordinator assembling the rows). No step
 //! here has a port or a clock: time is passed in ([`Clock`]).
 
+pub mod actuator;
 pub mod agent_step;
 pub mod fates;
 pub mod health;

@@ -14,6 +14,8 @@ use swarm_core::scenario::MissingInput;
 use swarm_core::Scenario;
 use swarm_msgs::{pack, Measurement, TickHeader, MAX_U};
 
+use crate::actuator::{ActuatorStage, Ideal};
+
 /// The world's message counters that ride in each tick header (the process run's; zero in
 /// process).
 #[derive(Debug, Clone, Copy, Default)]
@@ -26,9 +28,12 @@ pub struct WireCounters {
     pub received: u64,
 }
 
-/// Plant, leader and applied inputs of every follower.
-pub struct WorldStep {
+/// Plant, leader and applied inputs of every follower, behind the actuator stage `A`.
+pub struct WorldStep<A: ActuatorStage = Ideal> {
     plant: Plant,
+    actuators: A,
+    /// The tick being integrated (the actuator stage may depend on it).
+    tick: u64,
     leader: Leader,
     u_prev: Vec<[f64; MAX_U]>,
     /// What an agent without a command gets (`[degraded].missing_input`).
@@ -40,14 +45,23 @@ pub struct WorldStep {
 }
 
 impl WorldStep {
-    /// Every follower at its `x0`, every input zero, the leader at ξ₀(0).
+    /// Every follower at its `x0`, every input zero, the leader at ξ₀(0), healthy actuators.
     pub fn new(s: &Scenario) -> Self {
+        WorldStep::with_actuators(s, Ideal)
+    }
+}
+
+impl<A: ActuatorStage> WorldStep<A> {
+    /// [`WorldStep::new`] with the actuator stage `actuators`.
+    pub fn with_actuators(s: &Scenario, actuators: A) -> Self {
         let hover = |a: &swarm_core::scenario::AgentSpec| {
             let u: Vec<f64> = a.u_min.iter().zip(&a.u_max).map(|(l, h)| 0.0f64.clamp(*l, *h)).collect();
             pack(&u)
         };
         WorldStep {
             plant: Plant::new(s),
+            actuators,
+            tick: 0,
             leader: Leader::new(&s.leader, s.timing.comm_dt),
             u_prev: vec![[0.0; MAX_U]; s.n_agents()],
             missing: s.agents.iter().map(hover).collect(),
@@ -65,7 +79,8 @@ impl WorldStep {
     /// World tick k as it goes on the wire, sealed: header (time, ξ₀(t_k), the counters) and
     /// every agent's measurement (x_i(t_k), its input over the last tick). `shutdown` marks the
     /// header after the last tick.
-    pub fn tick(&self, k: u64, shutdown: bool, counters: WireCounters) -> (TickHeader, Vec<Measurement>) {
+    pub fn tick(&mut self, k: u64, shutdown: bool, counters: WireCounters) -> (TickHeader, Vec<Measurement>) {
+        self.tick = k;
         let xi0 = self.leader.state_at_tick(k);
         let mut header = TickHeader {
             tick: k,
@@ -92,10 +107,13 @@ impl WorldStep {
         (header, payload)
     }
 
-    /// Integrates agent `i` (0-based) over one tick with its command `u`.
+    /// Integrates agent `i` (0-based) over one tick with its command `u`, as the actuator stage
+    /// delivers it.
     pub fn apply(&mut self, i: usize, u: &[f64; MAX_U]) {
         let nu = self.plant.models[i].nu();
-        self.plant.advance_agent(i, &u[..nu]);
+        let mut applied = [0.0; MAX_U];
+        self.actuators.actuate(i, self.tick, &u[..nu], &mut applied[..nu]);
+        self.plant.advance_agent(i, &applied[..nu]);
         self.u_prev[i] = *u;
     }
 

@@ -1,0 +1,21 @@
+//! The actuator stage: what happens between an agent's command and its vehicle. The world step
+//! applies it to every command before the plant integrates it, so an actuator fault (Chapter 5's
+//! rotor faults) is a new stage here and nothing else: the agent step never sees the true
+//! actuator, only its own command and the measured state.
+
+/// Maps a commanded input to the input the vehicle actually receives.
+pub trait ActuatorStage: Send {
+    /// The input vehicle `i` (0-based) receives over the tick starting at tick `k`, for the
+    /// command `commanded`; `applied` has the same length.
+    fn actuate(&mut self, i: usize, k: u64, commanded: &[f64], applied: &mut [f64]);
+}
+
+/// Healthy actuators: every vehicle receives its command.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Ideal;
+
+impl ActuatorStage for Ideal {
+    fn actuate(&mut self, _i: usize, _k: u64, commanded: &[f64], applied: &mut [f64]) {
+        applied.copy_from_slice(commanded);
+    }
+}
