@@ -1,0 +1,106 @@
+//! The columns of the three CSV files of a run directory. The writers in `swarm-lockstep` write
+//! these headers and the report looks its columns up by these names: a column is renamed, added
+//! or given to a new model here, once (and [`crate::SCHEMA_VERSION`] goes up with it).
+
+/// Joins column names into a header line (no newline).
+fn join<'a>(names: impl IntoIterator<Item = &'a str>) -> String {
+    names.into_iter().collect::<Vec<_>>().join(",")
+}
+
+/// `timeseries.csv`: one row per agent per tick, the four tracking errors, the input-box
+/// violation, then the state x0..x{nx-1} and the applied input u0..u{nu-1}. The widths are the
+/// largest nx and nu of the swarm; an agent with a smaller model leaves its extra cells empty.
+pub mod timeseries {
+    /// Time t_k, s (`{:.6}`).
+    pub const T: &str = "t";
+    /// Agent id i, from 1.
+    pub const AGENT: &str = "agent";
+    /// ‖x_i − ξ₀ − Δ_i‖.
+    pub const FORM_ERR: &str = "form_err";
+    /// ‖ξ̂_i − ξ₀‖.
+    pub const XI_ERR: &str = "xi_err";
+    /// ‖Ŝ_i − S₀‖_F.
+    pub const S_ERR: &str = "S_err";
+    /// ‖Δ̂_i − Δ_i‖.
+    pub const DELTA_ERR: &str = "delta_err";
+    /// Distance of u_i from its box.
+    pub const U_VIOLATION: &str = "u_violation";
+    /// The columns every model has, in file order.
+    pub const FIXED: [&str; 7] = [T, AGENT, FORM_ERR, XI_ERR, S_ERR, DELTA_ERR, U_VIOLATION];
+
+    /// State component c.
+    pub fn x(c: usize) -> String {
+        format!("x{c}")
+    }
+
+    /// Input component c.
+    pub fn u(c: usize) -> String {
+        format!("u{c}")
+    }
+
+    /// Every column of a swarm whose largest model has `nx` states and `nu` inputs.
+    pub fn names(nx: usize, nu: usize) -> Vec<String> {
+        FIXED.iter().map(|s| s.to_string()).chain((0..nx).map(x)).chain((0..nu).map(u)).collect()
+    }
+
+    /// The header line.
+    pub fn header(nx: usize, nu: usize) -> String {
+        super::join(names(nx, nu).iter().map(String::as_str))
+    }
+}
+
+/// `mpc.csv`: one row per agent per MPC instant.
+pub mod mpc {
+    /// Time of the instant, s.
+    pub const T: &str = "t";
+    /// Agent id, from 1.
+    pub const AGENT: &str = "agent";
+    /// Solver status name (`solved`, `max_time`, ..., `unknown`).
+    pub const STATUS: &str = "status";
+    /// Wall time of the solve, µs.
+    pub const SOLVE_US: &str = "solve_us";
+    /// Solver iterations.
+    pub const ITERATIONS: &str = "iterations";
+    /// Optimal cost of the instant.
+    pub const COST: &str = "cost";
+    /// Every column, in file order.
+    pub const ALL: [&str; 6] = [T, AGENT, STATUS, SOLVE_US, ITERATIONS, COST];
+
+    /// The header line.
+    pub fn header() -> String {
+        super::join(ALL)
+    }
+}
+
+/// `links.csv`: one row per edge per tick, the per-tick increments of the receiver's counters.
+pub mod links {
+    /// Time t_k, s.
+    pub const T: &str = "t";
+    /// Sender j (0 = the leader).
+    pub const FROM: &str = "from";
+    /// Receiver i.
+    pub const TO: &str = "to";
+    /// The edge's faulty weight at t_k.
+    pub const WEIGHT: &str = "weight";
+    /// Messages delivered.
+    pub const DELIVERED: &str = "delivered";
+    /// Messages dropped by the link fault.
+    pub const DROPPED: &str = "dropped";
+    /// Messages corrupted by the link fault.
+    pub const CORRUPTED: &str = "corrupted";
+    /// Samples the receiver rejected (corrupt, duplicate, stale by sequence, non-finite, malformed).
+    pub const REJECTED: &str = "rejected";
+    /// Ticks a stale sample was used.
+    pub const STALE: &str = "stale";
+    /// Ticks the edge was left out of the law.
+    pub const LEFT_OUT: &str = "left_out";
+    /// 1 healthy, 0.5 stale, 0 left out.
+    pub const HEALTH: &str = "health";
+    /// Every column, in file order.
+    pub const ALL: [&str; 11] = [T, FROM, TO, WEIGHT, DELIVERED, DROPPED, CORRUPTED, REJECTED, STALE, LEFT_OUT, HEALTH];
+
+    /// The header line.
+    pub fn header() -> String {
+        super::join(ALL)
+    }
+}
