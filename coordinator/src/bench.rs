@@ -124,17 +124,18 @@ fn run_args(b: &BenchArgs, n: usize, out: PathBuf, prefix: String, in_process: b
 /// Fills the fields every mode has from a finished run's summary and files.
 fn common(s: &mut Sample, outcome: &crate::RunOutcome) {
     let sum = &outcome.summary;
+    let Some(r) = sum.results.as_deref() else { return };
     let f = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
-    s.wall_s = f(&sum["wall_time"]);
-    s.simulated_s = f(&sum["simulated_time"]);
-    s.tick_p50_us = f(&sum["lockstep"]["tick_wall_us_p50"]);
-    s.tick_p99_us = f(&sum["lockstep"]["tick_wall_us_p99"]);
-    s.solve_p50_us = f(&sum["mpc"]["solve_us"]["p50"]);
-    s.solve_p99_us = f(&sum["mpc"]["solve_us"]["p99"]);
-    s.cost_j = f(&sum["cost"]["J"]);
+    s.wall_s = r.wall_time;
+    s.simulated_s = sum.simulated_time;
+    s.tick_p50_us = r.lockstep.tick_wall_us_p50;
+    s.tick_p99_us = r.lockstep.tick_wall_us_p99;
+    s.solve_p50_us = r.mpc.solve_us.p50;
+    s.solve_p99_us = r.mpc.solve_us.p99;
+    s.cost_j = r.cost.j;
     s.tail_form_err = bench_report::tail_form_err(&outcome.out_dir.join("timeseries.csv"), s.simulated_s - 10.0);
     s.tick_wall_us = outcome.tick_wall_us.clone();
-    let timing = &sum["scenario_resolved"]["timing"];
+    let timing = &r.scenario_resolved["timing"];
     s.ticks_per_mpc = (f(&timing["mpc_dt"]) / f(&timing["comm_dt"])).round().max(1.0) as usize;
     // Tick 0 carries the start-up wait of every agent: periods start at tick 1.
     let periods = per_period(s.tick_wall_us.get(1..).unwrap_or(&[]), s.ticks_per_mpc);
@@ -163,8 +164,8 @@ fn multi(b: &BenchArgs, n: usize, r: usize, dir: PathBuf) -> Result<Sample, Coor
     s.rss_agent_median_kb = agents.get(agents.len() / 2).copied().unwrap_or(0);
     s.rss_total_kb = s.rss_coordinator_kb + s.rss_world_kb + agents.iter().sum::<u64>();
     (s.shm_bytes, s.shm_files, s.max_fds) = (peaks.shm_bytes, peaks.shm_files, peaks.max_fds);
-    let m = &outcome.summary["messages"];
-    s.messages = ["agents_sent", "world_sent", "coordinator_sent"].iter().map(|k| m[k].as_u64().unwrap_or(0)).sum();
+    let m = outcome.summary.results.as_deref().map(|r| r.messages).unwrap_or_default();
+    s.messages = m.agents_sent + m.world_sent + m.coordinator_sent;
     Ok(s)
 }
 

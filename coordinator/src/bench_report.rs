@@ -7,6 +7,7 @@ use std::path::Path;
 use serde::Serialize;
 use serde_json::json;
 use swarm_core::metrics::percentile;
+use swarm_record::columns::timeseries;
 
 use crate::bench::{BenchArgs, Mode, Sample};
 use crate::{bench_plot, write_json, CoordError};
@@ -164,14 +165,15 @@ impl Doc {
 /// Largest form_err of any agent at t ≥ `from` in a `timeseries.csv` (NaN if unreadable).
 pub fn tail_form_err(path: &Path, from: f64) -> f64 {
     let Ok(f) = std::fs::File::open(path) else { return f64::NAN };
+    let at = |name| timeseries::position(name).unwrap_or(usize::MAX);
+    let (t_at, e_at) = (at(timeseries::T), at(timeseries::FORM_ERR));
     let mut worst = 0.0f64;
     for line in std::io::BufReader::new(f).lines().skip(1).map_while(Result::ok) {
-        let mut cols = line.split(',');
-        let t: f64 = cols.next().and_then(|v| v.parse().ok()).unwrap_or(f64::NAN);
+        let t: f64 = line.split(',').nth(t_at).and_then(|v| v.parse().ok()).unwrap_or(f64::NAN);
         if t + 1e-9 < from {
             continue;
         }
-        let e: f64 = cols.nth(1).and_then(|v| v.parse().ok()).unwrap_or(f64::INFINITY);
+        let e: f64 = line.split(',').nth(e_at).and_then(|v| v.parse().ok()).unwrap_or(f64::INFINITY);
         worst = worst.max(e);
     }
     worst

@@ -13,7 +13,7 @@ use crate::cli::RunArgs;
 use crate::process_faults::ProcessFaults;
 use crate::session::Counters;
 use crate::setup::Prepared;
-use crate::{summary, write_json, CoordError, RunOutcome};
+use crate::{summary, write_summary, CoordError, RunOutcome};
 
 pub use swarm_lockstep::default_threads;
 
@@ -56,16 +56,14 @@ pub fn run_prepared(p: &Prepared, threads: usize) -> Result<(RunOutcome, InProce
     health.flush().map_err(|e| CoordError::io(&p.out_dir, e))?;
     let t = summary::Timing { wall: run.wall, simulated: p.scenario.tick_time(p.scenario.ticks()) };
     let counters = Counters { world_held_inputs: run.world_held_inputs, ..Counters::default() };
-    let mut doc = summary::summary(&p.scenario, "in-process", &collector, &counters, t);
-    doc["mode"] = serde_json::json!("in-process");
-    doc["graph"] = crate::limits::graph_report(&p.scenario);
     let faults = run.fates.as_ref().map_or_else(|| ProcessFaults::new(&p.scenario), |f| ProcessFaults::from_lockstep(&p.scenario, f));
     let fates = summary::FateRecord { faults: &faults, held: &run.gone_ticks, world_held_inputs: run.world_held_inputs };
-    let faults = summary::faults_json(&p.scenario, &fates, &collector, Some(&health));
+    let faults = summary::faults(&p.scenario, &fates, &collector, Some(&health));
     let fault_lines = summary::faults_table(&faults);
-    doc["faults"] = faults;
+    let mut doc = summary::summary(&p.scenario, "in-process", &collector, &counters, t, faults);
+    doc.mode = Some("in-process".into());
     summary::set_status(&mut doc, None);
-    write_json(&p.out_dir.join("summary.json"), &doc)?;
+    write_summary(&p.out_dir, &doc)?;
     let outcome = RunOutcome {
         out_dir: p.out_dir.clone(),
         table: summary::table(&collector, t) + &fault_lines,

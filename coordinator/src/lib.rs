@@ -25,6 +25,7 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use swarm_msgs::{RunLock, RuntimeError};
+use swarm_record::{Outcome, Summary};
 use thiserror::Error;
 
 use children::{ChildEnv, Children};
@@ -53,13 +54,19 @@ impl CoordError {
         CoordError::Io { path: path.to_path_buf(), source }
     }
 
-    /// 2 bad input (nothing started), 130 interrupted, 1 any other failure.
-    pub fn exit_code(&self) -> u8 {
+    /// How a run that ends with this error ended: bad input (nothing started, or refused late),
+    /// interrupted, or failed.
+    pub fn outcome(&self) -> Outcome {
         match self {
-            CoordError::BadInput(_) => 2,
-            CoordError::Interrupted | CoordError::Runtime(RuntimeError::Interrupted) => 130,
-            _ => 1,
+            CoordError::BadInput(_) => Outcome::BadInput,
+            CoordError::Interrupted | CoordError::Runtime(RuntimeError::Interrupted) => Outcome::Interrupted,
+            _ => Outcome::Failed,
         }
+    }
+
+    /// 2 bad input, 130 interrupted, 1 any other failure (from [`CoordError::outcome`]).
+    pub fn exit_code(&self) -> u8 {
+        self.outcome().exit_code()
     }
 }
 
@@ -67,7 +74,8 @@ impl CoordError {
 pub struct RunOutcome {
     pub out_dir: PathBuf,
     pub table: String,
-    pub summary: serde_json::Value,
+    /// What `summary.json` holds; its outcome is the exit code.
+    pub summary: Summary,
     /// Lockstep wall time of every tick k (index k), µs (the bench reads it).
     pub tick_wall_us: Vec<f64>,
 }
@@ -90,8 +98,20 @@ fn progress_bar(ticks: u64, quiet: bool) -> Option<ProgressBar> {
 
 fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), CoordError> {
     let text = serde_json::to_string_pretty(value).map_err(|e| CoordError::io(path, std::io::Error::other(e)))?;
+    write_atomic(path, &(text + "\n"))
+}
+
+/// `summary.json`, through the record's own writer.
+fn write_summary(dir: &Path, summary: &Summary) -> Result<(), CoordError> {
+    let path = dir.join("summary.json");
+    let text = summary.to_json_pretty().map_err(|e| CoordError::io(&path, std::io::Error::other(e)))?;
+    write_atomic(&path, &text)
+}
+
+/// Writes `text` to a temporary file beside `path`, then renames it: a reader never sees half.
+fn write_atomic(path: &Path, text: &str) -> Result<(), CoordError> {
     let tmp = path.with_extension("json.tmp");
-    std::fs::write(&tmp, text + "\n").map_err(|e| CoordError::io(&tmp, e))?;
+    std::fs::write(&tmp, text).map_err(|e| CoordError::io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| CoordError::io(path, e))
 }
 
@@ -161,9 +181,8 @@ pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
 
 /// A run that failed before its collector could write one still gets a `summary.json`.
 pub(crate) fn ensure_summary(p: &Prepared, error: Option<&CoordError>) {
-    let path = p.out_dir.join("summary.json");
-    if let (Some(e), false) = (error, path.exists()) {
-        if let Err(w) = write_json(&path, &summary::incomplete(&p.scenario, &p.prefix, e)) {
+    if let (Some(e), false) = (error, p.out_dir.join("summary.json").exists()) {
+        if let Err(w) = write_summary(&p.out_dir, &summary::incomplete(&p.scenario, &p.prefix, e)) {
             tracing::warn!(error = %w, "cannot write the summary of a failed run");
         }
     }
@@ -191,7 +210,8 @@ fn run_prepared(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome,
         log.flush().map_err(|e| CoordError::io(&p.out_dir, e))?;
     }
     let fates = summary::FateRecord { faults: &session.faults, held: &session.held, world_held_inputs: counters.world_held_inputs };
-    let faults = summary::faults_json(&p.scenario, &fates, &collector, health_log.as_ref());
+    let faults = summary::faults(&p.scenario, &fates, &collector, health_log.as_ref());
+    let fault_lines = summary::faults_table(&faults);
     drop(session);
     collector.flush().map_err(|e| CoordError::io(&p.out_dir, e))?;
     // Every way out writes a summary; a partial run's covers the rows it finalised.
@@ -202,15 +222,12 @@ fn run_prepared(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome,
         }
     };
     let timing = summary::Timing { wall, simulated };
-    let mut summary = summary::summary(&p.scenario, &p.prefix, &collector, &counters, timing);
-    summary["graph"] = limits::graph_report(&p.scenario);
-    if let Some(pre) = &p.preflight {
-        summary["preflight"] = pre.to_json();
+    let mut summary = summary::summary(&p.scenario, &p.prefix, &collector, &counters, timing, faults);
+    if let Some(results) = summary.results.as_deref_mut() {
+        results.preflight = p.preflight.as_ref().map(|pre| pre.to_json());
     }
-    let fault_lines = summary::faults_table(&faults);
-    summary["faults"] = faults;
     summary::set_status(&mut summary, outcome.as_ref().err());
-    write_json(&p.out_dir.join("summary.json"), &summary)?;
+    write_summary(&p.out_dir, &summary)?;
     let _children = outcome?;
     Ok(RunOutcome {
         out_dir: p.out_dir.clone(),

@@ -80,7 +80,7 @@ fn run(cli: &Cli) -> ExitCode {
                 println!("outputs: {}", outcome.out_dir.display());
             }
             // 0 completed, 3 degraded (summary.json status and faults.outcome).
-            ExitCode::from(outcome.summary["exit_code"].as_u64().unwrap_or(0) as u8)
+            ExitCode::from(outcome.summary.outcome().exit_code())
         }
         Err(e) => {
             eprintln!("coordinator: {e}");
@@ -108,7 +108,7 @@ fn render(run_dir: &std::path::Path, out: Option<std::path::PathBuf>) -> ExitCod
 
 fn fail(what: &str, e: &dyn std::fmt::Display) -> ExitCode {
     eprintln!("coordinator {what}: {e}");
-    ExitCode::from(2)
+    ExitCode::from(swarm_record::Outcome::BadInput.exit_code())
 }
 
 /// A child stopped by the coordinator (or Ctrl-C) exits 130 quietly; anything else says why.

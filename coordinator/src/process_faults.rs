@@ -17,6 +17,7 @@ use serde_json::{json, Value};
 use swarm_core::faults::{process_events, ProcessEvent, ProcessFault};
 use swarm_core::Scenario;
 use swarm_lockstep::fates::{Fates, Life};
+use swarm_record::summary::{self as record, AgentFate};
 
 /// What happened to one agent.
 #[derive(Debug, Clone, Default)]
@@ -29,12 +30,12 @@ pub struct Fate {
 
 impl Fate {
     /// `ok`, `crashed`, `hung` (treated as crashed), or `rejoined`.
-    pub fn state(&self, present: bool) -> &'static str {
+    pub fn state(&self, present: bool) -> record::Fate {
         match (present, self.events.last().and_then(|e| e["fault"].as_str())) {
-            (true, Some("restart")) => "rejoined",
-            (true, _) | (false, None) => "ok",
-            (false, Some("hang")) => "hung",
-            (false, _) => "crashed",
+            (true, Some("restart")) => record::Fate::Rejoined,
+            (true, _) | (false, None) => record::Fate::Ok,
+            (false, Some("hang")) => record::Fate::Hung,
+            (false, _) => record::Fate::Crashed,
         }
     }
 }
@@ -140,25 +141,21 @@ impl ProcessFaults {
     }
 
     /// `summary.json` → `faults.agents`.
-    pub fn json(&self, isolated: &[u64], absent: &[u64], held: &[u64]) -> Value {
-        let rows: Vec<Value> = self
-            .fates
-            .iter()
-            .enumerate()
-            .map(|(n, f)| {
-                let present = self.incarnation[n] != 0 && self.given_up[n] != Some(self.incarnation[n]);
-                json!({
-                    "agent": n + 1,
-                    "fate": f.state(present),
-                    "events": f.events,
-                    "removed": f.removed,
-                    "restarts": f.restarts,
-                    "isolated_time": isolated.get(n).copied().unwrap_or(0) as f64 * self.comm_dt,
-                    "absent_time": absent.get(n).copied().unwrap_or(0) as f64 * self.comm_dt,
-                    "inputs_held_by_world": held.get(n).copied().unwrap_or(0),
-                })
-            })
-            .collect();
-        Value::Array(rows)
+    pub fn records(&self, isolated: &[u64], absent: &[u64], held: &[u64]) -> Vec<AgentFate> {
+        let time = |v: &[u64], n: usize| v.get(n).copied().unwrap_or(0) as f64 * self.comm_dt;
+        let record = |(n, f): (usize, &Fate)| {
+            let present = self.incarnation[n] != 0 && self.given_up[n] != Some(self.incarnation[n]);
+            AgentFate {
+                agent: n + 1,
+                fate: f.state(present),
+                events: f.events.clone(),
+                removed: f.removed,
+                restarts: f.restarts,
+                isolated_time: time(isolated, n),
+                absent_time: time(absent, n),
+                inputs_held_by_world: held.get(n).copied().unwrap_or(0),
+            }
+        };
+        self.fates.iter().enumerate().map(record).collect()
     }
 }

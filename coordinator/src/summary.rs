@@ -1,19 +1,15 @@
 //! `summary.json` and the table on stdout.
 
-use serde_json::{json, Value};
 use swarm_core::metrics::percentile;
 use swarm_core::Scenario;
+use swarm_record::summary::{AgentSummary, Cost, Fate, FaultOutcome, Faults, Lockstep, Messages, MpcTotals, Results, RunEnd, Spread};
+use swarm_record::{Outcome, Summary, SCHEMA_VERSION};
 
 use swarm_lockstep::health::HealthLog;
-use swarm_lockstep::rows::{AgentStats, Collector, Errors};
+use swarm_lockstep::rows::{AgentStats, Collector};
 
 use crate::process_faults::ProcessFaults;
 use crate::session::Counters;
-
-/// Exit code of a run that completed but was degraded: a process fault removed an agent, a
-/// receiver rejected data (corrupted, duplicated, stale-by-sequence, non-finite, malformed), or
-/// a wall-clock solver limit ended a solve (`max_time`).
-pub const EXIT_DEGRADED: u8 = 3;
 
 /// Timing of a finished run.
 #[derive(Debug, Clone, Copy)]
@@ -24,67 +20,79 @@ pub struct Timing {
     pub simulated: f64,
 }
 
-fn errors(e: &Errors) -> Value {
-    json!({ "form_err": e.form_err, "xi_err": e.xi_err, "S_err": e.s_err, "delta_err": e.delta_err })
+fn spread(v: &[f64]) -> Spread {
+    Spread { p50: percentile(v, 50.0), p99: percentile(v, 99.0), max: v.iter().copied().fold(f64::NAN, f64::max) }
 }
 
-fn spread(v: &[f64]) -> Value {
-    json!({ "p50": percentile(v, 50.0), "p99": percentile(v, 99.0), "max": v.iter().copied().fold(f64::NAN, f64::max) })
+fn agent(i: usize, s: &AgentStats) -> AgentSummary {
+    AgentSummary {
+        agent: i + 1,
+        last: s.last.into(),
+        initial: s.initial.into(),
+        worst: s.worst.into(),
+        max_u_violation: s.max_u_violation,
+        mpc_solves: s.solves,
+        fallbacks: s.fallbacks,
+        solve_us: spread(&s.solve_us),
+        msgs_sent: s.msgs_sent,
+        msgs_received: s.msgs_received,
+    }
 }
 
-fn agent(i: usize, s: &AgentStats) -> Value {
-    json!({
-        "agent": i + 1,
-        "final": errors(&s.last),
-        "initial": errors(&s.initial),
-        "worst": errors(&s.worst),
-        "max_u_violation": s.max_u_violation,
-        "mpc_solves": s.solves,
-        "fallbacks": s.fallbacks,
-        "solve_us": spread(&s.solve_us),
-        "msgs_sent": s.msgs_sent,
-        "msgs_received": s.msgs_received,
-    })
+/// The summary header every run has, even one that collected nothing; `end` is set last
+/// ([`set_status`]).
+fn header(scenario: &Scenario, prefix: &str, simulated: f64) -> Summary {
+    Summary {
+        schema_version: SCHEMA_VERSION,
+        end: RunEnd::new(Outcome::Completed, None),
+        scenario: scenario.name.clone(),
+        seed: scenario.seed,
+        agents: scenario.n_agents(),
+        prefix: prefix.to_string(),
+        simulated_time: simulated,
+        mode: None,
+        results: None,
+    }
 }
 
-/// The whole summary document.
-pub fn summary(scenario: &Scenario, prefix: &str, c: &Collector, counters: &Counters, t: Timing) -> Value {
+/// The whole summary document of a run that collected rows, the same for the processes and in
+/// process (the caller adds `mode` and `preflight`, then [`set_status`]).
+pub fn summary(scenario: &Scenario, prefix: &str, c: &Collector, counters: &Counters, t: Timing, faults: Faults) -> Summary {
     let all_solves: Vec<f64> = c.stats.iter().flat_map(|s| s.solve_us.iter().copied()).collect();
     let walls: Vec<f64> = c.tick_wall_us.iter().copied().skip(1).collect();
-    json!({
-        "scenario": scenario.name,
-        "seed": scenario.seed,
-        "agents": scenario.n_agents(),
-        "prefix": prefix,
-        "ticks": scenario.ticks() + 1,
-        "simulated_time": t.simulated,
-        "wall_time": t.wall,
-        "real_time_factor": t.simulated / t.wall.max(1e-9),
-        "lockstep": {
-            "tick_wall_us_p50": percentile(&walls, 50.0),
-            "tick_wall_us_p99": percentile(&walls, 99.0),
-            "tick_wall_us_max": walls.iter().copied().fold(f64::NAN, f64::max),
-            "ticks_measured": walls.len(),
+    let results = Results {
+        ticks: scenario.ticks() + 1,
+        wall_time: t.wall,
+        real_time_factor: t.simulated / t.wall.max(1e-9),
+        lockstep: Lockstep {
+            tick_wall_us_p50: percentile(&walls, 50.0),
+            tick_wall_us_p99: percentile(&walls, 99.0),
+            tick_wall_us_max: walls.iter().copied().fold(f64::NAN, f64::max),
+            ticks_measured: walls.len(),
         },
-        "per_agent": c.stats.iter().enumerate().map(|(i, s)| agent(i, s)).collect::<Vec<_>>(),
-        "max_u_violation": c.stats.iter().map(|s| s.max_u_violation).fold(0.0, f64::max),
-        "mpc": {
-            "solves": c.stats.iter().map(|s| s.solves).sum::<u64>(),
-            "fallbacks": c.stats.iter().map(|s| s.fallbacks).sum::<u64>(),
-            "solve_us": spread(&all_solves),
+        per_agent: c.stats.iter().enumerate().map(|(i, s)| agent(i, s)).collect(),
+        max_u_violation: c.stats.iter().map(|s| s.max_u_violation).fold(0.0, f64::max),
+        mpc: MpcTotals {
+            solves: c.stats.iter().map(|s| s.solves).sum(),
+            fallbacks: c.stats.iter().map(|s| s.fallbacks).sum(),
+            solve_us: spread(&all_solves),
         },
-        "messages": {
-            "agents_sent": c.stats.iter().map(|s| s.msgs_sent).sum::<u64>(),
-            "agents_received": c.stats.iter().map(|s| s.msgs_received).sum::<u64>(),
-            "world_sent": counters.world_sent,
-            "world_received": counters.world_received,
-            "coordinator_sent": counters.sent,
-            "coordinator_received": counters.received,
-            "lost_rows": c.lost,
+        messages: Messages {
+            agents_sent: c.stats.iter().map(|s| s.msgs_sent).sum(),
+            agents_received: c.stats.iter().map(|s| s.msgs_received).sum(),
+            world_sent: counters.world_sent,
+            world_received: counters.world_received,
+            coordinator_sent: counters.sent,
+            coordinator_received: counters.received,
+            lost_rows: c.lost,
         },
-        "cost": { "J": c.cost.total, "J_settled": c.cost.settled, "settled_from": c.cost.settled_from },
-        "scenario_resolved": serde_json::to_value(scenario).unwrap_or(Value::Null),
-    })
+        cost: Cost { j: c.cost.total, j_settled: c.cost.settled, settled_from: c.cost.settled_from },
+        scenario_resolved: serde_json::to_value(scenario).unwrap_or(serde_json::Value::Null),
+        graph: crate::limits::graph_report(scenario),
+        preflight: None,
+        faults,
+    };
+    Summary { results: Some(Box::new(results)), ..header(scenario, prefix, t.simulated) }
 }
 
 /// The short table printed on stdout.
@@ -123,31 +131,26 @@ pub struct FateRecord<'a> {
 }
 
 /// `summary.json` → `faults`: each agent's fate, each edge's counters, and the run's outcome
-/// (`outcome.exit_code`: 0 clean, 3 degraded). The same for the processes and in process.
-pub fn faults_json(scenario: &Scenario, fates: &FateRecord<'_>, c: &Collector, health: Option<&HealthLog>) -> Value {
+/// (degraded or not). The same for the processes and in process.
+pub fn faults(scenario: &Scenario, fates: &FateRecord<'_>, c: &Collector, health: Option<&HealthLog>) -> Faults {
     let m = scenario.n_agents();
     let (isolated, absent) = health.map_or((vec![0; m], vec![0; m]), |h| (h.isolated_ticks.clone(), h.absent_ticks.clone()));
-    let agents = fates.faults.json(&isolated, &absent, fates.held);
+    let agents = fates.faults.records(&isolated, &absent, fates.held);
     let rejected = health.map_or(0, HealthLog::rejected);
     let mut reasons = Vec::new();
     if fates.faults.any_removed() {
         reasons.push("a process fault removed an agent".to_string());
     }
     reasons.extend(degraded_reasons(scenario, c, rejected, &isolated));
-    json!({
-        "agents": agents,
-        "links": health.map_or(Value::Null, |h| h.edges_json(scenario.timing.comm_dt)),
-        "rejected_total": rejected,
-        "inputs_held_by_world": fates.world_held_inputs,
-        "absent_rows": c.absent_rows,
-        "staleness_ticks": scenario.degraded.staleness_ticks,
-        "outcome": outcome(reasons),
-    })
-}
-
-fn outcome(reasons: Vec<String>) -> Value {
-    let code = if reasons.is_empty() { 0 } else { EXIT_DEGRADED };
-    json!({ "exit_code": code, "degraded": code != 0, "reasons": reasons })
+    Faults {
+        agents,
+        links: health.map(|h| h.edge_totals(scenario.timing.comm_dt)),
+        rejected_total: rejected,
+        inputs_held_by_world: fates.world_held_inputs,
+        absent_rows: c.absent_rows,
+        staleness_ticks: scenario.degraded.staleness_ticks,
+        outcome: FaultOutcome::new(reasons),
+    }
 }
 
 /// Why a run that completed is still degraded, besides removed agents: rejected data,
@@ -179,51 +182,34 @@ fn degraded_reasons(scenario: &Scenario, c: &Collector, rejected: u64, isolated:
 
 /// Top-level `complete`, `status`, `exit_code` and `incomplete_reason` of `summary.json`: a
 /// completed run is `completed` (exit 0) or `degraded` (exit 3, reasons in
-/// `faults.outcome.reasons`); a run that ended early is `failed` (1) or `interrupted` (130).
-pub fn set_status(doc: &mut Value, error: Option<&crate::CoordError>) {
-    let (complete, status, code, reason) = match error {
-        None => {
-            let code = doc["faults"]["outcome"]["exit_code"].as_u64().unwrap_or(0);
-            (true, if code == 0 { "completed" } else { "degraded" }, code, Value::Null)
-        }
-        Some(e) => {
-            let code = u64::from(e.exit_code());
-            (false, if code == 130 { "interrupted" } else { "failed" }, code, json!(e.to_string()))
-        }
+/// `faults.outcome.reasons`); a run that ended early is `failed` (1, or 2 for bad input) or
+/// `interrupted` (130).
+pub fn set_status(doc: &mut Summary, error: Option<&crate::CoordError>) {
+    doc.end = match error {
+        None => RunEnd::new(doc.results.as_ref().map_or(Outcome::Completed, |r| r.faults.outcome.outcome()), None),
+        Some(e) => RunEnd::new(e.outcome(), Some(e.to_string())),
     };
-    doc["complete"] = json!(complete);
-    doc["status"] = json!(status);
-    doc["exit_code"] = json!(code);
-    doc["incomplete_reason"] = reason;
 }
 
 /// The summary of a run that ended before it could collect anything (or whose collector could
 /// not be built): the scenario, and why it did not complete.
-pub fn incomplete(scenario: &Scenario, prefix: &str, error: &crate::CoordError) -> Value {
-    let mut doc =
-        json!({ "scenario": scenario.name, "seed": scenario.seed, "agents": scenario.n_agents(), "prefix": prefix, "simulated_time": 0.0 });
+pub fn incomplete(scenario: &Scenario, prefix: &str, error: &crate::CoordError) -> Summary {
+    let mut doc = header(scenario, prefix, 0.0);
     set_status(&mut doc, Some(error));
     doc
 }
 
 /// Extra table lines when faults happened.
-pub fn faults_table(faults: &Value) -> String {
+pub fn faults_table(faults: &Faults) -> String {
     let mut out = String::new();
-    for a in faults["agents"].as_array().into_iter().flatten().filter(|a| a["fate"] != "ok" || a["removed"] != 0) {
-        out.push_str(&format!(
-            "agent {} fate: {} ({} removal(s), {} restart(s))\n",
-            a["agent"],
-            a["fate"].as_str().unwrap_or("?"),
-            a["removed"],
-            a["restarts"]
-        ));
+    for a in faults.agents.iter().filter(|a| a.fate != Fate::Ok || a.removed != 0) {
+        out.push_str(&format!("agent {} fate: {} ({} removal(s), {} restart(s))\n", a.agent, a.fate.name(), a.removed, a.restarts));
     }
-    if faults["rejected_total"].as_u64().unwrap_or(0) > 0 {
-        out.push_str(&format!("rejected samples: {}\n", faults["rejected_total"]));
+    if faults.rejected_total > 0 {
+        out.push_str(&format!("rejected samples: {}\n", faults.rejected_total));
     }
-    if faults["outcome"]["degraded"] == true {
-        let reasons: Vec<&str> = faults["outcome"]["reasons"].as_array().into_iter().flatten().filter_map(Value::as_str).collect();
-        out.push_str(&format!("degraded run (exit {EXIT_DEGRADED}): {}\n", reasons.join("; ")));
+    if faults.outcome.degraded {
+        out.push_str(&format!("degraded run (exit {}): {}\n", faults.outcome.exit_code, faults.outcome.reasons.join("; ")));
     }
     out
 }

@@ -9,10 +9,10 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
-use serde_json::{json, Value};
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
 use swarm_msgs::EdgeHealth;
+use swarm_record::summary::LinkTotals;
 
 use crate::rows::{put, put_int, TimeText};
 
@@ -95,7 +95,7 @@ impl HealthLog {
             .collect();
         let index = edges.iter().enumerate().map(|(n, e)| ((e.from, e.to), n)).collect();
         let mut csv = BufWriter::new(File::create(out_dir.join("links.csv"))?);
-        writeln!(csv, "t,from,to,weight,delivered,dropped,corrupted,rejected,stale,left_out,health")?;
+        writeln!(csv, "{}", swarm_record::columns::links::header())?;
         let m = scenario.n_agents();
         Ok(HealthLog {
             edges,
@@ -158,23 +158,28 @@ impl HealthLog {
         self.edges.iter().map(|e| e.sum.rejected()).sum()
     }
 
-    /// `summary.json` → `links`: per-edge totals.
-    pub fn edges_json(&self, comm_dt: f64) -> Value {
-        let rows: Vec<Value> = self
-            .edges
-            .iter()
-            .map(|e| {
-                let s = &e.sum;
-                json!({
-                    "from": e.from, "to": e.to, "sent": s.sent, "delivered": s.delivered, "dropped": s.dropped,
-                    "corrupt_injected": s.corrupt_injected, "corrupt_rejected": s.corrupt_rejected,
-                    "duplicate_rejected": s.duplicate, "stale_seq_rejected": s.stale_seq,
-                    "non_finite_rejected": s.non_finite, "malformed_rejected": s.malformed,
-                    "delayed": s.delayed, "stale_used": s.stale_used, "left_out_ticks": s.left_out,
-                    "left_out_time": s.left_out as f64 * comm_dt,
-                })
-            })
-            .collect();
-        Value::Array(rows)
+    /// `summary.json` → `faults.links`: per-edge totals.
+    pub fn edge_totals(&self, comm_dt: f64) -> Vec<LinkTotals> {
+        let totals = |e: &EdgeTotals| {
+            let s = &e.sum;
+            LinkTotals {
+                from: e.from,
+                to: e.to,
+                sent: s.sent,
+                delivered: s.delivered,
+                dropped: s.dropped,
+                corrupt_injected: s.corrupt_injected,
+                corrupt_rejected: s.corrupt_rejected,
+                duplicate_rejected: s.duplicate,
+                stale_seq_rejected: s.stale_seq,
+                non_finite_rejected: s.non_finite,
+                malformed_rejected: s.malformed,
+                delayed: s.delayed,
+                stale_used: s.stale_used,
+                left_out_ticks: s.left_out,
+                left_out_time: s.left_out as f64 * comm_dt,
+            }
+        };
+        self.edges.iter().map(totals).collect()
     }
 }

@@ -18,6 +18,7 @@ use swarm_core::observer::matrix_from_row_major;
 use swarm_core::sliding::SlidingSurface;
 use swarm_core::Scenario;
 use swarm_msgs::{Command, Estimate, Measurement, TickHeader};
+use swarm_record::columns;
 
 /// Writes `,v` (shortest round-trip text; `,` alone for a missing entry).
 pub fn put(w: &mut impl Write, v: Option<f64>) -> std::io::Result<()> {
@@ -65,6 +66,12 @@ pub struct Errors {
     pub s_err: f64,
     /// ‖Δ̂_i − Δ_i‖.
     pub delta_err: f64,
+}
+
+impl From<Errors> for swarm_record::summary::Errors {
+    fn from(e: Errors) -> Self {
+        swarm_record::summary::Errors { form_err: e.form_err, xi_err: e.xi_err, s_err: e.s_err, delta_err: e.delta_err }
+    }
 }
 
 impl Errors {
@@ -179,11 +186,8 @@ impl Collector {
         let max_nu = agents.iter().map(|a| a.nu).max().unwrap_or(0);
         let mut ts = BufWriter::new(File::create(out_dir.join("timeseries.csv"))?);
         let mut mpc = BufWriter::new(File::create(out_dir.join("mpc.csv"))?);
-        let mut head = String::from("t,agent,form_err,xi_err,S_err,delta_err,u_violation");
-        (0..max_nx).for_each(|i| head.push_str(&format!(",x{i}")));
-        (0..max_nu).for_each(|i| head.push_str(&format!(",u{i}")));
-        writeln!(ts, "{head}")?;
-        writeln!(mpc, "t,agent,status,solve_us,iterations,cost")?;
+        writeln!(ts, "{}", columns::timeseries::header(max_nx, max_nu))?;
+        writeln!(mpc, "{}", columns::mpc::header())?;
         Ok(Collector {
             stats: vec![AgentStats::default(); agents.len()],
             agents,

@@ -28,6 +28,11 @@ pub mod timeseries {
     /// The columns every model has, in file order.
     pub const FIXED: [&str; 7] = [T, AGENT, FORM_ERR, XI_ERR, S_ERR, DELTA_ERR, U_VIOLATION];
 
+    /// Position of a column of [`FIXED`] in every row.
+    pub fn position(name: &str) -> Option<usize> {
+        FIXED.iter().position(|c| *c == name)
+    }
+
     /// State component c.
     pub fn x(c: usize) -> String {
         format!("x{c}")

@@ -39,6 +39,18 @@ pub enum Fate {
     Rejoined,
 }
 
+impl Fate {
+    /// The word in `summary.json`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Fate::Ok => "ok",
+            Fate::Crashed => "crashed",
+            Fate::Hung => "hung",
+            Fate::Rejoined => "rejoined",
+        }
+    }
+}
+
 /// `faults.agents[i]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AgentFate {

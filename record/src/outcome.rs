@@ -91,4 +91,12 @@ mod tests {
             .collect();
         assert_eq!(words, ["\"completed\"", "\"degraded\"", "\"failed\"", "\"interrupted\""]);
     }
+
+    #[test]
+    fn fates_are_written_by_their_names() {
+        use crate::summary::Fate;
+        for f in [Fate::Ok, Fate::Crashed, Fate::Hung, Fate::Rejoined] {
+            assert_eq!(serde_json::to_value(f).expect("json"), f.name());
+        }
+    }
 }
