@@ -7,6 +7,7 @@ use std::path::Path;
 use swarm_core::graph::Edge;
 use swarm_core::links::LinkSchedule;
 use swarm_core::Scenario;
+use swarm_record::columns::links;
 
 use crate::error::ReportError;
 use crate::table::CsvTable;
@@ -48,16 +49,14 @@ impl LinkTrace {
         LinkTrace { edges: out, recorded: false }
     }
 
-    /// `links.csv`: `t,from,to,weight` plus optional `health` and drop/corruption flag columns
-    /// (any column whose name contains `drop` or `corrupt`; non-zero means it happened).
+    /// `links.csv`: `t,from,to,weight` plus, when present, the `health`, `dropped` and
+    /// `corrupted` columns (a non-zero count means it happened on that tick).
     pub fn read(path: &Path) -> Result<LinkTrace, ReportError> {
         let table = CsvTable::read(path)?;
-        let (t, from, to, weight) = (table.numbers("t")?, table.indices("from")?, table.indices("to")?, table.numbers("weight")?);
-        let health = if table.has("health") { Some(table.numbers("health")?) } else { None };
-        let flag = |word: &str| -> Result<Option<Vec<f64>>, ReportError> {
-            table.headers().iter().find(|h| h.to_lowercase().contains(word)).map(|h| table.numbers(h)).transpose()
-        };
-        let (drops, corrupt) = (flag("drop")?, flag("corrupt")?);
+        let (t, from, to, weight) =
+            (table.numbers(links::T)?, table.indices(links::FROM)?, table.indices(links::TO)?, table.numbers(links::WEIGHT)?);
+        let optional = |name: &str| if table.has(name) { table.numbers(name).map(Some) } else { Ok(None) };
+        let (health, drops, corrupt) = (optional(links::HEALTH)?, optional(links::DROPPED)?, optional(links::CORRUPTED)?);
         let mut by_edge: BTreeMap<Edge, EdgeTrace> = BTreeMap::new();
         for row in 0..table.len() {
             let edge = Edge { from: from[row], to: to[row] };

@@ -4,6 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use swarm_core::Scenario;
+use swarm_record::columns::{mpc, timeseries};
+use swarm_record::summary::RunEnd;
 
 use crate::error::ReportError;
 use crate::links::LinkTrace;
@@ -47,6 +49,8 @@ pub struct Run {
     pub mpc: Vec<MpcTrace>,
     pub links: LinkTrace,
     pub summary: Option<serde_json::Value>,
+    /// How the run ended, as `summary.json` records it (None without one).
+    pub end: Option<RunEnd>,
 }
 
 impl Run {
@@ -54,6 +58,8 @@ impl Run {
     /// `summary.json` are optional (link weights are then recomputed from the scenario).
     pub fn load(dir: &Path) -> Result<Run, ReportError> {
         let summary = read_summary(dir)?;
+        let end =
+            summary.as_ref().map(read_end).transpose().map_err(|source| ReportError::Json { path: dir.join("summary.json"), source })?;
         let scenario = read_scenario(dir, summary.as_ref())?;
         let agents = read_timeseries(&dir.join("timeseries.csv"), &scenario)?;
         let mpc_path = dir.join("mpc.csv");
@@ -62,7 +68,7 @@ impl Run {
         let links_path = dir.join("links.csv");
         let links = if links_path.exists() { LinkTrace::read(&links_path)? } else { LinkTrace::from_scenario(&scenario, &agents[0].t) };
         let label = dir.file_name().map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned());
-        Ok(Run { dir: dir.to_path_buf(), label, scenario, agents, mpc, links, summary })
+        Ok(Run { dir: dir.to_path_buf(), label, scenario, agents, mpc, links, summary, end })
     }
 
     pub fn n_agents(&self) -> usize {
@@ -73,9 +79,9 @@ impl Run {
     /// whose summary says `complete = false`, is partial (summaries written before the
     /// `complete` key existed count as complete).
     pub fn partial(&self) -> Option<String> {
-        match &self.summary {
+        match &self.end {
             None => Some("no summary.json: the run did not finish".into()),
-            Some(s) if s["complete"] == false => Some(s["incomplete_reason"].as_str().unwrap_or("the run did not complete").into()),
+            Some(end) if !end.complete => Some(end.incomplete_reason.clone().unwrap_or_else(|| "the run did not complete".into())),
             Some(_) => None,
         }
     }
@@ -100,6 +106,11 @@ fn read_summary(dir: &Path) -> Result<Option<serde_json::Value>, ReportError> {
     }
     let text = read_text(&path)?;
     serde_json::from_str(&text).map(Some).map_err(|source| ReportError::Json { path, source })
+}
+
+/// The record's end of a summary; every key has a default, so any summary that is JSON reads.
+fn read_end(summary: &serde_json::Value) -> Result<RunEnd, serde_json::Error> {
+    serde_json::from_value(summary.clone())
 }
 
 /// `scenario.resolved.toml`, else the scenario embedded in `summary.json` (a TOML string or a table).
@@ -127,14 +138,15 @@ fn read_scenario(dir: &Path, summary: Option<&serde_json::Value>) -> Result<Scen
 
 fn read_timeseries(path: &Path, s: &Scenario) -> Result<Vec<AgentTrace>, ReportError> {
     let table = CsvTable::read(path)?;
-    let agent = table.indices("agent")?;
-    let t = table.numbers("t")?;
+    use timeseries::{AGENT, DELTA_ERR, FORM_ERR, S_ERR, T, U_VIOLATION, XI_ERR};
+    let agent = table.indices(AGENT)?;
+    let t = table.numbers(T)?;
     let column = |name: &str| table.numbers(name);
-    let (form, xi, se, de, uv) = (column("form_err")?, column("xi_err")?, column("S_err")?, column("delta_err")?, column("u_violation")?);
-    let nx = count_columns(&table, "x");
-    let nu = count_columns(&table, "u");
-    let xs = (0..nx).map(|c| column(&format!("x{c}"))).collect::<Result<Vec<_>, _>>()?;
-    let us = (0..nu).map(|c| column(&format!("u{c}"))).collect::<Result<Vec<_>, _>>()?;
+    let (form, xi, se, de, uv) = (column(FORM_ERR)?, column(XI_ERR)?, column(S_ERR)?, column(DELTA_ERR)?, column(U_VIOLATION)?);
+    let nx = count_columns(&table, timeseries::x);
+    let nu = count_columns(&table, timeseries::u);
+    let xs = (0..nx).map(|c| column(&timeseries::x(c))).collect::<Result<Vec<_>, _>>()?;
+    let us = (0..nu).map(|c| column(&timeseries::u(c))).collect::<Result<Vec<_>, _>>()?;
     let m = s.n_agents();
     let mut traces = vec![AgentTrace { x: vec![Vec::new(); nx], u: vec![Vec::new(); nu], ..AgentTrace::default() }; m];
     for (row, &i) in agent.iter().enumerate() {
@@ -159,18 +171,18 @@ fn read_timeseries(path: &Path, s: &Scenario) -> Result<Vec<AgentTrace>, ReportE
     Ok(traces)
 }
 
-/// Number of consecutive columns `{prefix}0`, `{prefix}1`, ...
-fn count_columns(table: &CsvTable, prefix: &str) -> usize {
-    (0..).take_while(|c| table.has(&format!("{prefix}{c}"))).count()
+/// Number of consecutive columns `name(0)`, `name(1)`, ... (the swarm's largest nx or nu).
+fn count_columns(table: &CsvTable, name: fn(usize) -> String) -> usize {
+    (0..).take_while(|&c| table.has(&name(c))).count()
 }
 
 fn read_mpc(path: &Path, m: usize) -> Result<Vec<MpcTrace>, ReportError> {
     let table = CsvTable::read(path)?;
-    let agent = table.indices("agent")?;
-    let t = table.numbers("t")?;
-    let status = table.strings("status")?;
+    let agent = table.indices(mpc::AGENT)?;
+    let t = table.numbers(mpc::T)?;
+    let status = table.strings(mpc::STATUS)?;
     let optional = |name: &str| if table.has(name) { table.numbers(name) } else { Ok(vec![f64::NAN; table.len()]) };
-    let (solve_us, iterations, cost) = (optional("solve_us")?, optional("iterations")?, optional("cost")?);
+    let (solve_us, iterations, cost) = (optional(mpc::SOLVE_US)?, optional(mpc::ITERATIONS)?, optional(mpc::COST)?);
     let mut traces = vec![MpcTrace::default(); m];
     for (row, &i) in agent.iter().enumerate() {
         let Some(tr) = (i >= 1).then(|| traces.get_mut(i - 1)).flatten() else {

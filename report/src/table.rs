@@ -33,11 +33,6 @@ impl CsvTable {
         self.index(column).is_some()
     }
 
-    /// Header names, in file order.
-    pub fn headers(&self) -> &[String] {
-        &self.headers
-    }
-
     fn index(&self, column: &str) -> Option<usize> {
         self.headers.iter().position(|h| h == column)
     }
