@@ -11,6 +11,9 @@ use std::process::{Child, Stdio};
 use std::time::Duration;
 
 use support::*;
+use swarm_record::columns::{links, mpc, timeseries};
+use swarm_record::summary::DeadRun;
+use swarm_record::{Outcome, Summary};
 
 fn args<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
     let mut a = vec!["--agents", "5", "--graph", "configs/ch6.toml", "--quiet", "--out", out];
@@ -27,9 +30,14 @@ fn summary(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("summary.json")).expect("json")
 }
 
+/// The same document read as the record: every summary a run leaves must parse as one.
+fn outcome(dir: &Path) -> Outcome {
+    Summary::from_json(&std::fs::read_to_string(dir.join("summary.json")).expect("summary.json")).expect("a typed summary").outcome()
+}
+
 /// Each CSV is empty or ends with a newline.
 fn whole_rows(dir: &Path) {
-    for name in ["timeseries.csv", "mpc.csv", "links.csv"] {
+    for name in [timeseries::FILE, mpc::FILE, links::FILE] {
         let bytes = std::fs::read(dir.join(name)).unwrap_or_default();
         assert!(bytes.last().is_none_or(|&b| b == b'\n'), "{name} ends mid-row");
     }
@@ -77,6 +85,7 @@ fn every_way_a_run_ends_leaves_a_summary_that_says_complete_or_not() {
     assert_eq!(done.status.code(), Some(0), "{}", text(&done.stderr));
     let s = summary(&out);
     assert_eq!((s["complete"].clone(), s["status"].clone(), s["exit_code"].clone()), (true.into(), "completed".into(), 0.into()));
+    assert_eq!(outcome(&out), Outcome::Completed);
     whole_rows(&out);
 
     // Degraded: every link dropped for the whole run, so every agent is cut off from the leader.
@@ -87,6 +96,7 @@ fn every_way_a_run_ends_leaves_a_summary_that_says_complete_or_not() {
     assert_eq!(degraded.status.code(), Some(3), "{}", text(&degraded.stderr));
     let s = summary(&out);
     assert_eq!((s["complete"].clone(), s["status"].clone()), (true.into(), "degraded".into()));
+    assert_eq!(outcome(&out), Outcome::Degraded);
     let reasons = s["faults"]["outcome"]["reasons"].to_string();
     assert!(reasons.contains("isolated from the leader for the whole run"), "{reasons}");
 
@@ -101,6 +111,7 @@ fn every_way_a_run_ends_leaves_a_summary_that_says_complete_or_not() {
     let s = summary(&out);
     assert_eq!((s["complete"].clone(), s["status"].clone(), s["exit_code"].clone()), (false.into(), "failed".into(), 1.into()));
     assert!(s["incomplete_reason"].as_str().is_some_and(|r| r.contains("agent 2")), "{}", s["incomplete_reason"]);
+    assert_eq!(outcome(&out), Outcome::Failed);
     assert!(s["simulated_time"].as_f64().is_some_and(|t| t > 0.0 && t < 100.0), "{}", s["simulated_time"]);
     whole_rows(&out);
 
@@ -114,6 +125,7 @@ fn every_way_a_run_ends_leaves_a_summary_that_says_complete_or_not() {
     assert_eq!(interrupted.status.code(), Some(130), "{}", text(&interrupted.stderr));
     let s = summary(&out);
     assert_eq!((s["complete"].clone(), s["status"].clone()), (false.into(), "interrupted".into()));
+    assert_eq!(outcome(&out), Outcome::Interrupted);
     whole_rows(&out);
     let report = run(coordinator(&["report", &out.to_string_lossy()]), Duration::from_secs(120));
     assert!(report.status.success(), "{}", text(&report.stderr));
@@ -138,6 +150,8 @@ fn a_dead_coordinators_outputs_are_marked_partial_by_clean() {
     assert!(text(&clean.stdout).contains("marked partial"), "{}", text(&clean.stdout));
     let s = summary(&out);
     assert_eq!((s["complete"].clone(), s["status"].clone()), (false.into(), "failed".into()));
+    let dead: DeadRun = serde_json::from_value(s).expect("a typed dead-run summary");
+    assert_eq!(dead.end.outcome(), Outcome::Failed);
     whole_rows(&out);
     assert!(leftovers(&prefix).is_empty(), "{:?}", leftovers(&prefix));
 }

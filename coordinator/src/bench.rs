@@ -133,7 +133,7 @@ fn common(s: &mut Sample, outcome: &crate::RunOutcome) {
     s.solve_p50_us = r.mpc.solve_us.p50;
     s.solve_p99_us = r.mpc.solve_us.p99;
     s.cost_j = r.cost.j;
-    s.tail_form_err = bench_report::tail_form_err(&outcome.out_dir.join("timeseries.csv"), s.simulated_s - 10.0);
+    s.tail_form_err = bench_report::tail_form_err(&outcome.out_dir.join(swarm_record::columns::timeseries::FILE), s.simulated_s - 10.0);
     s.tick_wall_us = outcome.tick_wall_us.clone();
     let timing = &r.scenario_resolved["timing"];
     s.ticks_per_mpc = (f(&timing["mpc_dt"]) / f(&timing["comm_dt"])).round().max(1.0) as usize;

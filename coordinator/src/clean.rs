@@ -5,11 +5,13 @@ use std::io::{Read, Seek, SeekFrom};
 use std::path::Path;
 use std::time::Duration;
 
-use serde_json::json;
 use swarm_msgs::ownership::{clean_dead_runs, FoundRun, RunRecord, SHM_DIR};
+use swarm_record::columns::{links, mpc, timeseries};
+use swarm_record::summary::{self, DeadRun, RunEnd};
+use swarm_record::Outcome;
 
 /// The CSVs a run appends to while it runs.
-const CSVS: [&str; 3] = ["timeseries.csv", "mpc.csv", "links.csv"];
+const CSVS: [&str; 3] = [timeseries::FILE, mpc::FILE, links::FILE];
 
 /// Cleans up, and returns one line per run found.
 pub fn run() -> String {
@@ -107,22 +109,18 @@ fn line(run: &FoundRun) -> String {
 /// its last whole row and write a summary that says the run is partial.
 fn mark_partial(record: &RunRecord) -> String {
     let Some(dir) = record.out_dir.as_deref().filter(|d| d.is_dir()) else { return String::new() };
-    let summary = dir.join("summary.json");
+    let summary = dir.join(summary::FILE);
     if summary.exists() {
         return String::new();
     }
     let cut: u64 = CSVS.iter().map(|name| cut_to_last_row(&dir.join(name)).unwrap_or(0)).sum();
-    let doc = json!({
-        "prefix": record.prefix,
-        "complete": false,
-        "status": "failed",
-        "exit_code": 1,
-        "incomplete_reason": format!(
-            "the coordinator (pid {}) died before the run ended; `coordinator clean` cut the CSVs at their last whole row ({cut} bytes)",
-            record.coordinator
-        ),
-    });
-    match crate::write_json(&summary, &doc) {
+    let why = format!(
+        "the coordinator (pid {}) died before the run ended; `coordinator clean` cut the CSVs at their last whole row ({cut} bytes)",
+        record.coordinator
+    );
+    let doc = DeadRun::new(record.prefix.clone(), RunEnd::new(Outcome::Failed, Some(why)));
+    let text = doc.to_json_pretty().map_err(|e| crate::CoordError::io(&summary, std::io::Error::other(e)));
+    match text.and_then(|text| crate::write_atomic(&summary, &text)) {
         Ok(()) => format!("; {} marked partial", dir.display()),
         Err(e) => format!("; cannot mark {} partial: {e}", dir.display()),
     }

@@ -103,7 +103,7 @@ fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), CoordError> 
 
 /// `summary.json`, through the record's own writer.
 fn write_summary(dir: &Path, summary: &Summary) -> Result<(), CoordError> {
-    let path = dir.join("summary.json");
+    let path = dir.join(swarm_record::summary::FILE);
     let text = summary.to_json_pretty().map_err(|e| CoordError::io(&path, std::io::Error::other(e)))?;
     write_atomic(&path, &text)
 }
@@ -181,7 +181,7 @@ pub fn run(cli: &RunArgs) -> Result<RunOutcome, CoordError> {
 
 /// A run that failed before its collector could write one still gets a `summary.json`.
 pub(crate) fn ensure_summary(p: &Prepared, error: Option<&CoordError>) {
-    if let (Some(e), false) = (error, p.out_dir.join("summary.json").exists()) {
+    if let (Some(e), false) = (error, p.out_dir.join(swarm_record::summary::FILE).exists()) {
         if let Err(w) = write_summary(&p.out_dir, &summary::incomplete(&p.scenario, &p.prefix, e)) {
             tracing::warn!(error = %w, "cannot write the summary of a failed run");
         }

@@ -5,15 +5,18 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use swarm_record::columns::{links, mpc, timeseries};
+use swarm_record::summary;
+
 use crate::CoordError;
 
 /// Files (and the figure folder) a run writes; `--force` removes exactly these from a reused
 /// directory, so no output of an earlier run can sit beside the new one.
 pub const OUTPUTS: [&str; 9] = [
-    "timeseries.csv",
-    "mpc.csv",
-    "links.csv",
-    "summary.json",
+    timeseries::FILE,
+    mpc::FILE,
+    links::FILE,
+    summary::FILE,
     "summary.json.tmp",
     "pids.json",
     "scenario.resolved.toml",

@@ -94,7 +94,7 @@ impl HealthLog {
             .map(|e| EdgeTotals { from: e.from, to: e.to, ..EdgeTotals::default() })
             .collect();
         let index = edges.iter().enumerate().map(|(n, e)| ((e.from, e.to), n)).collect();
-        let mut csv = BufWriter::new(File::create(out_dir.join("links.csv"))?);
+        let mut csv = BufWriter::new(File::create(out_dir.join(swarm_record::columns::links::FILE))?);
         writeln!(csv, "{}", swarm_record::columns::links::header())?;
         let m = scenario.n_agents();
         Ok(HealthLog {

@@ -184,8 +184,8 @@ impl Collector {
             .collect();
         let max_nx = agents.iter().map(|a| a.nx).max().unwrap_or(0);
         let max_nu = agents.iter().map(|a| a.nu).max().unwrap_or(0);
-        let mut ts = BufWriter::new(File::create(out_dir.join("timeseries.csv"))?);
-        let mut mpc = BufWriter::new(File::create(out_dir.join("mpc.csv"))?);
+        let mut ts = BufWriter::new(File::create(out_dir.join(columns::timeseries::FILE))?);
+        let mut mpc = BufWriter::new(File::create(out_dir.join(columns::mpc::FILE))?);
         writeln!(ts, "{}", columns::timeseries::header(max_nx, max_nu))?;
         writeln!(mpc, "{}", columns::mpc::header())?;
         Ok(Collector {

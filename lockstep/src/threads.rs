@@ -13,6 +13,7 @@ use swarm_core::agent::AgentError;
 use swarm_core::links::LinkSchedule;
 use swarm_core::Scenario;
 use swarm_msgs::{Estimate, Measurement, RuntimeError, TickHeader};
+use swarm_record::columns::{links, timeseries};
 use thiserror::Error;
 
 use crate::fates::{Fates, NoCommand};
@@ -235,11 +236,11 @@ impl<'a> Loop<'a> {
         self.fates.end_tick(shared.roster.clone());
         let estimates: Vec<Option<&Estimate>> = shared.current.iter().map(Option::as_ref).collect();
         let row = TickRow { header: &shared.header, measurements: &shared.measurements, estimates: &estimates, commands: &commands };
-        self.collector.add(&row).map_err(|source| LockstepError::Io { what: "timeseries.csv", source })?;
+        self.collector.add(&row).map_err(|source| LockstepError::Io { what: timeseries::FILE, source })?;
         for t in &outs {
             self.health
                 .add(shared.header.t, t.agent, t.isolated_ticks, &t.edges, &shared.weights)
-                .map_err(|source| LockstepError::Io { what: "links.csv", source })?;
+                .map_err(|source| LockstepError::Io { what: links::FILE, source })?;
         }
         self.current = next;
         self.out.compute_us.push(compute);
@@ -260,10 +261,10 @@ impl<'a> Loop<'a> {
 /// its summary (for tests, examples and tuning).
 pub fn run_into(scenario: &Scenario, dir: &std::path::Path, threads: usize) -> Result<(Collector, InProcessRun), LockstepError> {
     let io = |what| move |source| LockstepError::Io { what, source };
-    let mut collector = Collector::create(scenario, dir).map_err(io("timeseries.csv"))?;
-    let mut health = HealthLog::create(scenario, dir).map_err(io("links.csv"))?;
+    let mut collector = Collector::create(scenario, dir).map_err(io(timeseries::FILE))?;
+    let mut health = HealthLog::create(scenario, dir).map_err(io(links::FILE))?;
     let run = run_lockstep(scenario, &mut collector, &mut health, threads)?;
-    collector.flush().map_err(io("timeseries.csv"))?;
-    health.flush().map_err(io("links.csv"))?;
+    collector.flush().map_err(io(timeseries::FILE))?;
+    health.flush().map_err(io(links::FILE))?;
     Ok((collector, run))
 }

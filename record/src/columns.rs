@@ -11,6 +11,8 @@ fn join<'a>(names: impl IntoIterator<Item = &'a str>) -> String {
 /// violation, then the state x0..x{nx-1} and the applied input u0..u{nu-1}. The widths are the
 /// largest nx and nu of the swarm; an agent with a smaller model leaves its extra cells empty.
 pub mod timeseries {
+    /// The file's name in a run directory.
+    pub const FILE: &str = "timeseries.csv";
     /// Time t_k, s (`{:.6}`).
     pub const T: &str = "t";
     /// Agent id i, from 1.
@@ -56,6 +58,8 @@ pub mod timeseries {
 
 /// `mpc.csv`: one row per agent per MPC instant.
 pub mod mpc {
+    /// The file's name in a run directory.
+    pub const FILE: &str = "mpc.csv";
     /// Time of the instant, s.
     pub const T: &str = "t";
     /// Agent id, from 1.
@@ -79,6 +83,8 @@ pub mod mpc {
 
 /// `links.csv`: one row per edge per tick, the per-tick increments of the receiver's counters.
 pub mod links {
+    /// The file's name in a run directory.
+    pub const FILE: &str = "links.csv";
     /// Time t_k, s.
     pub const T: &str = "t";
     /// Sender j (0 = the leader).

@@ -9,6 +9,9 @@ use serde_json::Value;
 pub use crate::faults::{AgentFate, Fate, FaultOutcome, Faults, LinkTotals};
 use crate::outcome::{Outcome, RunStatus};
 
+/// The file's name in a run directory.
+pub const FILE: &str = "summary.json";
+
 /// Reads a float that a non-finite value left as `null`.
 pub(crate) fn real<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Option::<f64>::deserialize(d).map(|v| v.unwrap_or(f64::NAN))
@@ -226,6 +229,31 @@ pub struct Cost {
     /// Start of the settled part, s.
     #[serde(deserialize_with = "real")]
     pub settled_from: f64,
+}
+
+/// The summary `coordinator clean` writes for a run whose coordinator died: the prefix and why,
+/// nothing the dead coordinator knew.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DeadRun {
+    /// [`crate::SCHEMA_VERSION`] of the writer.
+    pub schema_version: u32,
+    /// Shared-memory prefix of the run.
+    pub prefix: String,
+    /// Always failed, with the reason.
+    #[serde(flatten)]
+    pub end: RunEnd,
+}
+
+impl DeadRun {
+    /// The record of a dead run.
+    pub fn new(prefix: String, end: RunEnd) -> Self {
+        DeadRun { schema_version: crate::SCHEMA_VERSION, prefix, end }
+    }
+
+    /// The document as written (see [`Summary::to_json_pretty`]).
+    pub fn to_json_pretty(&self) -> serde_json::Result<String> {
+        serde_json::to_value(self).and_then(|v| serde_json::to_string_pretty(&v)).map(|text| text + "\n")
+    }
 }
 
 impl Summary {

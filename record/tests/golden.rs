@@ -9,7 +9,8 @@ use std::path::Path;
 use serde_json::json;
 use swarm_record::columns::{links, mpc, timeseries};
 use swarm_record::summary::{
-    AgentFate, AgentSummary, Cost, Errors, Fate, FaultOutcome, Faults, LinkTotals, Lockstep, Messages, MpcTotals, Results, RunEnd, Spread,
+    AgentFate, AgentSummary, Cost, DeadRun, Errors, Fate, FaultOutcome, Faults, LinkTotals, Lockstep, Messages, MpcTotals, Results, RunEnd,
+    Spread,
 };
 use swarm_record::{Outcome, RunStatus, Summary, SCHEMA_VERSION};
 
@@ -129,6 +130,18 @@ fn a_summary_older_than_the_record_reads_as_complete() {
     let old = r#"{"scenario": "x", "seed": 1, "agents": 2, "prefix": "p_", "simulated_time": 1.0}"#;
     let s = Summary::from_json(old).expect("parse");
     assert_eq!((s.schema_version, s.end.complete, s.end.status, s.outcome()), (0, true, RunStatus::Completed, Outcome::Completed));
+}
+
+#[test]
+fn a_dead_run_says_only_why() {
+    let dead = DeadRun::new("p_".into(), RunEnd::new(Outcome::Failed, Some("the coordinator died".into())));
+    let v: serde_json::Value = serde_json::from_str(&dead.to_json_pretty().expect("json")).expect("parse");
+    let expected = json!({
+        "schema_version": SCHEMA_VERSION, "prefix": "p_", "complete": false, "status": "failed", "exit_code": 1,
+        "incomplete_reason": "the coordinator died",
+    });
+    assert_eq!(v, expected);
+    assert!(Summary::from_json(&v.to_string()).is_err(), "a dead run is not a summary of a run");
 }
 
 #[test]

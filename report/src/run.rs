@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use swarm_core::Scenario;
-use swarm_record::columns::{mpc, timeseries};
-use swarm_record::summary::RunEnd;
+use swarm_record::columns::{links, mpc, timeseries};
+use swarm_record::summary::{self, RunEnd};
 
 use crate::error::ReportError;
 use crate::links::LinkTrace;
@@ -59,13 +59,13 @@ impl Run {
     pub fn load(dir: &Path) -> Result<Run, ReportError> {
         let summary = read_summary(dir)?;
         let end =
-            summary.as_ref().map(read_end).transpose().map_err(|source| ReportError::Json { path: dir.join("summary.json"), source })?;
+            summary.as_ref().map(read_end).transpose().map_err(|source| ReportError::Json { path: dir.join(summary::FILE), source })?;
         let scenario = read_scenario(dir, summary.as_ref())?;
-        let agents = read_timeseries(&dir.join("timeseries.csv"), &scenario)?;
-        let mpc_path = dir.join("mpc.csv");
+        let agents = read_timeseries(&dir.join(timeseries::FILE), &scenario)?;
+        let mpc_path = dir.join(mpc::FILE);
         let mpc =
             if mpc_path.exists() { read_mpc(&mpc_path, scenario.n_agents())? } else { vec![MpcTrace::default(); scenario.n_agents()] };
-        let links_path = dir.join("links.csv");
+        let links_path = dir.join(links::FILE);
         let links = if links_path.exists() { LinkTrace::read(&links_path)? } else { LinkTrace::from_scenario(&scenario, &agents[0].t) };
         let label = dir.file_name().map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned());
         Ok(Run { dir: dir.to_path_buf(), label, scenario, agents, mpc, links, summary, end })
@@ -100,7 +100,7 @@ fn read_text(path: &Path) -> Result<String, ReportError> {
 }
 
 fn read_summary(dir: &Path) -> Result<Option<serde_json::Value>, ReportError> {
-    let path = dir.join("summary.json");
+    let path = dir.join(summary::FILE);
     if !path.exists() {
         return Ok(None);
     }
@@ -124,7 +124,7 @@ fn read_scenario(dir: &Path, summary: Option<&serde_json::Value>) -> Result<Scen
             .iter()
             .find_map(|k| s.get(*k).filter(|v| v.is_object() || v.as_str().is_some_and(|t| t.contains('\n'))))
     });
-    let json_path = dir.join("summary.json");
+    let json_path = dir.join(summary::FILE);
     match embedded {
         Some(serde_json::Value::String(text)) => {
             Scenario::from_toml_str(text, &[]).map_err(|source| ReportError::Scenario { path: json_path, source })

@@ -1,6 +1,7 @@
 //! Rows: when tick k's row is final, who is absent from it, and the link-health rows.
 
 use super::*;
+use swarm_record::columns::{links, timeseries};
 
 impl Session {
     /// Writes every row whose successor tick is in; publishes the weights it unlocks.
@@ -29,7 +30,7 @@ impl Session {
             collector.absent = self.absent_at(children, k, &roster, &estimates, &commands)?;
             self.row_roster = roster.clone();
             let row = TickRow { header: &header, measurements: &measurements, estimates: &estimates, commands: &commands };
-            collector.add(&row).map_err(|e| CoordError::Io { path: "timeseries.csv".into(), source: e })?;
+            collector.add(&row).map_err(|e| CoordError::Io { path: timeseries::FILE.into(), source: e })?;
             self.health_rows(k, header.t, &weights)?;
             self.store.estimates.iter_mut().for_each(|e| drop_through(e, k));
             self.store.commands.iter_mut().for_each(|c| drop_through(c, k));
@@ -116,7 +117,7 @@ impl Session {
         let Some(log) = self.health.as_mut() else { return Ok(()) };
         for (i, reports) in self.store.health.iter_mut().enumerate() {
             if let Some((iso, edges)) = reports.remove(&k) {
-                log.add(t, i + 1, iso, &edges, weights).map_err(|e| CoordError::Io { path: "links.csv".into(), source: e })?;
+                log.add(t, i + 1, iso, &edges, weights).map_err(|e| CoordError::Io { path: links::FILE.into(), source: e })?;
             }
             drop_through(reports, k);
         }
