@@ -57,7 +57,7 @@ pub fn run_prepared(p: &Prepared, threads: usize) -> Result<(RunOutcome, InProce
     let t = summary::Timing { wall: run.wall, simulated: p.scenario.tick_time(p.scenario.ticks()) };
     let counters = Counters { world_held_inputs: run.world_held_inputs, ..Counters::default() };
     let faults = run.fates.as_ref().map_or_else(|| ProcessFaults::new(&p.scenario), |f| ProcessFaults::from_lockstep(&p.scenario, f));
-    let fates = summary::FateRecord { faults: &faults, held: &run.gone_ticks, world_held_inputs: run.world_held_inputs };
+    let fates = summary::FateRecord { faults: &faults, held: &health.absent_ticks, world_held_inputs: run.world_held_inputs };
     let faults = summary::faults(&p.scenario, &fates, &collector, Some(&health));
     let fault_lines = summary::faults_table(&faults);
     let mut doc = summary::summary(&p.scenario, "in-process", &collector, &counters, t, faults);

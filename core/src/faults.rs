@@ -66,7 +66,8 @@ pub struct LinkFaultPlan {
 }
 
 /// Tick range [first, last] of a window.
-fn ticks_of(s: &Scenario, window: Option<[f64; 2]>) -> (u64, u64) {
+/// The (first, last) tick of a fault window; no window is the whole run.
+pub(crate) fn ticks_of(s: &Scenario, window: Option<[f64; 2]>) -> (u64, u64) {
     let dt = s.timing.comm_dt;
     match window {
         Some([a, b]) => ((a / dt).round().max(0.0) as u64, (b / dt).round().max(0.0) as u64),

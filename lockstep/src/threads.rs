@@ -56,8 +56,6 @@ pub struct InProcessRun {
     pub compute_max_us: Vec<f64>,
     /// The process faults as they were executed, and each agent's final life.
     pub fates: Option<Fates>,
-    /// Per agent: ticks without a command of its own (crashed, hung, not yet rejoined).
-    pub gone_ticks: Vec<u64>,
     /// Inputs the world applied with the missing-input policy.
     pub world_held_inputs: u64,
     /// States that went non-finite and were frozen.
@@ -172,14 +170,13 @@ struct Loop<'a> {
 
 impl<'a> Loop<'a> {
     fn new(scenario: &'a Scenario, collector: &'a mut Collector, health: &'a mut HealthLog, current: Vec<Option<Estimate>>) -> Self {
-        let m = scenario.n_agents();
         Loop {
             world: WorldStep::new(scenario),
             fates: Fates::new(scenario),
             world_schedule: WorldSchedule::new(crate::worker::in_neighbours(scenario)),
             schedule: LinkSchedule::new(scenario),
             current,
-            out: InProcessRun { gone_ticks: vec![0; m], ..InProcessRun::default() },
+            out: InProcessRun::default(),
             scenario,
             collector,
             health,
@@ -223,7 +220,6 @@ impl<'a> Loop<'a> {
         self.world_tick(k, &shared.roster, &commands);
         for (i, command) in commands.iter().enumerate() {
             let gone = command.is_none();
-            self.out.gone_ticks[i] += u64::from(gone);
             self.health.absent_ticks[i] += u64::from(gone);
             // A rejoined agent's first tick has its command but no estimate yet: no row.
             self.collector.absent[i] = gone || shared.current[i].is_none();

@@ -51,7 +51,8 @@ impl Scenario {
         if !matches!(f.fault, K::Restart) {
             return Ok(());
         }
-        let tick = |g: &super::FaultSpec| (g.window.map_or(0.0, |w| w[0]) / self.timing.comm_dt).round() as u64;
+        // The tick the lockstep executes the fault at (`faults::process_events`).
+        let tick = |g: &super::FaultSpec| crate::faults::ticks_of(self, g.window).0;
         let start = tick(f);
         let earlier = self.faults.iter().filter(|g| matches!(g.fault, K::Crash | K::Hang) && g.target == T::Agent(a) && tick(g) < start);
         let Some(last) = earlier.max_by_key(|g| tick(g)) else {
