@@ -1,6 +1,6 @@
 #![warn(missing_docs)]
-//! Every wire type of the swarm, one file per direction, plus the service topology shared by all
-//! processes and the per-run iceoryx2 configuration.
+//! Every wire type of the swarm, one file per direction, plus the per-run iceoryx2 configuration,
+//! signals and ownership of a run (its channels are `swarm_transport`'s).
 //!
 //! Payloads are `#[repr(C)]` plain data with fixed capacities, so every process maps the same
 //! bytes. The capacities bound what a scenario may ask for; the coordinator checks them with
@@ -21,7 +21,6 @@ pub mod integrity;
 pub mod ownership;
 pub mod runtime;
 pub mod signals;
-pub mod topology;
 pub mod world_to_agent;
 
 pub use agent_to_agent::{AssumedPlan, Estimate, FLAG_ISOLATED};
@@ -31,7 +30,6 @@ pub use coordinator_to_agent::LinkHeader;
 pub use integrity::{bounded, checked, Reject, PROTOCOL_VERSION};
 pub use ownership::{leftovers, RunLock};
 pub use runtime::{create_node, create_waitset, run_config, wait_until, RuntimeError};
-pub use topology::{lookahead_for, Topology, LOOKAHEAD};
 pub use world_to_agent::{Measurement, TickHeader, VerdictHeader};
 
 use thiserror::Error;

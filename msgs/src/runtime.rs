@@ -81,7 +81,7 @@ pub fn run_config(prefix: &str, root: &std::path::Path) -> Result<Config, Runtim
 /// (`SignalHandlingMode::Disabled`): termination requests are [`crate::signals`]' flag.
 pub fn create_node<S: Service>(cfg: &Config, name: &str) -> Result<Node<S>, RuntimeError> {
     let node_name = NodeName::new(name).map_err(|e| RuntimeError::ipc(format!("node name `{name}`"), e))?;
-    crate::topology::retry("node", || {
+    retry("node", || {
         NodeBuilder::new().name(&node_name).config(cfg).signal_handling_mode(SignalHandlingMode::Disabled).create::<S>()
     })
 }
@@ -106,6 +106,26 @@ pub fn wait_until<S: Service>(node: &Node<S>, what: &str, timeout: Duration, mut
         let _ = node.wait(Duration::from_millis(1));
     }
     Ok(())
+}
+
+/// Attempts of an `open_or_create` on transient errors (concurrent start-up), 20 ms apart.
+const OPEN_ATTEMPTS: u32 = 50;
+
+/// Retries an `open_or_create` briefly: concurrent start-up of many processes can report
+/// transient states (`SystemInFlux`, a service still being created or cleaned up).
+pub fn retry<T, E: Debug>(what: &str, mut f: impl FnMut() -> Result<T, E>) -> Result<T, RuntimeError> {
+    let mut attempt = 0;
+    loop {
+        match f() {
+            Ok(v) => return Ok(v),
+            Err(e) if attempt + 1 >= OPEN_ATTEMPTS => return Err(RuntimeError::ipc(what, e)),
+            Err(e) => {
+                tracing::debug!(service = what, attempt, error = ?e, "open_or_create failed, retrying");
+                attempt += 1;
+                std::thread::sleep(Duration::from_millis(20));
+            }
+        }
+    }
 }
 
 #[cfg(test)]

@@ -13,8 +13,8 @@ fn touch(path: &Path) {
 fn with_a_service(lock: &RunLock) {
     let cfg = crate::run_config(&lock.record().prefix, lock.root()).expect("config");
     let node = crate::create_node::<ipc::Service>(&cfg, "t").expect("node");
-    let t = crate::Topology::new(1, vec![0], 4);
-    let _svc = t.command(&node, 1).expect("svc");
+    let name = iceoryx2::prelude::ServiceName::new("agent/1/command").expect("name");
+    let _svc = node.service_builder(&name).publish_subscribe::<crate::Command>().open_or_create().expect("svc");
     assert!(!segments(&lock.record().prefix).is_empty(), "iceoryx2 made no segment of the prefix");
     assert!(lock.restrict_modes() >= 1, "the global management segment is created 0666");
     for (name, meta) in segments(&lock.record().prefix).into_iter().filter(|(n, _)| !lock.record().pre_existing.contains(n)) {
