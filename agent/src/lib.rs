@@ -1,5 +1,6 @@
 //! The agent process: one follower's agent step (`swarm_lockstep::AgentStep` around the observer +
-//! MPC of `swarm_core::agent::AgentCore`) behind its iceoryx2 transport.
+//! MPC of `swarm_core::agent::AgentCore`) behind its ports (`AgentPorts`, over iceoryx2 in the
+//! process).
 //!
 //! Per world tick k: wait for the world's tick k and the coordinator's link weights of tick k;
 //! read each in-neighbour's estimate valid at t_k; `control`; publish the plan (MPC instants);
@@ -19,7 +20,7 @@ use swarm_lockstep::{estimate_message, AgentStep, InEdges, WallClock};
 use swarm_msgs::RuntimeError;
 use thiserror::Error;
 
-pub use transport::Transport;
+pub use transport::AgentPorts;
 
 /// Command line of an agent process.
 #[derive(Debug, Clone)]
@@ -74,7 +75,8 @@ pub fn run(args: &AgentArgs) -> Result<u64, AgentProcessError> {
     let built = start.elapsed();
     let graph = Graph::from_spec(&scenario.graph);
     let edges = InEdges::new(&graph, args.id);
-    let mut transport = Transport::open(&scenario, &graph, args)?;
+    let node = swarm_transport::Iox::<iceoryx2::prelude::ipc::Service>::open(&args.prefix, &args.root, &format!("agent-{}", args.id))?;
+    let mut transport = AgentPorts::open(node, &scenario, &graph, args)?;
     tracing::debug!(agent = args.id, ?parsed, ?built, connected = ?start.elapsed(), "start-up");
     let mut step = AgentStep::new(&scenario, &graph, args.id, args.rejoin.is_some());
     if args.rejoin.is_none() {

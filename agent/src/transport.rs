@@ -1,11 +1,11 @@
-//! The agent's receiving and sending transport layer over iceoryx2.
+//! The agent's receiving and sending side, over any `swarm_transport::Transport`.
 //!
 //! Faulty link weights are applied here: the coordinator's weight vector of tick k is read, the
 //! in-edges are picked out and handed to the observer with the samples; the link faults of
 //! `[[faults]]` and the integrity filter act in `links` on what this layer hands over. The world
 //! tick and the weight vector are checked here too (a rejected one is counted and skipped). Every
-//! wait blocks in a WaitSet (world tick event, link-weight event, the in-neighbours' estimate
-//! events, a 1 s interval for the orphan check, the termination wake-up of `signals`).
+//! wait blocks in the transport's waiter (world tick event, link-weight event, the in-neighbours'
+//! estimate events, a 1 s interval for the supervisor check, termination requests).
 //!
 //! Tick k is served once its world tick, its weights and the estimate valid at t_k of every
 //! expected in-neighbour are in; which ones are expected is the lockstep's agent schedule
@@ -17,29 +17,24 @@
 use std::collections::{BTreeMap, VecDeque};
 use std::time::Duration;
 
-use iceoryx2::port::listener::Listener;
-use iceoryx2::port::notifier::Notifier;
-use iceoryx2::port::publisher::Publisher;
-use iceoryx2::port::subscriber::Subscriber;
-use iceoryx2::port::update_connections::UpdateConnections;
-use iceoryx2::prelude::*;
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
-use swarm_msgs::{
-    create_node, create_waitset, lookahead_for, run_config, signals, wait_until, AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader,
-    LinkHeader, Measurement, RuntimeError, TickHeader, Topology, VerdictHeader,
-};
-
-use crate::{AgentArgs, AgentProcessError};
 use swarm_lockstep::protocol::AgentSchedule;
 use swarm_lockstep::{TickInput, TickOutput};
+use swarm_msgs::{
+    AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RuntimeError, TickHeader, VerdictHeader,
+};
+use swarm_transport::{lookahead_for, NoItems, Notify, Publish, Topology, Transport, Wait};
 
-type Ipc = ipc::Service;
+use crate::{AgentArgs, AgentProcessError};
 
 /// How long the agent waits for its out-neighbours to connect.
 const STARTUP_TIMEOUT: Duration = Duration::from_secs(30);
-/// Wake-up period of the orphan check while idle.
+/// Wake-up period of the supervisor check while idle.
 const IDLE_CHECK: Duration = Duration::from_secs(1);
+/// Index of the links listener in the waiter: `world/tick` comes first, then links, then one
+/// estimate listener per in-neighbour.
+const LINKS: usize = 1;
 
 /// What one served tick returns: outputs, in-edge counters, isolated ticks so far.
 pub type Served = (TickOutput, Vec<EdgeHealth>, u64);
@@ -53,34 +48,33 @@ enum Next {
     NeedNeighbours,
 }
 
-/// All ports of one agent.
-pub struct Transport {
+/// All ports of one agent, over the transport `T`.
+pub struct AgentPorts<T: Transport> {
     id: usize,
     nx: usize,
     topo: Topology,
-    links: Subscriber<Ipc, [f64], LinkHeader>,
-    /// Taken by `serve` (the WaitSet borrows it while `self` is mutated).
-    links_listener: Option<Listener<Ipc>>,
-    estimate: Publisher<Ipc, Estimate, ()>,
-    estimate_notifier: Notifier<Ipc>,
+    links: T::Subscriber<LinkHeader, f64>,
+    /// `world/tick`, links, then the in-neighbours' estimate events; taken by `serve` (the
+    /// waiter borrows them while `self` is mutated).
+    listeners: Vec<T::Listener>,
+    estimate: T::Publisher<Estimate, NoItems>,
+    estimate_notifier: T::Notifier,
     /// Estimates published since the last notification.
     unnotified: bool,
     /// In-neighbour ids, in the order of `neighbours`.
     in_ids: Vec<usize>,
-    neighbours: Vec<Subscriber<Ipc, Estimate, ()>>,
-    /// Taken by `serve`, like `links_listener`.
-    neighbour_listeners: Vec<Listener<Ipc>>,
+    neighbours: Vec<T::Subscriber<Estimate, NoItems>>,
     neighbour_buf: Vec<VecDeque<Estimate>>,
-    verdicts: Subscriber<Ipc, [u32], VerdictHeader>,
+    verdicts: T::Subscriber<VerdictHeader, u32>,
     last_verdict_seq: Option<u64>,
     /// Which in-neighbour estimates each tick needs (rosters, verdicts): the lockstep's agent
     /// schedule.
     schedule: AgentSchedule,
     scenario: Scenario,
-    plan: Publisher<Ipc, AssumedPlan, ()>,
-    command: Publisher<Ipc, Command, ()>,
-    command_notifier: Notifier<Ipc>,
-    health: Publisher<Ipc, [EdgeHealth], HealthHeader>,
+    plan: T::Publisher<AssumedPlan, NoItems>,
+    command: T::Publisher<Command, NoItems>,
+    command_notifier: T::Notifier,
+    health: T::Publisher<HealthHeader, EdgeHealth>,
     /// By tick: the weights of the in-edges (`in_edge_index` order) and the roster entries of
     /// the in-neighbours (`in_ids` order). Only these are kept: the whole vector is O(N) per
     /// tick, and copying it was 4 % of an agent's CPU at N = 100.
@@ -101,72 +95,55 @@ pub struct Transport {
     t_step: Duration,
     sent: u64,
     received: u64,
-    parent: u32,
     // Last: ports must be dropped before their node.
-    node: Node<Ipc>,
-}
-
-fn ipc_err(what: &'static str) -> impl FnOnce(String) -> RuntimeError {
-    move |e| RuntimeError::Ipc { what: what.into(), detail: e }
-}
-
-macro_rules! ipc {
-    ($what:expr, $e:expr) => {
-        $e.map_err(|e| ipc_err($what)(format!("{e:?}")))
-    };
+    transport: T,
 }
 
 mod drain;
 
-impl Transport {
+impl<T: Transport> AgentPorts<T> {
     /// Opens every port except the world tick subscription (that one signals readiness) and waits
     /// until every out-neighbour (and the coordinator) subscribed to this agent's estimates.
-    pub fn open(scenario: &Scenario, graph: &Graph, args: &AgentArgs) -> Result<Self, RuntimeError> {
+    pub fn open(transport: T, scenario: &Scenario, graph: &Graph, args: &AgentArgs) -> Result<Self, RuntimeError> {
         let id = args.id;
-        let lookahead = lookahead_for(scenario.ticks_per_mpc());
-        let topo = Topology::from_edges(scenario.n_agents(), graph.edges().iter().map(|e| (e.from, e.to)), lookahead);
-        let cfg = run_config(&args.prefix, &args.root)?;
-        let node = create_node::<Ipc>(&cfg, &format!("agent-{id}"))?;
-        let links = ipc!("links subscriber", topo.links(&node)?.subscriber_builder().buffer_size(topo.buffer()).create())?;
-        let links_listener = ipc!("links listener", topo.links_event(&node)?.listener_builder().create())?;
-        let (mut neighbours, mut neighbour_listeners) = (Vec::new(), Vec::new());
+        let t = &transport;
+        let topo = Topology::from_edges(
+            scenario.n_agents(),
+            graph.edges().iter().map(|e| (e.from, e.to)),
+            lookahead_for(scenario.ticks_per_mpc()),
+        );
+        let links = t.subscriber(&topo.links())?;
+        let mut listeners = vec![t.listener(&topo.world_tick_event())?, t.listener(&topo.links_event())?];
         let in_ids = graph.in_neighbours(id);
+        let mut neighbours = Vec::with_capacity(in_ids.len());
         for &j in &in_ids {
-            neighbours
-                .push(ipc!("estimate subscriber", topo.estimate(&node, j)?.subscriber_builder().buffer_size(topo.buffer()).create())?);
-            neighbour_listeners.push(ipc!("estimate listener", topo.estimate_event(&node, j)?.listener_builder().create())?);
+            neighbours.push(t.subscriber(&topo.estimate(j))?);
+            listeners.push(t.listener(&topo.estimate_event(j))?);
         }
-        let verdicts =
-            ipc!("world/verdict subscriber", topo.world_verdict(&node)?.subscriber_builder().buffer_size(topo.buffer()).create())?;
-        let est_svc = topo.estimate(&node, id)?;
-        let estimate = ipc!("estimate publisher", est_svc.publisher_builder().create())?;
-        let estimate_notifier = ipc!("estimate notifier", topo.estimate_event(&node, id)?.notifier_builder().create())?;
-        let plan = ipc!("plan publisher", topo.plan(&node, id)?.publisher_builder().create())?;
-        let command = ipc!("command publisher", topo.command(&node, id)?.publisher_builder().create())?;
-        let command_notifier = ipc!("command notifier", topo.command_event(&node)?.notifier_builder().create())?;
-        let n_in = graph.edges().iter().filter(|e| e.to == id).count();
-        let health = ipc!("health publisher", topo.health(&node, id)?.publisher_builder().initial_max_slice_len(n_in.max(1)).create())?;
+        let verdicts = t.subscriber(&topo.world_verdict())?;
+        let estimate = t.publisher(&topo.estimate(id))?;
+        let estimate_notifier = t.notifier(&topo.estimate_event(id))?;
+        let plan = t.publisher(&topo.plan(id))?;
+        let command = t.publisher(&topo.command(id))?;
+        let command_notifier = t.notifier(&topo.command_event())?;
+        let health = t.publisher(&topo.health(id))?;
         let readers = graph.out_neighbours(id).len() + 1;
-        wait_until(&node, "out-neighbours to subscribe to this agent's estimates", STARTUP_TIMEOUT, || {
-            est_svc.dynamic_config().number_of_subscribers() >= readers
-        })?;
-        ipc!("estimate connections", estimate.update_connections())?;
+        t.wait_until("out-neighbours to subscribe to this agent's estimates", STARTUP_TIMEOUT, || estimate.readers() >= readers)?;
         let nx = scenario.agents[id - 1].x0.len();
         let neighbour_buf = vec![VecDeque::new(); neighbours.len()];
         let in_edges = swarm_lockstep::InEdges::new(graph, id);
         let in_edge_index = in_edges.neighbours.iter().map(|&(_, e)| e).chain(in_edges.pin).collect();
-        Ok(Transport {
+        Ok(AgentPorts {
             id,
             nx,
             topo,
             links,
-            links_listener: Some(links_listener),
+            listeners,
             estimate,
             estimate_notifier,
             unnotified: false,
             in_ids,
             neighbours,
-            neighbour_listeners,
             neighbour_buf,
             verdicts,
             last_verdict_seq: None,
@@ -187,15 +164,12 @@ impl Transport {
             t_step: Duration::ZERO,
             sent: 0,
             received: 0,
-            parent: std::os::unix::process::parent_id(),
-            node,
+            transport,
         })
     }
 
     pub fn publish_estimate(&mut self, est: &Estimate) -> Result<(), RuntimeError> {
-        // A restarted out-neighbour subscribes late.
-        ipc!("estimate connections", self.estimate.update_connections())?;
-        ipc!("estimate send", self.estimate.send_copy(*est))?;
+        self.estimate.publish(est, &[])?;
         self.sent += 1;
         self.unnotified = true;
         Ok(())
@@ -204,7 +178,7 @@ impl Transport {
     /// Wakes the out-neighbours once for every estimate published since the last call.
     fn notify_estimates(&mut self) -> Result<(), RuntimeError> {
         if std::mem::take(&mut self.unnotified) {
-            ipc!("estimate notify", self.estimate_notifier.notify())?;
+            self.estimate_notifier.notify()?;
         }
         Ok(())
     }
@@ -218,19 +192,17 @@ impl Transport {
         first_tick: u64,
         mut on_tick: impl FnMut(&TickInput<'_>, &[Measurement]) -> Served,
     ) -> Result<u64, AgentProcessError> {
-        let tick_listener = ipc!("world/tick listener", self.topo.world_tick_event(&self.node)?.listener_builder().create())?;
-        let tick_sub =
-            ipc!("world/tick subscriber", self.topo.world_tick(&self.node)?.subscriber_builder().buffer_size(self.topo.buffer()).create())?;
-        let links_listener = self.links_listener.take().ok_or_else(|| RuntimeError::ipc("links listener", "serve called twice"))?;
-        let neighbour_listeners = std::mem::take(&mut self.neighbour_listeners);
-        let waitset = create_waitset::<Ipc>()?;
-        let _g1 = ipc!("waitset attach", waitset.attach_notification(&tick_listener))?;
-        let _g3 = ipc!("waitset attach", waitset.attach_interval(IDLE_CHECK))?;
-        let _g_term = signals::attach_wake(&waitset)?;
-        let mut _neighbour_guards = Vec::with_capacity(neighbour_listeners.len());
-        for l in &neighbour_listeners {
-            _neighbour_guards.push(ipc!("waitset attach", waitset.attach_notification(l))?);
+        let listeners = std::mem::take(&mut self.listeners);
+        if listeners.is_empty() {
+            return Err(RuntimeError::ipc("listeners", "serve called twice").into());
         }
+        let ws = self.transport.wait_set()?;
+        // The link weights come in batches far ahead of need: their event wakes the agent only
+        // while it waits for them.
+        let mut watched = vec![true; listeners.len()];
+        watched[LINKS] = false;
+        let mut waiter = T::waiter(&ws, &listeners, &watched, Some(IDLE_CHECK))?;
+        let mut tick_sub = self.transport.subscriber(&self.topo.world_tick())?;
         if first_tick > 0 {
             // Rejoin hello: the coordinator lists this agent in the roster once it listens.
             self.publish_health(first_tick - 1, &[], 0)?;
@@ -239,7 +211,7 @@ impl Transport {
         let (mut t_wait, mut wakes) = (Duration::ZERO, 0u64);
         let t_start = std::time::Instant::now();
         loop {
-            let need_weights = match self.drain_and_serve(&tick_sub, first_tick, &mut on_tick)? {
+            let need_weights = match self.drain_and_serve(&mut tick_sub, first_tick, &mut on_tick)? {
                 Next::Served => {
                     served += 1;
                     continue;
@@ -254,39 +226,18 @@ impl Transport {
                 Next::NeedTick | Next::NeedNeighbours => false,
             };
             self.notify_estimates()?;
-            // The link weights come in batches far ahead of need: their event wakes the agent
-            // only while it waits for them.
-            let links_guard = if need_weights { Some(ipc!("waitset attach", waitset.attach_notification(&links_listener))?) } else { None };
+            waiter.watch(LINKS, need_weights)?;
             let w0 = std::time::Instant::now();
-            let (mut tick_fired, mut links_fired) = (false, false);
-            let mut neighbours_fired = vec![false; neighbour_listeners.len()];
-            signals::check()?;
-            // `Interrupt` (a stop and continue, any handled signal) only means "look again".
-            ipc!(
-                "waitset",
-                waitset.wait_and_process_once(|id| {
-                    tick_fired |= id.has_event_from(&_g1);
-                    links_fired |= links_guard.as_ref().is_some_and(|g| id.has_event_from(g));
-                    for (f, g) in neighbours_fired.iter_mut().zip(&_neighbour_guards) {
-                        *f |= id.has_event_from(g);
-                    }
-                    CallbackProgression::Continue
-                })
-            )?;
+            // An early return (a signal, the interval) only means "look again".
+            waiter.wait(None)?;
             t_wait += w0.elapsed();
             wakes += 1;
-            signals::check()?;
-            if std::os::unix::process::parent_id() != self.parent {
+            if !self.transport.supervisor_alive() {
                 return Err(AgentProcessError::Orphaned);
             }
-            drop(links_guard);
-            // Consume the wake-ups before draining again: a notification for data published
-            // after this point stays pending and wakes the next wait at once, so none is lost.
-            // Only the listeners that fired are drained (each try_wait is a syscall); the links
-            // listener now and then while detached, so its socket never fills.
-            let fired = [(&tick_listener, tick_fired), (&links_listener, links_fired || wakes.is_multiple_of(16))];
-            for (l, _) in fired.into_iter().chain(neighbour_listeners.iter().zip(neighbours_fired)).filter(|(_, f)| *f) {
-                ipc!("listener", l.try_wait(|_| {}))?;
+            // The links listener's queue must not fill while it is not watched.
+            if !need_weights && wakes.is_multiple_of(16) {
+                waiter.consume(LINKS)?;
             }
         }
     }
@@ -295,7 +246,7 @@ impl Transport {
     /// if it is ready.
     fn drain_and_serve(
         &mut self,
-        tick_sub: &Subscriber<Ipc, [Measurement], TickHeader>,
+        tick_sub: &mut T::Subscriber<TickHeader, Measurement>,
         first_tick: u64,
         on_tick: &mut impl FnMut(&TickInput<'_>, &[Measurement]) -> Served,
     ) -> Result<Next, RuntimeError> {
@@ -308,7 +259,6 @@ impl Transport {
         self.weights.retain(|&t, _| t >= first_tick);
         self.serve_pending(first_tick, on_tick)
     }
-
     /// Serves the oldest pending tick if its weights and its in-neighbours' estimates are in.
     fn serve_pending(
         &mut self,
@@ -341,7 +291,6 @@ impl Transport {
     }
 
     fn publish_health(&mut self, tick: u64, health: &[EdgeHealth], isolated_ticks: u64) -> Result<(), RuntimeError> {
-        let mut sample = ipc!("health loan", self.health.loan_slice_uninit(health.len()))?;
         let mut header = HealthHeader {
             tick,
             seq: tick,
@@ -351,24 +300,22 @@ impl Transport {
             ..HealthHeader::default()
         };
         header.seal(health);
-        *sample.user_header_mut() = header;
-        ipc!("health send", sample.write_from_slice(health).send())?;
+        self.health.publish(&header, health)?;
         self.sent += 1;
         Ok(())
     }
 
     fn publish_outputs(&mut self, out: TickOutput, notify_world: bool) -> Result<(), RuntimeError> {
         if let Some(plan) = out.plan {
-            let sample = ipc!("plan loan", self.plan.loan_uninit())?;
-            ipc!("plan send", sample.write_payload(plan).send())?;
+            self.plan.publish(&plan, &[])?;
             self.sent += 1;
         }
         self.publish_estimate(&out.estimate)?;
         self.sent += 1;
         let command = Command { msgs_sent: self.sent, msgs_received: self.received, ..out.command }.sealed();
-        ipc!("command send", self.command.send_copy(command))?;
+        self.command.publish(&command, &[])?;
         if notify_world {
-            ipc!("command notify", self.command_notifier.notify())?;
+            self.command_notifier.notify()?;
         }
         Ok(())
     }

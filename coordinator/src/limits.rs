@@ -9,14 +9,15 @@
 //! * shared memory in /dev/shm: the `world/tick` broadcast is O(M²) (every subscriber connection
 //!   is sized by the publisher's sample count, each sample carries M measurements);
 //! * iceoryx2 service limits (max_nodes/subscribers/listeners) are sized per run by
-//!   `swarm_msgs::Topology` from the graph, so they never cap M.
+//!   `swarm_transport::Topology` from the graph, so they never cap M.
 
 use std::path::Path;
 
 use serde_json::{json, Value};
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
-use swarm_msgs::{lookahead_for, Estimate, Measurement, MAX_H, MAX_U, MAX_X};
+use swarm_msgs::{Estimate, Measurement, MAX_H, MAX_U, MAX_X};
+use swarm_transport::lookahead_for;
 
 use crate::memory::MemoryEstimate;
 use crate::CoordError;

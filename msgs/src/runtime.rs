@@ -81,9 +81,7 @@ pub fn run_config(prefix: &str, root: &std::path::Path) -> Result<Config, Runtim
 /// (`SignalHandlingMode::Disabled`): termination requests are [`crate::signals`]' flag.
 pub fn create_node<S: Service>(cfg: &Config, name: &str) -> Result<Node<S>, RuntimeError> {
     let node_name = NodeName::new(name).map_err(|e| RuntimeError::ipc(format!("node name `{name}`"), e))?;
-    retry("node", || {
-        NodeBuilder::new().name(&node_name).config(cfg).signal_handling_mode(SignalHandlingMode::Disabled).create::<S>()
-    })
+    retry("node", || NodeBuilder::new().name(&node_name).config(cfg).signal_handling_mode(SignalHandlingMode::Disabled).create::<S>())
 }
 
 /// A WaitSet that leaves signals to [`crate::signals`]: its `Interrupt` (EINTR: a stop and

@@ -18,12 +18,13 @@
 
 use std::time::{Duration, Instant};
 
-use iceoryx2::prelude::*;
+use iceoryx2::prelude::ipc;
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
 use swarm_lockstep::protocol::WorldSchedule;
 use swarm_lockstep::{WireCounters, WorldStep};
-use swarm_msgs::{create_node, create_waitset, lookahead_for, run_config, signals, wait_until, RuntimeError, Topology, VerdictHeader};
+use swarm_msgs::{RuntimeError, VerdictHeader};
+use swarm_transport::{lookahead_for, Drain, Iox, Notify, Publish, Topology, Transport, Wait};
 use tracing::{debug, info};
 
 /// How long the world waits for every agent to connect.
@@ -38,7 +39,7 @@ const LINGER: Duration = Duration::from_secs(3);
 mod ports;
 mod process;
 
-use ports::{open_ports, Ports};
+use ports::{open_ports, Ports, COMMANDS, LINKS};
 pub use process::{load_scenario, WorldArgs, WorldError, WorldReport};
 
 /// The world's loop state.
@@ -69,15 +70,10 @@ struct World {
 }
 
 impl World {
-    fn publish<S: Service>(&mut self, ports: &Ports<S>, k: u64, shutdown: bool) -> Result<(), RuntimeError> {
+    fn publish<T: Transport>(&mut self, ports: &mut Ports<T>, k: u64, shutdown: bool) -> Result<(), RuntimeError> {
         let counters = WireCounters { wall_ns_prev: self.wall_ns_prev, sent: self.sent + 1, received: self.received };
         let (header, payload) = self.step.tick(k, shutdown, counters);
-        // A restarted agent subscribes late: connect it before sending.
-        let _ = iceoryx2::port::update_connections::UpdateConnections::update_connections(&ports.tick);
-        let mut sample = ports.tick.loan_slice_uninit(payload.len()).map_err(|e| RuntimeError::ipc("world/tick loan", e))?;
-        *sample.user_header_mut() = header;
-        let sample = sample.write_from_fn(|i| payload[i]);
-        sample.send().map_err(|e| RuntimeError::ipc("world/tick send", e))?;
+        ports.tick.publish(&header, &payload)?;
         self.sent += 1;
         // With few agents per core, agents are woken every tick and run alongside the world. With
         // many, the cores are busy anyway and every wake-up is pure cost: they are woken at the
@@ -85,42 +81,35 @@ impl World {
         // before the world next waits (`wait`), so a burst of ticks costs one more wake-up.
         let after_sync = k == 0 || self.scenario.is_sync_tick(k - 1);
         if shutdown || after_sync || !self.burst {
-            ports.tick_notifier.notify().map_err(|e| RuntimeError::ipc("world/tick notify", e))?;
+            ports.tick_notifier.notify()?;
             self.unnotified.set(false);
         } else {
             self.unnotified.set(true);
         }
         // The rows up to the last sync tick can be final now (every command of it is in).
         if shutdown || after_sync {
-            ports.progress_notifier.notify().map_err(|e| RuntimeError::ipc("world/progress notify", e))?;
+            ports.progress_notifier.notify()?;
         }
         Ok(())
     }
 
     /// Moves every link-weight vector into `rosters` (the world needs only the roster part).
-    fn drain_rosters<S: Service>(&mut self, ports: &Ports<S>) -> Result<(), RuntimeError> {
-        while let Some(s) = ports.links.receive().map_err(|e| RuntimeError::ipc("links receive", e))? {
-            let h = *s.user_header();
-            let payload = match swarm_msgs::checked(s.payload(), self.links_len, |p| h.check(p, self.last_links_seq)) {
+    fn drain_rosters<T: Transport>(&mut self, ports: &mut Ports<T>) -> Result<(), RuntimeError> {
+        ports.links.drain(|h, payload| {
+            let payload = match swarm_msgs::checked(payload, self.links_len, |p| h.check(p, self.last_links_seq)) {
                 Ok(p) if h.n_agents as usize == self.m => p,
-                Ok(_) => {
-                    tracing::warn!(tick = h.tick, agents = h.n_agents, "link weights of another graph rejected");
-                    continue;
-                }
-                Err(r) => {
-                    tracing::warn!(tick = h.tick, reason = r.name(), "link weights rejected");
-                    continue;
-                }
+                Ok(_) => return tracing::warn!(tick = h.tick, agents = h.n_agents, "link weights of another graph rejected"),
+                Err(r) => return tracing::warn!(tick = h.tick, reason = r.name(), "link weights rejected"),
             };
             self.last_links_seq = Some(h.seq);
             let roster = (1..=h.n_agents as usize).map(|i| h.incarnation(payload, i)).collect();
             self.rosters.insert(h.tick, roster);
-        }
+        })?;
         Ok(())
     }
 
     /// Blocks until the roster of tick k is in (the coordinator publishes it with the weights).
-    fn roster(&mut self, ports: &Ports, waitset: &WaitSet<ipc::Service>, k: u64) -> Result<Vec<u32>, WorldError> {
+    fn roster<T: Transport>(&mut self, ports: &mut Ports<T>, waiter: &mut impl Wait, k: u64) -> Result<Vec<u32>, WorldError> {
         let deadline = Instant::now() + STARTUP_TIMEOUT;
         loop {
             self.drain_rosters(ports)?;
@@ -132,24 +121,27 @@ impl World {
             if now >= deadline {
                 return Err(RuntimeError::Timeout { what: format!("the roster of tick {k}"), secs: STARTUP_TIMEOUT.as_secs_f64() }.into());
             }
-            // The coordinator publishes rosters as rows become final: make sure it looks.
-            ports.progress_notifier.notify().map_err(|e| RuntimeError::ipc("world/progress notify", e))?;
-            self.wait(ports, waitset, deadline - now)?;
+            // The coordinator publishes rosters as rows become final: make sure it looks. The
+            // link weights wake this wait only: they come far ahead of need.
+            ports.progress_notifier.notify()?;
+            waiter.watch(COMMANDS, false)?;
+            waiter.watch(LINKS, true)?;
+            let waited = self.wait(ports, waiter, deadline - now);
+            waiter.watch(LINKS, false)?;
+            waiter.watch(COMMANDS, true)?;
+            waited?;
         }
     }
 
-    fn wait(&self, ports: &Ports, waitset: &WaitSet<ipc::Service>, timeout: Duration) -> Result<(), WorldError> {
+    fn wait<T: Transport>(&self, ports: &Ports<T>, waiter: &mut impl Wait, timeout: Duration) -> Result<(), WorldError> {
         if self.unnotified.replace(false) {
-            ports.tick_notifier.notify().map_err(|e| RuntimeError::ipc("world/tick notify", e))?;
+            ports.tick_notifier.notify()?;
         }
-        signals::check()?;
-        // `Interrupt` (a stop and continue, any handled signal) returns early: the callers loop.
-        waitset
-            .wait_and_process_once_with_timeout(|_| CallbackProgression::Continue, timeout)
-            .map_err(|e| RuntimeError::ipc("waitset", e))?;
-        let _ = ports.command_listener.try_wait(|_| {});
-        let _ = ports.links_listener.try_wait(|_| {});
-        signals::check()?;
+        // An early return (a signal, an interval) is fine: the callers loop.
+        waiter.wait(Some(timeout))?;
+        // Both queues are kept short, whichever is watched.
+        waiter.consume(COMMANDS)?;
+        waiter.consume(LINKS)?;
         Ok(())
     }
 
@@ -159,7 +151,14 @@ impl World {
     /// over [t_k, t_{k+1}) as soon as its input is known (when `advance`), which overlaps the
     /// world's work with the agents still computing. Absent and given-up agents get the
     /// missing-input policy.
-    fn collect(&mut self, ports: &Ports, waitset: &WaitSet<ipc::Service>, roster: &[u32], k: u64, advance: bool) -> Result<(), WorldError> {
+    fn collect<T: Transport>(
+        &mut self,
+        ports: &mut Ports<T>,
+        waiter: &mut impl Wait,
+        roster: &[u32],
+        k: u64,
+        advance: bool,
+    ) -> Result<(), WorldError> {
         let m = ports.commands.len();
         let wait = self.schedule.begin(roster, self.scenario.is_sync_tick(k));
         let mut got = vec![false; m];
@@ -199,19 +198,25 @@ impl World {
                 self.schedule.end(roster);
                 return Ok(());
             }
-            self.wait(ports, waitset, deadline - now)?;
+            self.wait(ports, waiter, deadline - now)?;
         }
     }
 
     /// Reads every command that came in; takes tick k's from the agents it waits for.
-    fn drain_commands(&mut self, ports: &Ports, k: u64, wait: &[bool], got: &mut [bool], advance: bool) -> Result<(), WorldError> {
-        for (i, sub) in ports.commands.iter().enumerate() {
-            while let Some(s) = sub.receive().map_err(|e| RuntimeError::ipc("command receive", e))? {
+    fn drain_commands<T: Transport>(
+        &mut self,
+        ports: &mut Ports<T>,
+        k: u64,
+        wait: &[bool],
+        got: &mut [bool],
+        advance: bool,
+    ) -> Result<(), WorldError> {
+        for (i, sub) in ports.commands.iter_mut().enumerate() {
+            sub.drain(|s, _| {
                 self.received += 1;
                 if let Err(r) = s.check(i + 1, self.last_command_seq[i]) {
                     self.rejected += 1;
-                    tracing::warn!(agent = i + 1, tick = s.tick, reason = r.name(), "command rejected");
-                    continue;
+                    return tracing::warn!(agent = i + 1, tick = s.tick, reason = r.name(), "command rejected");
                 }
                 self.last_command_seq[i] = Some(s.seq);
                 self.schedule.note_command(i, s.tick);
@@ -221,45 +226,43 @@ impl World {
                         self.step.apply(i, &s.u);
                     }
                 }
-            }
+            })?;
         }
         Ok(())
     }
 
-    fn publish_verdict(&mut self, ports: &Ports, k: u64) -> Result<(), RuntimeError> {
+    fn publish_verdict<T: Transport>(&mut self, ports: &mut Ports<T>, k: u64) -> Result<(), RuntimeError> {
         let gave_up = self.schedule.gave_up();
         let mut header = VerdictHeader { tick: k, seq: self.verdicts_sent, ..VerdictHeader::default() };
         header.seal(gave_up);
-        let _ = iceoryx2::port::update_connections::UpdateConnections::update_connections(&ports.verdict);
-        let mut sample = ports.verdict.loan_slice_uninit(gave_up.len()).map_err(|e| RuntimeError::ipc("world/verdict loan", e))?;
-        *sample.user_header_mut() = header;
-        sample.write_from_slice(gave_up).send().map_err(|e| RuntimeError::ipc("world/verdict send", e))?;
+        ports.verdict.publish(&header, gave_up)?;
         self.verdicts_sent += 1;
         self.sent += 1;
         // Agents waiting for a given-up neighbour listen to the tick event.
-        ports.tick_notifier.notify().map_err(|e| RuntimeError::ipc("world/tick notify", e))?;
-        ports.progress_notifier.notify().map_err(|e| RuntimeError::ipc("world/progress notify", e))?;
+        ports.tick_notifier.notify()?;
+        ports.progress_notifier.notify()?;
         Ok(())
     }
 }
 
 /// Runs the world until the shutdown header is out.
 pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
-    signals::install()?;
+    swarm_msgs::signals::install()?;
     let scenario = load_scenario(&args.scenario)?;
+    let transport = Iox::<ipc::Service>::open(&args.prefix, &args.root, "world")?;
+    run_with(&transport, scenario)
+}
+
+/// Runs the world of `scenario` over `transport`.
+pub fn run_with<T: Transport>(transport: &T, scenario: Scenario) -> Result<WorldReport, WorldError> {
     let graph = Graph::from_spec(&scenario.graph);
     let topo =
         Topology::from_edges(scenario.n_agents(), graph.edges().iter().map(|e| (e.from, e.to)), lookahead_for(scenario.ticks_per_mpc()));
-    let cfg = run_config(&args.prefix, &args.root)?;
-    let node = create_node::<ipc::Service>(&cfg, "world")?;
-    let ports = open_ports(&node, &topo)?;
-    let waitset = create_waitset::<ipc::Service>()?;
-    let _g1 = waitset.attach_notification(&ports.command_listener).map_err(|e| RuntimeError::ipc("waitset attach", e))?;
-    // The roster rides on the coordinator's link weights, published far ahead: wait on them only
-    // when a tick's roster is missing, so their notifications never wake the command wait.
-    let roster_waitset = create_waitset::<ipc::Service>()?;
-    let _g2 = roster_waitset.attach_notification(&ports.links_listener).map_err(|e| RuntimeError::ipc("waitset attach", e))?;
-    let (_g_term1, _g_term2) = (signals::attach_wake(&waitset)?, signals::attach_wake(&roster_waitset)?);
+    let (mut ports, listeners) = open_ports(transport, &topo)?;
+    let ws = transport.wait_set()?;
+    // The roster rides on the coordinator's link weights, published far ahead: they wake only a
+    // wait for a missing roster, never the command wait.
+    let mut waiter = T::waiter(&ws, &listeners, &[true, false], None)?;
     let m = scenario.n_agents();
     let mut world = World {
         step: WorldStep::new(&scenario),
@@ -282,15 +285,14 @@ pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
     info!(agents = m, ticks = last + 1, "world running");
     for k in 0..=last {
         let start = Instant::now();
-        world.publish(&ports, k, false)?;
-        let roster = world.roster(&ports, &roster_waitset, k)?;
-        world.collect(&ports, &waitset, &roster, k, k < last)?;
+        world.publish(&mut ports, k, false)?;
+        let roster = world.roster(&mut ports, &mut waiter, k)?;
+        world.collect(&mut ports, &mut waiter, &roster, k, k < last)?;
         world.wall_ns_prev = start.elapsed().as_nanos() as u64;
     }
-    world.publish(&ports, last + 1, true)?;
+    world.publish(&mut ports, last + 1, true)?;
     debug!("shutdown published, lingering until every reader disconnected");
-    let tick_svc = topo.world_tick(&node)?;
-    let _ = wait_until(&node, "readers to disconnect", LINGER, || tick_svc.dynamic_config().number_of_subscribers() == 0);
+    let _ = transport.wait_until("readers to disconnect", LINGER, || ports.tick.readers() == 0);
     info!(held_inputs = world.step.held_inputs, rejected = world.rejected, "world done");
     Ok(WorldReport { ticks: last + 1, non_finite_states: world.step.non_finite_states(), held_inputs: world.step.held_inputs })
 }

@@ -3,7 +3,7 @@
 
 use super::*;
 
-impl Session {
+impl<T: Transport> Session<T> {
     /// Executes every process fault whose tick has come (see `process_faults` for the order).
     pub(super) fn apply_process_faults(&mut self, children: &mut Children) -> Result<bool, CoordError> {
         let mut any = false;
@@ -59,7 +59,7 @@ impl Session {
                 return Err(CoordError::Failed(format!("restarted agent {i} did not connect within {} s", STARTUP_TIMEOUT.as_secs())));
             }
             interrupted()?;
-            let _ = self.node.wait(Duration::from_millis(1)); // EINTR: the loop checks again
+            self.transport.pause(Duration::from_millis(1)); // EINTR: the loop checks again
         }
         self.store.health[i - 1].retain(|&t, _| t > k);
         if let Some(log) = self.health.as_mut() {

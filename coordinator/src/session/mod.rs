@@ -14,21 +14,14 @@
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
-use iceoryx2::port::listener::Listener;
-use iceoryx2::port::notifier::Notifier;
-use iceoryx2::port::publisher::Publisher;
-use iceoryx2::port::subscriber::Subscriber;
-use iceoryx2::prelude::*;
+use iceoryx2::prelude::ipc;
 use indicatif::ProgressBar;
 use swarm_core::faults::ProcessFault;
 use swarm_core::graph::Graph;
 use swarm_core::links::LinkSchedule;
 use swarm_core::Scenario;
-use swarm_msgs::topology::PubSub;
-use swarm_msgs::{
-    create_node, create_waitset, lookahead_for, run_config, signals, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement,
-    RuntimeError, TickHeader, Topology, VerdictHeader,
-};
+use swarm_msgs::{signals, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RuntimeError, TickHeader, VerdictHeader};
+use swarm_transport::{lookahead_for, Drain, Iox, NoItems, Notify, Publish, Topology, Transport, Wait};
 
 use crate::children::{describe, Children, Role};
 use crate::process_faults::ProcessFaults;
@@ -38,8 +31,6 @@ use swarm_lockstep::rows::{Collector, TickRow};
 
 mod faults;
 mod rows;
-
-type Ipc = ipc::Service;
 
 /// Child exit checks happen at least this often.
 const SUPERVISION: Duration = Duration::from_millis(100);
@@ -52,10 +43,6 @@ const DEATH_GRACE: Duration = Duration::from_millis(200);
 /// `Err(Interrupted)` once SIGINT/SIGTERM arrived (checked around every wait).
 fn interrupted() -> Result<(), CoordError> {
     signals::check().map_err(|_| CoordError::Interrupted)
-}
-
-fn ipc<T, E: std::fmt::Debug>(what: &str, r: Result<T, E>) -> Result<T, RuntimeError> {
-    r.map_err(|e| RuntimeError::ipc(what, e))
 }
 
 /// Samples received but not yet turned into rows.
@@ -85,12 +72,12 @@ pub struct Counters {
     pub world_held_inputs: u64,
 }
 
-/// The coordinator's ports and run state.
-pub struct Session {
+/// The coordinator's ports and run state, over the transport `T` (iceoryx2 between processes).
+pub struct Session<T: Transport = Iox<ipc::Service>> {
     m: usize,
     last: u64,
     lookahead: u64,
-    verdicts: Subscriber<Ipc, [u32], VerdictHeader>,
+    verdicts: T::Subscriber<VerdictHeader, u32>,
     last_verdict_seq: Option<u64>,
     /// Per agent: the incarnation the world gave up on (0 = none).
     verdict: Vec<u32>,
@@ -99,16 +86,14 @@ pub struct Session {
     hang_limit: Duration,
     scenario: Scenario,
     schedule: LinkSchedule,
-    tick_sub: Option<Subscriber<Ipc, [Measurement], TickHeader>>,
-    progress_listener: Option<Listener<Ipc>>,
-    estimates: Vec<Subscriber<Ipc, Estimate, ()>>,
-    commands: Vec<Subscriber<Ipc, Command, ()>>,
-    links: Publisher<Ipc, [f64], LinkHeader>,
-    links_notifier: Notifier<Ipc>,
-    links_svc: PubSub<Ipc, [f64], LinkHeader>,
-    links_event: swarm_msgs::topology::Event<Ipc>,
-    command_svcs: Vec<PubSub<Ipc, Command>>,
-    health_subs: Vec<Subscriber<Ipc, [EdgeHealth], HealthHeader>>,
+    tick_sub: Option<T::Subscriber<TickHeader, Measurement>>,
+    /// `world/progress`, taken by `run` (the waiter borrows it).
+    progress_listener: Vec<T::Listener>,
+    estimates: Vec<T::Subscriber<Estimate, NoItems>>,
+    commands: Vec<T::Subscriber<Command, NoItems>>,
+    links: T::Publisher<LinkHeader, f64>,
+    links_notifier: T::Notifier,
+    health_subs: Vec<T::Subscriber<HealthHeader, EdgeHealth>>,
     /// Per agent: the most edge reports a health sample can hold (its in-edges).
     health_len: Vec<usize>,
     pub faults: ProcessFaults,
@@ -121,42 +106,32 @@ pub struct Session {
     next_weights: u64,
     pub counters: Counters,
     // Last: ports must be dropped before their node.
-    node: Node<Ipc>,
-}
-
-/// The coordinator's subscriptions to every agent: estimates, commands (and the command services,
-/// whose publisher counts tell which agent connected).
-type AgentPorts = (Vec<Subscriber<Ipc, Estimate, ()>>, Vec<Subscriber<Ipc, Command, ()>>, Vec<PubSub<Ipc, Command>>);
-
-fn agent_subscribers(node: &Node<Ipc>, topo: &Topology) -> Result<AgentPorts, RuntimeError> {
-    let (mut estimates, mut commands, mut command_svcs) = (Vec::new(), Vec::new(), Vec::new());
-    for i in 1..=topo.m {
-        estimates.push(ipc("estimate subscriber", topo.estimate(node, i)?.subscriber_builder().buffer_size(topo.buffer()).create())?);
-        let svc = topo.command(node, i)?;
-        commands.push(ipc("command subscriber", svc.subscriber_builder().buffer_size(topo.buffer()).create())?);
-        command_svcs.push(svc);
-    }
-    Ok((estimates, commands, command_svcs))
+    transport: T,
 }
 
 impl Session {
     /// Creates every service of the run and the coordinator's ports, before any child exists.
     pub fn open(scenario: &Scenario, prefix: &str, root: &std::path::Path) -> Result<Self, RuntimeError> {
+        Session::open_with(Iox::open(prefix, root, "coordinator")?, scenario)
+    }
+}
+
+impl<T: Transport> Session<T> {
+    /// The coordinator's ports over `transport`.
+    pub fn open_with(transport: T, scenario: &Scenario) -> Result<Self, RuntimeError> {
         let m = scenario.n_agents();
         let graph = Graph::from_spec(&scenario.graph);
         let lookahead = lookahead_for(scenario.ticks_per_mpc());
         let topo = Topology::from_edges(m, graph.edges().iter().map(|e| (e.from, e.to)), lookahead);
-        let cfg = run_config(prefix, root)?;
-        let node = create_node::<Ipc>(&cfg, "coordinator")?;
-        let tick_sub = ipc("world/tick subscriber", topo.world_tick(&node)?.subscriber_builder().buffer_size(topo.buffer()).create())?;
-        let progress_listener = ipc("world/progress listener", topo.world_progress_event(&node)?.listener_builder().create())?;
-        let verdicts =
-            ipc("world/verdict subscriber", topo.world_verdict(&node)?.subscriber_builder().buffer_size(topo.buffer()).create())?;
-        let (estimates, commands, command_svcs) = agent_subscribers(&node, &topo)?;
-        let links_svc = topo.links(&node)?;
-        let links = ipc("links publisher", links_svc.publisher_builder().initial_max_slice_len(topo.n_edges + m).create())?;
-        let links_event = topo.links_event(&node)?;
-        let links_notifier = ipc("links notifier", links_event.notifier_builder().create())?;
+        let t = &transport;
+        let tick_sub = t.subscriber(&topo.world_tick())?;
+        let progress_listener = vec![t.listener(&topo.world_progress_event())?];
+        let verdicts = t.subscriber(&topo.world_verdict())?;
+        let estimates = (1..=m).map(|i| t.subscriber(&topo.estimate(i))).collect::<Result<_, _>>()?;
+        let commands = (1..=m).map(|i| t.subscriber(&topo.command(i))).collect::<Result<_, _>>()?;
+        let links = t.publisher(&topo.links())?;
+        let links_notifier = t.notifier(&topo.links_event())?;
+        let health_subs = (1..=m).map(|i| t.subscriber(&topo.health(i))).collect::<Result<_, _>>()?;
         let store = Store {
             estimates: vec![BTreeMap::new(); m],
             commands: vec![BTreeMap::new(); m],
@@ -164,10 +139,6 @@ impl Session {
             health: vec![BTreeMap::new(); m],
             ..Store::default()
         };
-        let mut health_subs = Vec::with_capacity(m);
-        for i in 1..=m {
-            health_subs.push(ipc("health subscriber", topo.health(&node, i)?.subscriber_builder().buffer_size(topo.buffer()).create())?);
-        }
         Ok(Session {
             m,
             last: scenario.ticks(),
@@ -181,16 +152,13 @@ impl Session {
             scenario: scenario.clone(),
             schedule: LinkSchedule::new(scenario),
             tick_sub: Some(tick_sub),
-            progress_listener: Some(progress_listener),
+            progress_listener,
             estimates,
             commands,
             links,
             links_notifier,
-            links_svc,
-            links_event,
-            command_svcs,
             health_subs,
-            health_len: (1..=m).map(|i| graph.edges().iter().filter(|e| e.to == i).count().max(1)).collect(),
+            health_len: topo.in_degree.iter().map(|&d| d.max(1)).collect(),
             faults: ProcessFaults::new(scenario),
             health: None,
             held: vec![0; m],
@@ -198,7 +166,7 @@ impl Session {
             next_row: 0,
             next_weights: 0,
             counters: Counters::default(),
-            node,
+            transport,
         })
     }
 
@@ -206,19 +174,16 @@ impl Session {
     fn await_agents(&mut self, children: &mut Children) -> Result<(), CoordError> {
         let start = Instant::now();
         loop {
-            let dc = self.links_svc.dynamic_config();
             // Every agent and the world (it reads the roster).
-            if dc.number_of_subscribers() > self.m && self.links_event.dynamic_config().number_of_listeners() > self.m {
+            if self.links.readers() > self.m && self.links_notifier.listeners() > self.m {
                 return Ok(());
             }
             if let Some(i) = children.poll() {
                 return Err(self.child_failed(children, i));
             }
             if start.elapsed() > STARTUP_TIMEOUT {
-                let missing: Vec<String> = (0..self.m)
-                    .filter(|&i| self.command_svcs[i].dynamic_config().number_of_publishers() == 0)
-                    .map(|i| format!("agent {}", i + 1))
-                    .collect();
+                let missing: Vec<String> =
+                    (0..self.m).filter(|&i| self.commands[i].writers() == 0).map(|i| format!("agent {}", i + 1)).collect();
                 return Err(CoordError::Failed(format!(
                     "start-up timed out after {:.0} s; not connected: {}",
                     STARTUP_TIMEOUT.as_secs_f64(),
@@ -227,7 +192,7 @@ impl Session {
             }
             interrupted()?;
             // Interrupted (EINTR) or not, the loop checks again.
-            let _ = self.node.wait(Duration::from_millis(1));
+            self.transport.pause(Duration::from_millis(1));
         }
     }
 
@@ -248,17 +213,14 @@ impl Session {
                 ..LinkHeader::default()
             };
             header.seal(&payload);
-            let _ = iceoryx2::port::update_connections::UpdateConnections::update_connections(&self.links);
-            let mut sample = ipc("links loan", self.links.loan_slice_uninit(payload.len()))?;
-            *sample.user_header_mut() = header;
-            ipc("links send", sample.write_from_slice(&payload).send())?;
+            self.links.publish(&header, &payload)?;
             self.store.published.insert(k, (w, roster));
             self.counters.sent += 1;
             self.next_weights += 1;
             any = true;
         }
         if any {
-            ipc("links notify", self.links_notifier.notify())?;
+            self.links_notifier.notify()?;
         }
         Ok(())
     }
@@ -266,56 +228,44 @@ impl Session {
     /// Moves every available sample into the store; true if anything arrived.
     fn drain(&mut self) -> Result<bool, RuntimeError> {
         let before = self.counters.received;
-        if let Some(sub) = &self.tick_sub {
-            while let Some(s) = ipc("world/tick receive", sub.receive())? {
-                let h = *s.user_header();
-                self.counters.received += 1;
-                self.counters.world_sent = h.world_sent;
-                self.counters.world_received = h.world_received;
-                self.counters.world_held_inputs = h.held_inputs;
-                let Ok(payload) = swarm_msgs::bounded(s.payload(), self.m) else {
-                    tracing::warn!(tick = h.tick, len = s.payload().len(), "world tick of another size ignored");
-                    continue;
+        let (m, counters, store) = (self.m, &mut self.counters, &mut self.store);
+        if let Some(sub) = &mut self.tick_sub {
+            sub.drain(|h, payload| {
+                counters.received += 1;
+                counters.world_sent = h.world_sent;
+                counters.world_received = h.world_received;
+                counters.world_held_inputs = h.held_inputs;
+                let Ok(payload) = swarm_msgs::bounded(payload, m) else {
+                    return tracing::warn!(tick = h.tick, len = payload.len(), "world tick of another size ignored");
                 };
-                self.store.latest_tick = Some(h.tick);
-                self.store.ticks.insert(h.tick, (h, payload.to_vec()));
-            }
+                store.latest_tick = Some(h.tick);
+                store.ticks.insert(h.tick, (*h, payload.to_vec()));
+            })?;
         }
-        for (i, sub) in self.estimates.iter().enumerate() {
-            while let Some(s) = ipc("estimate receive", sub.receive())? {
-                self.counters.received += 1;
-                self.store.estimates[i].insert(s.tick, Box::new(*s));
-            }
+        for (i, sub) in self.estimates.iter_mut().enumerate() {
+            counters.received += sub.drain(|s, _| drop(store.estimates[i].insert(s.tick, Box::new(*s))))? as u64;
         }
-        for (i, sub) in self.commands.iter().enumerate() {
-            while let Some(s) = ipc("command receive", sub.receive())? {
-                self.counters.received += 1;
-                if s.check(i + 1, None).is_err() {
-                    continue;
+        for (i, sub) in self.commands.iter_mut().enumerate() {
+            counters.received += sub.drain(|s, _| {
+                if s.check(i + 1, None).is_ok() {
+                    store.last_command[i] = Some(s.tick);
+                    store.commands[i].insert(s.tick, *s);
                 }
-                self.store.last_command[i] = Some(s.tick);
-                self.store.commands[i].insert(s.tick, *s);
-            }
+            })? as u64;
         }
-        while let Some(s) = ipc("world/verdict receive", self.verdicts.receive())? {
-            self.counters.received += 1;
-            let h = *s.user_header();
-            if let Ok(payload) = swarm_msgs::checked(s.payload(), self.m, |p| h.check(p, self.last_verdict_seq)) {
-                self.last_verdict_seq = Some(h.seq);
-                VerdictHeader::merge_into(payload, &mut self.verdict);
+        let (last_verdict_seq, verdict) = (&mut self.last_verdict_seq, &mut self.verdict);
+        counters.received += self.verdicts.drain(|h, payload| {
+            if let Ok(payload) = swarm_msgs::checked(payload, m, |p| h.check(p, *last_verdict_seq)) {
+                *last_verdict_seq = Some(h.seq);
+                VerdictHeader::merge_into(payload, verdict);
             }
-        }
-        for (i, sub) in self.health_subs.iter().enumerate() {
-            while let Some(s) = ipc("health receive", sub.receive())? {
-                self.counters.received += 1;
-                let h = *s.user_header();
-                match swarm_msgs::bounded(s.payload(), self.health_len[i]) {
-                    Ok(payload) if h.is_intact(payload) => {
-                        self.store.health[i].insert(h.tick, (h.isolated_ticks, payload.to_vec()));
-                    }
-                    _ => tracing::warn!(agent = i + 1, tick = h.tick, "health report rejected"),
-                }
-            }
+        })? as u64;
+        for (i, sub) in self.health_subs.iter_mut().enumerate() {
+            let len = self.health_len[i];
+            counters.received += sub.drain(|h, payload| match swarm_msgs::bounded(payload, len) {
+                Ok(payload) if h.is_intact(payload) => drop(store.health[i].insert(h.tick, (h.isolated_ticks, payload.to_vec()))),
+                _ => tracing::warn!(agent = i + 1, tick = h.tick, "health report rejected"),
+            })? as u64;
         }
         Ok(self.counters.received > before)
     }
@@ -326,11 +276,12 @@ impl Session {
         self.await_agents(children)?;
         tracing::debug!(after = ?start.elapsed(), "every agent connected");
         self.publish_weights(self.lookahead)?;
-        let listener = self.progress_listener.take().ok_or_else(|| RuntimeError::ipc("world/progress listener", "run called twice"))?;
-        let waitset = create_waitset::<Ipc>()?;
-        let g_tick = ipc("waitset attach", waitset.attach_notification(&listener))?;
-        let _g_supervise = ipc("waitset attach", waitset.attach_interval(SUPERVISION))?;
-        let _g_term = signals::attach_wake(&waitset)?;
+        let listeners = std::mem::take(&mut self.progress_listener);
+        if listeners.is_empty() {
+            return Err(RuntimeError::ipc("world/progress listener", "run called twice").into());
+        }
+        let ws = self.transport.wait_set()?;
+        let mut waiter = T::waiter(&ws, &listeners, &[true], Some(SUPERVISION))?;
         let (mut last_progress, mut last_poll) = (Instant::now(), Instant::now());
         loop {
             if self.drain()? {
@@ -363,23 +314,16 @@ impl Session {
                 return Err(CoordError::Failed(self.hang_report(children, limit)));
             }
             interrupted()?;
-            // `Interrupt` (a stop and continue, any handled signal) only means "look again".
-            ipc(
-                "waitset",
-                waitset.wait_and_process_once(|id| {
-                    if id.has_event_from(&g_tick) {
-                        let _ = listener.try_wait(|_| {});
-                    }
-                    CallbackProgression::Continue
-                }),
-            )?;
-            interrupted()?;
+            // An early return (a signal, the supervision interval) only means "look again".
+            match waiter.wait(None) {
+                Err(RuntimeError::Interrupted) => return Err(CoordError::Interrupted),
+                r => r?,
+            };
         }
     }
 
     /// Removes what crashed processes left behind (call after every child was reaped).
     pub fn cleanup_dead_nodes(&self) {
-        let state = self.node.try_cleanup_dead_nodes();
-        tracing::debug!(?state, "dead-node cleanup");
+        self.transport.reap_dead_peers();
     }
 }

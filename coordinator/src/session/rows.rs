@@ -3,7 +3,7 @@
 use super::*;
 use swarm_record::columns::{links, timeseries};
 
-impl Session {
+impl<T: Transport> Session<T> {
     /// Writes every row whose successor tick is in; publishes the weights it unlocks.
     pub(super) fn finalize(
         &mut self,

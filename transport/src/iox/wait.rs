@@ -81,7 +81,9 @@ where
             return Err(RuntimeError::ipc("waitset attach", format!("no listener {i}")));
         };
         match (on, slot.is_some()) {
-            (true, false) => *slot = Some(self.ws.attach_notification(&l.port).map_err(|e| RuntimeError::ipc(format!("{} attach", l.name), e))?),
+            (true, false) => {
+                *slot = Some(self.ws.attach_notification(&l.port).map_err(|e| RuntimeError::ipc(format!("{} attach", l.name), e))?)
+            }
             (false, true) => *slot = None,
             _ => {}
         }
