@@ -22,7 +22,8 @@ use swarm_core::Scenario;
 use swarm_lockstep::protocol::AgentSchedule;
 use swarm_lockstep::{TickInput, TickOutput};
 use swarm_msgs::{
-    AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RuntimeError, TickHeader, VerdictHeader,
+    AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RosterHeader, RuntimeError, TickHeader,
+    VerdictHeader,
 };
 use swarm_transport::{lookahead_for, NoItems, Notify, Publish, Topology, Transport, Wait};
 
@@ -76,9 +77,14 @@ pub struct AgentPorts<T: Transport> {
     command_notifier: T::Notifier,
     health: T::Publisher<HealthHeader, EdgeHealth>,
     /// By tick: the weights of the in-edges (`in_edge_index` order) and the roster entries of
-    /// the in-neighbours (`in_ids` order). Only these are kept: the whole vector is O(N) per
-    /// tick, and copying it was 4 % of an agent's CPU at N = 100.
+    /// the in-neighbours (`in_ids` order), once both are in. Only these are kept: the whole
+    /// vector is O(N) per tick, and copying it was 4 % of an agent's CPU at N = 100.
     weights: BTreeMap<u64, (Vec<f64>, Vec<u32>)>,
+    /// Weights and roster entries of ticks whose other half is not in yet.
+    half_weights: BTreeMap<u64, Vec<f64>>,
+    half_rosters: BTreeMap<u64, Vec<u32>>,
+    roster: T::Subscriber<RosterHeader, u32>,
+    last_roster_seq: Option<u64>,
     /// Edge indices (in `Graph::edges()`) of this agent's in-edges, the pinning edge included.
     in_edge_index: Vec<usize>,
     /// A whole weight vector for `TickInput` (zero but at the in-edges of the tick served).
@@ -113,6 +119,7 @@ impl<T: Transport> AgentPorts<T> {
             lookahead_for(scenario.ticks_per_mpc()),
         );
         let links = t.subscriber(&topo.links())?;
+        let roster = t.subscriber(&topo.roster())?;
         let mut listeners = vec![t.listener(&topo.world_tick_event())?, t.listener(&topo.links_event())?];
         let in_ids = graph.in_neighbours(id);
         let mut neighbours = Vec::with_capacity(in_ids.len());
@@ -154,6 +161,10 @@ impl<T: Transport> AgentPorts<T> {
             command_notifier,
             health,
             weights: BTreeMap::new(),
+            half_weights: BTreeMap::new(),
+            half_rosters: BTreeMap::new(),
+            roster,
+            last_roster_seq: None,
             in_edge_index,
             weights_scratch: vec![0.0; graph.edges().len()],
             pending: VecDeque::new(),
@@ -257,6 +268,8 @@ impl<T: Transport> AgentPorts<T> {
             self.pending.pop_front();
         }
         self.weights.retain(|&t, _| t >= first_tick);
+        self.half_weights.retain(|&t, _| t >= first_tick);
+        self.half_rosters.retain(|&t, _| t >= first_tick);
         self.serve_pending(first_tick, on_tick)
     }
     /// Serves the oldest pending tick if its weights and its in-neighbours' estimates are in.

@@ -6,10 +6,10 @@
 //! anywhere counts as corruption. Receivers call the `check` methods and count each [`Reject`] reason per edge; a rejected
 //! sample never reaches the observer or the MPC.
 
-use crate::{Command, Estimate, LinkHeader, Measurement, TickHeader, VerdictHeader, MAX_X};
+use crate::{Command, Estimate, LinkHeader, Measurement, RosterHeader, TickHeader, VerdictHeader, MAX_X};
 
 /// Protocol version carried by every message; a receiver rejects any other.
-pub const PROTOCOL_VERSION: u32 = 4;
+pub const PROTOCOL_VERSION: u32 = 5;
 
 /// A 64-bit word hash in the FNV-1a pattern: xor a whole word in, multiply by the FNV prime,
 /// rotate so high bits reach the low ones (a byte-wise FNV-1a cost 8 multiplies a word, and
@@ -340,7 +340,7 @@ impl LinkHeader {
         self.checksum = self.digest(payload);
     }
 
-    /// Receiver check of a link-weight vector (weights then roster, see `coordinator_to_agent`).
+    /// Receiver check of a link-weight vector.
     pub fn check(&self, payload: &[f64], last_seq: Option<u64>) -> Result<(), Reject> {
         if self.checksum != self.digest(payload) {
             return Err(Reject::Checksum);
@@ -348,11 +348,40 @@ impl LinkHeader {
         if self.version != PROTOCOL_VERSION {
             return Err(Reject::Version);
         }
-        if payload.len() != self.n_edges as usize + self.n_agents as usize {
+        if payload.len() != self.n_edges as usize {
             return Err(Reject::Dimension);
         }
         if !all_finite(payload) {
             return Err(Reject::NonFinite);
+        }
+        check_seq(self.seq, last_seq)
+    }
+}
+
+impl RosterHeader {
+    /// Checksum over the header fields (not `checksum`) and every payload entry.
+    pub fn digest(&self, payload: &[u32]) -> u64 {
+        let h = Fnv64::default().u32(self.version).u64(self.seq).u64(self.tick).u32(self.n_agents);
+        payload.iter().fold(h, |h, v| h.u32(*v)).finish()
+    }
+
+    /// Sets `version`, `n_agents` and `checksum` for `payload`; call last, before publishing.
+    pub fn seal(&mut self, payload: &[u32]) {
+        self.version = PROTOCOL_VERSION;
+        self.n_agents = payload.len() as u32;
+        self.checksum = self.digest(payload);
+    }
+
+    /// Receiver check against `payload` and the last accepted sequence number.
+    pub fn check(&self, payload: &[u32], last_seq: Option<u64>) -> Result<(), Reject> {
+        if self.checksum != self.digest(payload) {
+            return Err(Reject::Checksum);
+        }
+        if self.version != PROTOCOL_VERSION {
+            return Err(Reject::Version);
+        }
+        if self.n_agents as usize != payload.len() {
+            return Err(Reject::Dimension);
         }
         check_seq(self.seq, last_seq)
     }

@@ -26,7 +26,7 @@ pub mod world_to_agent;
 pub use agent_to_agent::{AssumedPlan, Estimate, FLAG_ISOLATED};
 pub use agent_to_coordinator::{EdgeHealth, HealthHeader};
 pub use agent_to_world::Command;
-pub use coordinator_to_agent::LinkHeader;
+pub use coordinator_to_agent::{LinkHeader, RosterHeader};
 pub use integrity::{bounded, checked, Reject, PROTOCOL_VERSION};
 pub use ownership::{leftovers, RunLock};
 pub use runtime::{create_node, create_waitset, run_config, wait_until, RuntimeError};
@@ -111,6 +111,7 @@ mod tests {
         assert_eq!(size_of::<AssumedPlan>(), 24 + 8 * MAX_H * (MAX_X + MAX_U));
         assert_eq!(size_of::<Command>(), 112);
         assert_eq!(size_of::<LinkHeader>(), 48);
+        assert_eq!(size_of::<RosterHeader>(), 32);
         assert_eq!(size_of::<EdgeHealth>(), 8 * 13);
         for a in [
             align_of::<TickHeader>(),
@@ -119,6 +120,7 @@ mod tests {
             align_of::<AssumedPlan>(),
             align_of::<Command>(),
             align_of::<LinkHeader>(),
+            align_of::<RosterHeader>(),
             align_of::<EdgeHealth>(),
         ] {
             assert_eq!(a, 8);

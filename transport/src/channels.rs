@@ -15,8 +15,10 @@
 //! | `agent/{i}/command` | [`Command`] | agent i → world + coordinator |
 //! | `agents/command` | event | M agents → world |
 //! | `agent/{i}/health` | `[EdgeHealth]` + [`HealthHeader`] | agent i → coordinator |
-//! | `links/weights` | `[f64]` + [`LinkHeader`] | coordinator → M agents + world |
-//! | `links/weights` | event | coordinator → M agents + world |
+//! | `links/weights` | `[f64]` + [`LinkHeader`] | coordinator → M agents |
+//! | `links/weights` | event | coordinator → M agents (the roster of the tick is out before it) |
+//! | `links/roster` | `[u32]` + [`RosterHeader`] | coordinator → M agents + world |
+//! | `links/roster` | event | coordinator → world |
 //!
 //! Every channel keeps safe overflow on (a slow reader never blocks a writer) and a per-reader
 //! buffer of up to `lookahead + 4` messages: the coordinator gates the run so that nobody is
@@ -26,7 +28,9 @@
 
 use std::marker::PhantomData;
 
-use swarm_msgs::{AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, TickHeader, VerdictHeader};
+use swarm_msgs::{
+    AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RosterHeader, TickHeader, VerdictHeader,
+};
 
 use crate::NoItems;
 
@@ -190,14 +194,24 @@ impl Topology {
         self.event("agents/command".into(), self.m, 1)
     }
 
-    /// `links/weights`: every edge's weight, then every agent's roster entry.
+    /// `links/weights`: every edge's weight.
     pub fn links(&self) -> Channel<LinkHeader, f64> {
-        self.sliced("links/weights", self.n_edges + self.m, self.m + 1)
+        self.sliced("links/weights", self.n_edges, self.m)
     }
 
-    /// `links/weights` event.
+    /// `links/weights` event (wakes the agents).
     pub fn links_event(&self) -> EventChannel {
-        self.event("links/weights".into(), 1, self.m + 1)
+        self.event("links/weights".into(), 1, self.m)
+    }
+
+    /// `links/roster`: every agent's incarnation at the tick (0 = absent).
+    pub fn roster(&self) -> Channel<RosterHeader, u32> {
+        self.sliced("links/roster", self.m, self.m + 1)
+    }
+
+    /// `links/roster` event (wakes the world).
+    pub fn roster_event(&self) -> EventChannel {
+        self.event("links/roster".into(), 1, 1)
     }
 
     /// `agent/{i}/health` (the receiving side's per-edge counters).
@@ -222,7 +236,8 @@ mod tests {
         assert_eq!(t.estimate(5).max_readers, 1);
         assert_eq!(t.estimate(1).max_readers, 3);
         assert_eq!(t.world_tick().max_readers, 6);
-        assert_eq!(t.links().max_items, 12);
+        assert_eq!(t.links().max_items, 7);
+        assert_eq!(t.roster().max_items, 5);
         assert_eq!(t.health(4).max_items, 2);
         assert!(!t.command(1).sliced && t.world_tick().sliced);
         assert_eq!(lookahead_for(5), LOOKAHEAD);

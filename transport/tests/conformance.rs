@@ -64,7 +64,8 @@ where
         peer.subscriber(&t.world_tick()).expect("world/tick");
         peer.subscriber(&t.world_verdict()).expect("world/verdict");
         peer.subscriber(&t.links()).expect("links");
-        for ev in [t.world_tick_event(), t.world_progress_event(), t.command_event(), t.links_event()] {
+        peer.subscriber(&t.roster()).expect("roster");
+        for ev in [t.world_tick_event(), t.world_progress_event(), t.command_event(), t.links_event(), t.roster_event()] {
             peer.listener(&ev).expect(&ev.name);
         }
         for i in 1..=t.m {

@@ -1,7 +1,7 @@
 //! The world process: integrates every follower's plant and paces the lockstep.
 //!
 //! Per tick k = 0..=K: publish `TickHeader{k, t_k, ξ₀(t_k)}` + every x_i(t_k) on `world/tick` and
-//! notify; read the coordinator's roster of tick k (it rides on `links/weights`); integrate each
+//! notify; read the coordinator's roster of tick k (`links/roster`); integrate each
 //! agent over [t_k, t_{k+1}) with its input held. At sync ticks (`Scenario::is_sync_tick`: MPC
 //! instants and the last tick) and at an agent's first tick the world first blocks (WaitSet,
 //! deadline `timing.tick_deadline`) until the command of tick k of every agent present in the
@@ -39,7 +39,7 @@ const LINGER: Duration = Duration::from_secs(3);
 mod ports;
 mod process;
 
-use ports::{open_ports, Ports, COMMANDS, LINKS};
+use ports::{open_ports, Ports, COMMANDS, ROSTER};
 pub use process::{load_scenario, WorldArgs, WorldError, WorldReport};
 
 /// The world's loop state.
@@ -50,9 +50,9 @@ struct World {
     sent: u64,
     received: u64,
     wall_ns_prev: u64,
-    /// Rosters by tick (agent incarnations, 0 = absent), from the coordinator.
+    /// Rosters by tick (agent incarnations, 0 = absent), from the coordinator (`links/roster`).
     rosters: std::collections::BTreeMap<u64, Vec<u32>>,
-    last_links_seq: Option<u64>,
+    last_roster_seq: Option<u64>,
     last_command_seq: Vec<Option<u64>>,
     /// Whom the world waits for, and whom it gave up on (the lockstep's world schedule).
     schedule: WorldSchedule,
@@ -65,8 +65,6 @@ struct World {
     m: usize,
     /// Commands rejected by the integrity check.
     rejected: u64,
-    /// Elements of a link-weight vector: every edge's weight, then every agent's roster entry.
-    links_len: usize,
 }
 
 impl World {
@@ -93,17 +91,15 @@ impl World {
         Ok(())
     }
 
-    /// Moves every link-weight vector into `rosters` (the world needs only the roster part).
+    /// Moves every roster that came in into `rosters`.
     fn drain_rosters<T: Transport>(&mut self, ports: &mut Ports<T>) -> Result<(), RuntimeError> {
-        ports.links.drain(|h, payload| {
-            let payload = match swarm_msgs::checked(payload, self.links_len, |p| h.check(p, self.last_links_seq)) {
-                Ok(p) if h.n_agents as usize == self.m => p,
-                Ok(_) => return tracing::warn!(tick = h.tick, agents = h.n_agents, "link weights of another graph rejected"),
-                Err(r) => return tracing::warn!(tick = h.tick, reason = r.name(), "link weights rejected"),
-            };
-            self.last_links_seq = Some(h.seq);
-            let roster = (1..=h.n_agents as usize).map(|i| h.incarnation(payload, i)).collect();
-            self.rosters.insert(h.tick, roster);
+        ports.roster.drain(|h, payload| match swarm_msgs::checked(payload, self.m, |p| h.check(p, self.last_roster_seq)) {
+            Ok(p) if p.len() == self.m => {
+                self.last_roster_seq = Some(h.seq);
+                self.rosters.insert(h.tick, p.to_vec());
+            }
+            Ok(_) => tracing::warn!(tick = h.tick, agents = h.n_agents, "roster of another graph rejected"),
+            Err(r) => tracing::warn!(tick = h.tick, reason = r.name(), "roster rejected"),
         })?;
         Ok(())
     }
@@ -121,13 +117,13 @@ impl World {
             if now >= deadline {
                 return Err(RuntimeError::Timeout { what: format!("the roster of tick {k}"), secs: STARTUP_TIMEOUT.as_secs_f64() }.into());
             }
-            // The coordinator publishes rosters as rows become final: make sure it looks. The
-            // link weights wake this wait only: they come far ahead of need.
+            // The coordinator publishes rosters as rows become final: make sure it looks. Rosters
+            // wake this wait only: they come far ahead of need.
             ports.progress_notifier.notify()?;
             waiter.watch(COMMANDS, false)?;
-            waiter.watch(LINKS, true)?;
+            waiter.watch(ROSTER, true)?;
             let waited = self.wait(ports, waiter, deadline - now);
-            waiter.watch(LINKS, false)?;
+            waiter.watch(ROSTER, false)?;
             waiter.watch(COMMANDS, true)?;
             waited?;
         }
@@ -141,7 +137,7 @@ impl World {
         waiter.wait(Some(timeout))?;
         // Both queues are kept short, whichever is watched.
         waiter.consume(COMMANDS)?;
-        waiter.consume(LINKS)?;
+        waiter.consume(ROSTER)?;
         Ok(())
     }
 
@@ -260,8 +256,8 @@ pub fn run_with<T: Transport>(transport: &T, scenario: Scenario) -> Result<World
         Topology::from_edges(scenario.n_agents(), graph.edges().iter().map(|e| (e.from, e.to)), lookahead_for(scenario.ticks_per_mpc()));
     let (mut ports, listeners) = open_ports(transport, &topo)?;
     let ws = transport.wait_set()?;
-    // The roster rides on the coordinator's link weights, published far ahead: they wake only a
-    // wait for a missing roster, never the command wait.
+    // The coordinator publishes rosters far ahead: they wake only a wait for a missing roster,
+    // never the command wait.
     let mut waiter = T::waiter(&ws, &listeners, &[true, false], None)?;
     let m = scenario.n_agents();
     let mut world = World {
@@ -270,7 +266,7 @@ pub fn run_with<T: Transport>(transport: &T, scenario: Scenario) -> Result<World
         received: 0,
         wall_ns_prev: 0,
         rosters: std::collections::BTreeMap::new(),
-        last_links_seq: None,
+        last_roster_seq: None,
         last_command_seq: vec![None; m],
         schedule: WorldSchedule::new((1..=m).map(|i| graph.in_neighbours(i)).collect()),
         verdicts_sent: 0,
@@ -278,7 +274,6 @@ pub fn run_with<T: Transport>(transport: &T, scenario: Scenario) -> Result<World
         burst: m > BURST_AGENTS_PER_CORE * std::thread::available_parallelism().map_or(1, |n| n.get()),
         m,
         rejected: 0,
-        links_len: graph.edges().len() + m,
         scenario,
     };
     let last = world.scenario.ticks();

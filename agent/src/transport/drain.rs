@@ -1,7 +1,7 @@
 //! What the agent reads: world ticks, link weights, verdicts and the neighbours' estimates,
 //! each checked (bounds, integrity, sequence) before it is kept.
 
-use swarm_msgs::{checked, Estimate, Measurement, Reject, RuntimeError, TickHeader};
+use swarm_msgs::{checked, Estimate, Measurement, Reject, RosterHeader, RuntimeError, TickHeader};
 use swarm_transport::{Drain, Transport};
 use tracing::warn;
 
@@ -42,23 +42,41 @@ impl<T: Transport> AgentPorts<T> {
     }
 
     pub(super) fn drain_weights(&mut self) -> Result<(), RuntimeError> {
-        let capacity = self.weights_scratch.len() + self.schedule.n_agents();
+        let capacity = self.weights_scratch.len();
         self.links.drain(|h, payload| {
             self.received += 1;
             let last = self.last_links_seq;
             let Some(payload) = accept(&mut self.rejected, "link weights", h.tick, checked(payload, capacity, |p| h.check(p, last))) else {
                 return;
             };
-            let all = h.weights(payload);
-            if all.len() != self.weights_scratch.len() || h.n_agents as usize != self.schedule.n_agents() {
+            if payload.len() != self.weights_scratch.len() || h.n_agents as usize != self.schedule.n_agents() {
                 self.rejected += 1;
-                return warn!(tick = h.tick, edges = all.len(), agents = h.n_agents, "link weights of another graph rejected");
+                return warn!(tick = h.tick, edges = payload.len(), agents = h.n_agents, "link weights of another graph rejected");
             }
             self.last_links_seq = Some(h.seq);
-            let weights = self.in_edge_index.iter().map(|&e| all[e]).collect();
-            let roster = self.in_ids.iter().map(|&j| h.incarnation(payload, j)).collect();
-            self.weights.insert(h.tick, (weights, roster));
+            self.half_weights.insert(h.tick, self.in_edge_index.iter().map(|&e| payload[e]).collect());
         })?;
+        let n_agents = self.schedule.n_agents();
+        self.roster.drain(|h, payload| {
+            self.received += 1;
+            let last = self.last_roster_seq;
+            let Some(payload) = accept(&mut self.rejected, "roster", h.tick, checked(payload, n_agents, |p| h.check(p, last))) else {
+                return;
+            };
+            if payload.len() != n_agents {
+                self.rejected += 1;
+                return warn!(tick = h.tick, agents = payload.len(), "roster of another graph rejected");
+            }
+            self.last_roster_seq = Some(h.seq);
+            self.half_rosters.insert(h.tick, self.in_ids.iter().map(|&j| RosterHeader::incarnation(payload, j)).collect());
+        })?;
+        // A tick is usable once both halves are in (they are published together, roster first).
+        let ready: Vec<u64> = self.half_weights.keys().filter(|k| self.half_rosters.contains_key(k)).copied().collect();
+        for k in ready {
+            if let (Some(w), Some(r)) = (self.half_weights.remove(&k), self.half_rosters.remove(&k)) {
+                self.weights.insert(k, (w, r));
+            }
+        }
         Ok(())
     }
 

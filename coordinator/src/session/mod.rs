@@ -20,7 +20,9 @@ use swarm_core::faults::ProcessFault;
 use swarm_core::graph::Graph;
 use swarm_core::links::LinkSchedule;
 use swarm_core::Scenario;
-use swarm_msgs::{signals, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RuntimeError, TickHeader, VerdictHeader};
+use swarm_msgs::{
+    signals, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RosterHeader, RuntimeError, TickHeader, VerdictHeader,
+};
 use swarm_transport::{lookahead_for, Drain, Iox, NoItems, Notify, Publish, Topology, Transport, Wait};
 
 use crate::children::{describe, Children, Role};
@@ -93,6 +95,8 @@ pub struct Session<T: Transport = Iox<ipc::Service>> {
     commands: Vec<T::Subscriber<Command, NoItems>>,
     links: T::Publisher<LinkHeader, f64>,
     links_notifier: T::Notifier,
+    roster: T::Publisher<RosterHeader, u32>,
+    roster_notifier: T::Notifier,
     health_subs: Vec<T::Subscriber<HealthHeader, EdgeHealth>>,
     /// Per agent: the most edge reports a health sample can hold (its in-edges).
     health_len: Vec<usize>,
@@ -131,6 +135,8 @@ impl<T: Transport> Session<T> {
         let commands = (1..=m).map(|i| t.subscriber(&topo.command(i))).collect::<Result<_, _>>()?;
         let links = t.publisher(&topo.links())?;
         let links_notifier = t.notifier(&topo.links_event())?;
+        let roster = t.publisher(&topo.roster())?;
+        let roster_notifier = t.notifier(&topo.roster_event())?;
         let health_subs = (1..=m).map(|i| t.subscriber(&topo.health(i))).collect::<Result<_, _>>()?;
         let store = Store {
             estimates: vec![BTreeMap::new(); m],
@@ -157,6 +163,8 @@ impl<T: Transport> Session<T> {
             commands,
             links,
             links_notifier,
+            roster,
+            roster_notifier,
             health_subs,
             health_len: topo.in_degree.iter().map(|&d| d.max(1)).collect(),
             faults: ProcessFaults::new(scenario),
@@ -174,8 +182,10 @@ impl<T: Transport> Session<T> {
     fn await_agents(&mut self, children: &mut Children) -> Result<(), CoordError> {
         let start = Instant::now();
         loop {
-            // Every agent and the world (it reads the roster).
-            if self.links.readers() > self.m && self.links_notifier.listeners() > self.m {
+            // Every agent reads the weights; they and the world read the roster.
+            let (m, links, roster) = (self.m, &self.links, &self.roster);
+            if links.readers() >= m && self.links_notifier.listeners() >= m && roster.readers() > m && self.roster_notifier.listeners() >= 1
+            {
                 return Ok(());
             }
             if let Some(i) = children.poll() {
@@ -202,8 +212,10 @@ impl<T: Transport> Session<T> {
             let k = self.next_weights;
             let w = self.schedule.weights_at(self.scenario.tick_time(k));
             let roster: Vec<u32> = (1..=self.m).map(|i| self.faults.roster_entry(i, k)).collect();
-            let mut payload = w.clone();
-            payload.extend(roster.iter().map(|&r| f64::from(r)));
+            // The roster first: an agent woken by the weights finds both.
+            let mut header = RosterHeader { tick: k, seq: k, ..RosterHeader::default() };
+            header.seal(&roster);
+            self.roster.publish(&header, &roster)?;
             let mut header = LinkHeader {
                 tick: k,
                 seq: k,
@@ -212,14 +224,15 @@ impl<T: Transport> Session<T> {
                 n_agents: self.m as u32,
                 ..LinkHeader::default()
             };
-            header.seal(&payload);
-            self.links.publish(&header, &payload)?;
+            header.seal(&w);
+            self.links.publish(&header, &w)?;
             self.store.published.insert(k, (w, roster));
-            self.counters.sent += 1;
+            self.counters.sent += 2;
             self.next_weights += 1;
             any = true;
         }
         if any {
+            self.roster_notifier.notify()?;
             self.links_notifier.notify()?;
         }
         Ok(())
