@@ -205,11 +205,11 @@ fn run_prepared(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome,
     let outcome = supervise(p, &env, &mut session, &mut collector, quiet);
     session.cleanup_dead_nodes();
     let counters = session.counters;
-    let mut health_log = session.health.take();
+    let mut health_log = session.take_health();
     if let Some(log) = health_log.as_mut() {
         log.flush().map_err(|e| CoordError::io(&p.out_dir, e))?;
     }
-    let fates = summary::FateRecord { faults: &session.faults, held: &session.held, world_held_inputs: counters.world_held_inputs };
+    let fates = summary::FateRecord { faults: &session.faults, held: session.held(), world_held_inputs: counters.world_held_inputs };
     let faults = summary::faults(&p.scenario, &fates, &collector, health_log.as_ref());
     let fault_lines = summary::faults_table(&faults);
     drop(session);

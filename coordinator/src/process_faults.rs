@@ -48,8 +48,6 @@ pub struct ProcessFaults {
     pub incarnation: Vec<u32>,
     /// A restarted agent's (first tick, incarnation).
     pub rejoin_at: Vec<Option<(u64, u32)>>,
-    /// The incarnation the world gave up on (missed a deadline).
-    pub given_up: Vec<Option<u32>>,
     /// When a planned hang stopped the agent.
     pub stopped: Vec<Option<Instant>>,
     pub fates: Vec<Fate>,
@@ -63,7 +61,6 @@ impl ProcessFaults {
             pending: process_events(s).into(),
             incarnation: vec![1; m],
             rejoin_at: vec![None; m],
-            given_up: vec![None; m],
             stopped: vec![None; m],
             fates: vec![Fate::default(); m],
             comm_dt: s.timing.comm_dt,
@@ -144,7 +141,8 @@ impl ProcessFaults {
     pub fn records(&self, isolated: &[u64], absent: &[u64], held: &[u64]) -> Vec<AgentFate> {
         let time = |v: &[u64], n: usize| v.get(n).copied().unwrap_or(0) as f64 * self.comm_dt;
         let record = |(n, f): (usize, &Fate)| {
-            let present = self.incarnation[n] != 0 && self.given_up[n] != Some(self.incarnation[n]);
+            // A given-up incarnation is set to 0 (as a crash is) until a restart.
+            let present = self.incarnation[n] != 0;
             AgentFate {
                 agent: n + 1,
                 fate: f.state(present),

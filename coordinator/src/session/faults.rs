@@ -9,7 +9,7 @@ impl Session {
         let mut any = false;
         while let Some(ev) = self.faults.due(self.next_weights) {
             let i = ev.agent;
-            let finished = ev.tick == 0 || self.store.last_command[i - 1].is_some_and(|c| c + 1 >= ev.tick);
+            let finished = ev.tick == 0 || self.rows.last_command(i - 1).is_some_and(|c| c + 1 >= ev.tick);
             let alive = children.agent(i).is_some();
             match ev.fault {
                 ProcessFault::Crash | ProcessFault::Hang if alive && !finished => break,
@@ -26,7 +26,7 @@ impl Session {
                 }
                 ProcessFault::Restart if alive && self.faults.stopped[i - 1].is_some() => break, // hang not detected yet
                 ProcessFault::Restart if !alive => {
-                    if self.store.latest_tick.is_none_or(|t| t < ev.tick) {
+                    if self.rows.latest_tick().is_none_or(|t| t < ev.tick) {
                         break;
                     }
                     self.restart(children, i, ev.tick)?;
@@ -39,7 +39,7 @@ impl Session {
             any = true;
         }
         if any {
-            self.publish_weights(self.next_row + self.lookahead)?;
+            self.publish_weights(self.rows.next_row() + self.lookahead)?;
         }
         Ok(any)
     }
@@ -50,7 +50,7 @@ impl Session {
         children.respawn_agent(i, k + 1).map_err(|e| CoordError::Failed(e.to_string()))?;
         let start = Instant::now();
         // The rejoined agent says hello (a health report of tick k) once it listens to world/tick.
-        while self.store.health[i - 1].range(k..).next().is_none() {
+        while !self.rows.has_health_from(i - 1, k) {
             self.drain()?;
             if let Some(n) = children.poll() {
                 return Err(self.child_failed(children, n));
@@ -61,13 +61,12 @@ impl Session {
             interrupted()?;
             let _ = self.node.wait(Duration::from_millis(1)); // EINTR: the loop checks again
         }
-        self.store.health[i - 1].retain(|&t, _| t > k);
+        self.rows.restarted(i - 1, k);
         if let Some(log) = self.health.as_mut() {
             log.restarted(i);
         }
         let n = self.faults.fates[i - 1].restarts + 2;
         self.faults.rejoin_at[i - 1] = Some((k + 1, n));
-        self.faults.given_up[i - 1] = None;
         self.faults.record(
             i,
             k,
@@ -78,19 +77,19 @@ impl Session {
     }
 
     pub(super) fn saw_shutdown(&self) -> bool {
-        self.store.latest_tick.is_some_and(|t| t > self.last)
+        self.rows.latest_tick().is_some_and(|t| t > self.last)
     }
 
     /// Agents whose command of the pending tick is missing.
     pub(super) fn missing_commands(&self) -> Vec<usize> {
-        let Some(p) = self.store.latest_tick else { return Vec::new() };
-        (0..self.m).filter(|&i| self.store.last_command[i].is_none_or(|c| c < p)).map(|i| i + 1).collect()
+        let Some(p) = self.rows.latest_tick() else { return Vec::new() };
+        (0..self.m).filter(|&i| self.rows.last_command(i).is_none_or(|c| c < p)).map(|i| i + 1).collect()
     }
 
     pub(super) fn hang_report(&self, children: &Children, limit: Duration) -> String {
         let label = |role: Role| children.procs.iter().find(|p| p.role == role).map_or(role.to_string(), |p| p.label());
         let secs = limit.as_secs_f64();
-        let Some(p) = self.store.latest_tick else {
+        let Some(p) = self.rows.latest_tick() else {
             return format!("{} hangs: no tick 0 within {secs:.1} s of start-up", label(Role::World));
         };
         let missing = self.missing_commands();

@@ -11,7 +11,6 @@
 //! Each weight vector carries the roster of its tick (who the world waits for); process faults
 //! of the scenario are executed at their tick (see `process_faults`).
 
-use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 use iceoryx2::port::listener::Listener;
@@ -58,22 +57,6 @@ fn ipc<T, E: std::fmt::Debug>(what: &str, r: Result<T, E>) -> Result<T, RuntimeE
     r.map_err(|e| RuntimeError::ipc(what, e))
 }
 
-/// Samples received but not yet turned into rows.
-#[derive(Default)]
-struct Store {
-    ticks: BTreeMap<u64, (TickHeader, Vec<Measurement>)>,
-    /// Boxed: an estimate is 1.4 kB, and a B-tree moves its values when nodes split.
-    estimates: Vec<BTreeMap<u64, Box<Estimate>>>,
-    commands: Vec<BTreeMap<u64, Command>>,
-    /// Highest command tick seen per agent.
-    last_command: Vec<Option<u64>>,
-    latest_tick: Option<u64>,
-    /// Health reports by tick per agent: (isolated ticks, per-edge counters).
-    health: Vec<BTreeMap<u64, (u64, Vec<EdgeHealth>)>>,
-    /// Published (weights, roster) by tick, until the row is final.
-    published: BTreeMap<u64, (Vec<f64>, Vec<u32>)>,
-}
-
 /// Message counters of the coordinator and the world's last report.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Counters {
@@ -92,10 +75,6 @@ pub struct Session {
     lookahead: u64,
     verdicts: Subscriber<Ipc, [u32], VerdictHeader>,
     last_verdict_seq: Option<u64>,
-    /// Per agent: the incarnation the world gave up on (0 = none).
-    verdict: Vec<u32>,
-    /// The roster of the last row written.
-    row_roster: Vec<u32>,
     hang_limit: Duration,
     scenario: Scenario,
     schedule: LinkSchedule,
@@ -114,10 +93,8 @@ pub struct Session {
     pub faults: ProcessFaults,
     /// Link health log (`links.csv`), when the caller attached one.
     pub health: Option<HealthLog>,
-    /// Per agent: ticks the world applied the missing-input policy (absent or given up).
-    pub held: Vec<u64>,
-    store: Store,
-    next_row: u64,
+    /// The samples until their row is final, and when it is (`rows.rs`).
+    rows: rows::Rows,
     next_weights: u64,
     pub counters: Counters,
     // Last: ports must be dropped before their node.
@@ -157,13 +134,6 @@ impl Session {
         let links = ipc("links publisher", links_svc.publisher_builder().initial_max_slice_len(topo.n_edges + m).create())?;
         let links_event = topo.links_event(&node)?;
         let links_notifier = ipc("links notifier", links_event.notifier_builder().create())?;
-        let store = Store {
-            estimates: vec![BTreeMap::new(); m],
-            commands: vec![BTreeMap::new(); m],
-            last_command: vec![None; m],
-            health: vec![BTreeMap::new(); m],
-            ..Store::default()
-        };
         let mut health_subs = Vec::with_capacity(m);
         for i in 1..=m {
             health_subs.push(ipc("health subscriber", topo.health(&node, i)?.subscriber_builder().buffer_size(topo.buffer()).create())?);
@@ -174,8 +144,6 @@ impl Session {
             lookahead: lookahead as u64,
             verdicts,
             last_verdict_seq: None,
-            verdict: vec![0; m],
-            row_roster: Vec::new(),
             // The world may wait one deadline for a hung agent before it moves on.
             hang_limit: Duration::from_secs_f64(2.0 * scenario.timing.tick_deadline + 1.0),
             scenario: scenario.clone(),
@@ -193,9 +161,7 @@ impl Session {
             health_len: (1..=m).map(|i| graph.edges().iter().filter(|e| e.to == i).count().max(1)).collect(),
             faults: ProcessFaults::new(scenario),
             health: None,
-            held: vec![0; m],
-            store,
-            next_row: 0,
+            rows: rows::Rows::new(m, scenario.ticks()),
             next_weights: 0,
             counters: Counters::default(),
             node,
@@ -252,7 +218,7 @@ impl Session {
             let mut sample = ipc("links loan", self.links.loan_slice_uninit(payload.len()))?;
             *sample.user_header_mut() = header;
             ipc("links send", sample.write_from_slice(&payload).send())?;
-            self.store.published.insert(k, (w, roster));
+            self.rows.published(k, w, roster);
             self.counters.sent += 1;
             self.next_weights += 1;
             any = true;
@@ -277,14 +243,13 @@ impl Session {
                     tracing::warn!(tick = h.tick, len = s.payload().len(), "world tick of another size ignored");
                     continue;
                 };
-                self.store.latest_tick = Some(h.tick);
-                self.store.ticks.insert(h.tick, (h, payload.to_vec()));
+                self.rows.tick_in(h.tick, (h, payload.to_vec()));
             }
         }
         for (i, sub) in self.estimates.iter().enumerate() {
             while let Some(s) = ipc("estimate receive", sub.receive())? {
                 self.counters.received += 1;
-                self.store.estimates[i].insert(s.tick, Box::new(*s));
+                self.rows.estimate_in(i, s.tick, Box::new(*s));
             }
         }
         for (i, sub) in self.commands.iter().enumerate() {
@@ -293,8 +258,7 @@ impl Session {
                 if s.check(i + 1, None).is_err() {
                     continue;
                 }
-                self.store.last_command[i] = Some(s.tick);
-                self.store.commands[i].insert(s.tick, *s);
+                self.rows.command_in(i, s.tick, *s);
             }
         }
         while let Some(s) = ipc("world/verdict receive", self.verdicts.receive())? {
@@ -302,7 +266,7 @@ impl Session {
             let h = *s.user_header();
             if let Ok(payload) = swarm_msgs::checked(s.payload(), self.m, |p| h.check(p, self.last_verdict_seq)) {
                 self.last_verdict_seq = Some(h.seq);
-                VerdictHeader::merge_into(payload, &mut self.verdict);
+                self.rows.merge_verdict(payload);
             }
         }
         for (i, sub) in self.health_subs.iter().enumerate() {
@@ -311,7 +275,7 @@ impl Session {
                 let h = *s.user_header();
                 match swarm_msgs::bounded(s.payload(), self.health_len[i]) {
                     Ok(payload) if h.is_intact(payload) => {
-                        self.store.health[i].insert(h.tick, (h.isolated_ticks, payload.to_vec()));
+                        self.rows.health_in(i, h.tick, (h.isolated_ticks, payload.to_vec()));
                     }
                     _ => tracing::warn!(agent = i + 1, tick = h.tick, "health report rejected"),
                 }
@@ -340,7 +304,7 @@ impl Session {
             if self.apply_process_faults(children)? {
                 last_progress = Instant::now();
             }
-            if self.next_row > self.last {
+            if self.rows.done() {
                 self.tick_sub = None; // lets the world's linger end
                 return Ok(());
             }
@@ -358,7 +322,7 @@ impl Session {
                     return Err(self.child_failed(children, i));
                 }
             }
-            let limit = if self.store.latest_tick.is_none() { STARTUP_TIMEOUT } else { self.hang_limit };
+            let limit = if self.rows.latest_tick().is_none() { STARTUP_TIMEOUT } else { self.hang_limit };
             if last_progress.elapsed() > limit {
                 return Err(CoordError::Failed(self.hang_report(children, limit)));
             }

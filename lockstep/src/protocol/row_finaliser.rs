@@ -1,0 +1,309 @@
+//! The coordinator's side of the lockstep: when row k of the outputs is final, whom it must give
+//! up at row k, who is absent from it, and how many inputs the world held for each agent.
+//!
+//! Row k is final when world tick k+1 (or the shutdown header after the last tick) is in and
+//! every agent listed in the roster of tick k has sent its command of tick k, its estimate valid
+//! at t_k (none on the first tick of an incarnation) and its link health of tick k, or was given
+//! up: by a world verdict, or already by the coordinator. Waiting for all three keeps the
+//! estimate queues as short as the command queues (an agent can run ahead while the coordinator
+//! is busy) and loses no `links.csv` row; a later health report means that one was rejected.
+//!
+//! Closing the row settles the agents in order. One listed in the roster whose command is
+//! missing although the world moved on missed the tick deadline: the coordinator must give it up
+//! (kill a planned hang, fail the run otherwise) before the row closes. An agent absent from the
+//! roster, or given up, had its input held by the world at tick k and gets no row; neither does a
+//! rejoined agent without an estimate (its first tick).
+//!
+//! The finaliser stores the samples until their row is final, typed by [`Payloads`], and decides;
+//! the caller receives, gives up and writes.
+
+use std::collections::BTreeMap;
+
+/// The samples a finaliser keeps until their row is final (whatever the transport delivers).
+pub trait Payloads {
+    /// A world tick: its header and measurements.
+    type Tick;
+    /// An agent's estimate valid at t_k.
+    type Estimate;
+    /// An agent's command of tick k.
+    type Command;
+    /// An agent's link-health report of tick k.
+    type Health;
+    /// The link weights published for tick k.
+    type Weights;
+}
+
+/// Row k with its inputs taken out of the store, being settled agent by agent.
+pub struct OpenRow<P: Payloads> {
+    k: u64,
+    tick: P::Tick,
+    estimates: Vec<Option<P::Estimate>>,
+    commands: Vec<Option<P::Command>>,
+    published: Option<(P::Weights, Vec<u32>)>,
+    /// Agents (indices) settled so far, in order.
+    settled: usize,
+    absent: Vec<bool>,
+}
+
+impl<P: Payloads> OpenRow<P> {
+    /// The row's tick.
+    pub fn k(&self) -> u64 {
+        self.k
+    }
+}
+
+/// What opening the next final row found.
+pub enum Open<P: Payloads> {
+    /// World tick k never came (its successor did): the row is lost, nothing else changes.
+    Lost(u64),
+    /// Row k, to be closed with [`RowFinaliser::close`].
+    Row(OpenRow<P>),
+}
+
+/// What closing an open row decided.
+pub enum Close<P: Payloads> {
+    /// The agent (index) must be given up at incarnation `incarnation` before the row can close:
+    /// report it with [`RowFinaliser::gave_up`] and close the row again.
+    GiveUp(OpenRow<P>, usize, u32),
+    /// The row, closed.
+    Done(Row<P>),
+}
+
+/// A final row and its inputs, per agent by index.
+pub struct Row<P: Payloads> {
+    /// The tick.
+    pub k: u64,
+    /// World tick k.
+    pub tick: P::Tick,
+    /// Estimates valid at t_k.
+    pub estimates: Vec<Option<P::Estimate>>,
+    /// Commands of tick k.
+    pub commands: Vec<Option<P::Command>>,
+    /// Link-health reports of tick k.
+    pub health: Vec<Option<P::Health>>,
+    /// The weights of tick k (None if they were never published).
+    pub weights: Option<P::Weights>,
+    /// The roster of tick k (empty if it was never published).
+    pub roster: Vec<u32>,
+    /// Agents without a row at tick k.
+    pub absent: Vec<bool>,
+}
+
+/// The row state of a run of `n_agents` with ticks 0..=last.
+pub struct RowFinaliser<P: Payloads> {
+    m: usize,
+    last: u64,
+    next_row: u64,
+    /// A row was opened and not yet closed (its inputs are out of the store).
+    is_open: bool,
+    ticks: BTreeMap<u64, P::Tick>,
+    latest_tick: Option<u64>,
+    estimates: Vec<BTreeMap<u64, P::Estimate>>,
+    commands: Vec<BTreeMap<u64, P::Command>>,
+    last_command: Vec<Option<u64>>,
+    health: Vec<BTreeMap<u64, P::Health>>,
+    /// Published (weights, roster) by tick, until the row is final.
+    published: BTreeMap<u64, (P::Weights, Vec<u32>)>,
+    /// Per agent: the incarnation the world gave up on (0 = none).
+    verdict: Vec<u32>,
+    /// Per agent: the incarnation the coordinator gave up on.
+    given_up: Vec<Option<u32>>,
+    /// Per agent: restarted at least once.
+    rejoined: Vec<bool>,
+    /// The roster of the last row closed.
+    row_roster: Vec<u32>,
+    held: Vec<u64>,
+}
+
+/// Agent index `i`'s roster entry; a roster never published lists everyone, first incarnation.
+fn entry(roster: &[u32], i: usize) -> u32 {
+    roster.get(i).copied().unwrap_or(1)
+}
+
+impl<P: Payloads> RowFinaliser<P> {
+    /// The finaliser of a run of `n_agents` whose last row is `last`.
+    pub fn new(n_agents: usize, last: u64) -> Self {
+        RowFinaliser {
+            m: n_agents,
+            last,
+            next_row: 0,
+            is_open: false,
+            ticks: BTreeMap::new(),
+            latest_tick: None,
+            estimates: (0..n_agents).map(|_| BTreeMap::new()).collect(),
+            commands: (0..n_agents).map(|_| BTreeMap::new()).collect(),
+            last_command: vec![None; n_agents],
+            health: (0..n_agents).map(|_| BTreeMap::new()).collect(),
+            published: BTreeMap::new(),
+            verdict: vec![0; n_agents],
+            given_up: vec![None; n_agents],
+            rejoined: vec![false; n_agents],
+            row_roster: Vec::new(),
+            held: vec![0; n_agents],
+        }
+    }
+
+    // ---- facts ----------------------------------------------------------------------------
+
+    /// World tick k arrived.
+    pub fn tick_in(&mut self, k: u64, tick: P::Tick) {
+        self.latest_tick = Some(k);
+        self.ticks.insert(k, tick);
+    }
+
+    /// Agent index `i`'s estimate valid at t_k arrived.
+    pub fn estimate_in(&mut self, i: usize, k: u64, estimate: P::Estimate) {
+        self.estimates[i].insert(k, estimate);
+    }
+
+    /// Agent index `i`'s command of tick k arrived.
+    pub fn command_in(&mut self, i: usize, k: u64, command: P::Command) {
+        self.last_command[i] = Some(k);
+        self.commands[i].insert(k, command);
+    }
+
+    /// Agent index `i`'s link health of tick k arrived.
+    pub fn health_in(&mut self, i: usize, k: u64, health: P::Health) {
+        self.health[i].insert(k, health);
+    }
+
+    /// The weights and roster of tick k went out.
+    pub fn published(&mut self, k: u64, weights: P::Weights, roster: Vec<u32>) {
+        self.published.insert(k, (weights, roster));
+    }
+
+    /// A world verdict: per agent the incarnation given up (0 = none; never taken back).
+    pub fn merge_verdict(&mut self, verdict: &[u32]) {
+        for (g, v) in self.verdict.iter_mut().zip(verdict) {
+            if *v != 0 {
+                *g = *v;
+            }
+        }
+    }
+
+    /// The coordinator gave agent index `i` up at incarnation `incarnation`.
+    pub fn gave_up(&mut self, i: usize, incarnation: u32) {
+        self.given_up[i] = Some(incarnation);
+    }
+
+    /// Agent index `i` was restarted at tick k (and said hello with a health report of tick k
+    /// or later): its reports up to k belong to no row.
+    pub fn restarted(&mut self, i: usize, k: u64) {
+        self.health[i].retain(|&t, _| t > k);
+        self.given_up[i] = None;
+        self.rejoined[i] = true;
+    }
+
+    // ---- what is known --------------------------------------------------------------------
+
+    /// The tick of the last world tick received.
+    pub fn latest_tick(&self) -> Option<u64> {
+        self.latest_tick
+    }
+
+    /// The tick of agent index `i`'s last command received.
+    pub fn last_command(&self, i: usize) -> Option<u64> {
+        self.last_command[i]
+    }
+
+    /// Whether agent index `i` sent a health report of tick k or later.
+    pub fn has_health_from(&self, i: usize, k: u64) -> bool {
+        self.health[i].range(k..).next().is_some()
+    }
+
+    /// The next row to close (past the last row once every row is).
+    pub fn next_row(&self) -> u64 {
+        self.next_row
+    }
+
+    /// Whether every row is closed.
+    pub fn done(&self) -> bool {
+        self.next_row > self.last
+    }
+
+    /// Per agent: the ticks the world held its input (absent from the roster or given up).
+    pub fn held(&self) -> &[u64] {
+        &self.held
+    }
+
+    // ---- decisions ------------------------------------------------------------------------
+
+    /// The successor tick of the next row if that row is final now (and not open already).
+    pub fn final_row(&self) -> Option<&P::Tick> {
+        let k = self.next_row;
+        let successor = self.ticks.get(&(k + 1)).filter(|_| k <= self.last && !self.is_open)?;
+        self.complete(k).then_some(successor)
+    }
+
+    /// Whether every agent of tick k's roster sent what row k needs, or was given up.
+    fn complete(&self, k: u64) -> bool {
+        let Some((_, roster)) = self.published.get(&k) else { return true };
+        (0..self.m).all(|i| {
+            let r = entry(roster, i);
+            let first = self.row_roster.get(i).is_none_or(|&p| p != r);
+            let health = self.has_health_from(i, k);
+            let sent = self.commands[i].contains_key(&k) && (first || self.estimates[i].contains_key(&k)) && health;
+            r == 0 || sent || self.verdict[i] == r || self.given_up[i] == Some(r)
+        })
+    }
+
+    /// Opens the next row if it is final: its inputs leave the store.
+    pub fn open(&mut self) -> Option<Open<P>> {
+        self.final_row()?;
+        let k = self.next_row;
+        let Some(tick) = self.ticks.remove(&k) else {
+            self.next_row += 1;
+            return Some(Open::Lost(k));
+        };
+        self.is_open = true;
+        Some(Open::Row(OpenRow {
+            k,
+            tick,
+            estimates: self.estimates.iter_mut().map(|e| e.remove(&k)).collect(),
+            commands: self.commands.iter_mut().map(|c| c.remove(&k)).collect(),
+            published: self.published.remove(&k),
+            settled: 0,
+            absent: vec![false; self.m],
+        }))
+    }
+
+    /// Settles the row's agents in order, counting each one's held input, up to the next one
+    /// to give up; closes the row once all are settled.
+    pub fn close(&mut self, mut row: OpenRow<P>) -> Close<P> {
+        let roster = row.published.as_ref().map_or(&[][..], |(_, r)| r.as_slice());
+        while row.settled < row.absent.len() {
+            let i = row.settled;
+            let r = entry(roster, i);
+            if r != 0 && row.commands[i].is_none() && self.given_up[i] != Some(r) {
+                return Close::GiveUp(row, i, r);
+            }
+            let gone = r == 0 || self.given_up[i] == Some(r);
+            self.held[i] += u64::from(gone);
+            row.absent[i] = gone || (row.estimates[i].is_none() && self.rejoined[i]);
+            row.settled += 1;
+        }
+        Close::Done(self.finish(row))
+    }
+
+    fn finish(&mut self, row: OpenRow<P>) -> Row<P> {
+        let k = row.k;
+        let (weights, roster) = row.published.map_or((None, Vec::new()), |(w, r)| (Some(w), r));
+        self.row_roster.clone_from(&roster);
+        let health = self.health.iter_mut().map(|h| h.remove(&k)).collect();
+        for i in 0..self.m {
+            drop_through(&mut self.estimates[i], k);
+            drop_through(&mut self.commands[i], k);
+            drop_through(&mut self.health[i], k);
+        }
+        self.next_row += 1;
+        self.is_open = false;
+        Row { k, tick: row.tick, estimates: row.estimates, commands: row.commands, health, weights, roster, absent: row.absent }
+    }
+}
+
+/// Removes the entries of ticks ≤ k (the map's oldest).
+fn drop_through<V>(map: &mut BTreeMap<u64, V>, k: u64) {
+    while map.first_key_value().is_some_and(|(&t, _)| t <= k) {
+        map.pop_first();
+    }
+}
