@@ -174,11 +174,7 @@ impl<P: Payloads> RowFinaliser<P> {
 
     /// A world verdict: per agent the incarnation given up (0 = none; never taken back).
     pub fn merge_verdict(&mut self, verdict: &[u32]) {
-        for (g, v) in self.verdict.iter_mut().zip(verdict) {
-            if *v != 0 {
-                *g = *v;
-            }
-        }
+        swarm_msgs::VerdictHeader::merge_into(verdict, &mut self.verdict);
     }
 
     /// The coordinator gave agent index `i` up at incarnation `incarnation`.
