@@ -11,7 +11,6 @@
 //! Each weight vector carries the roster of its tick (who the world waits for); process faults
 //! of the scenario are executed at their tick (see `process_faults`).
 
-use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 use iceoryx2::prelude::ipc;
@@ -47,22 +46,6 @@ fn interrupted() -> Result<(), CoordError> {
     signals::check().map_err(|_| CoordError::Interrupted)
 }
 
-/// Samples received but not yet turned into rows.
-#[derive(Default)]
-struct Store {
-    ticks: BTreeMap<u64, (TickHeader, Vec<Measurement>)>,
-    /// Boxed: an estimate is 1.4 kB, and a B-tree moves its values when nodes split.
-    estimates: Vec<BTreeMap<u64, Box<Estimate>>>,
-    commands: Vec<BTreeMap<u64, Command>>,
-    /// Highest command tick seen per agent.
-    last_command: Vec<Option<u64>>,
-    latest_tick: Option<u64>,
-    /// Health reports by tick per agent: (isolated ticks, per-edge counters).
-    health: Vec<BTreeMap<u64, (u64, Vec<EdgeHealth>)>>,
-    /// Published (weights, roster) by tick, until the row is final.
-    published: BTreeMap<u64, (Vec<f64>, Vec<u32>)>,
-}
-
 /// Message counters of the coordinator and the world's last report.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Counters {
@@ -81,10 +64,6 @@ pub struct Session<T: Transport = Iox<ipc::Service>> {
     lookahead: u64,
     verdicts: T::Subscriber<VerdictHeader, u32>,
     last_verdict_seq: Option<u64>,
-    /// Per agent: the incarnation the world gave up on (0 = none).
-    verdict: Vec<u32>,
-    /// The roster of the last row written.
-    row_roster: Vec<u32>,
     hang_limit: Duration,
     scenario: Scenario,
     schedule: LinkSchedule,
@@ -103,10 +82,8 @@ pub struct Session<T: Transport = Iox<ipc::Service>> {
     pub faults: ProcessFaults,
     /// Link health log (`links.csv`), when the caller attached one.
     pub health: Option<HealthLog>,
-    /// Per agent: ticks the world applied the missing-input policy (absent or given up).
-    pub held: Vec<u64>,
-    store: Store,
-    next_row: u64,
+    /// The samples until their row is final, and when it is (`rows.rs`).
+    rows: rows::Rows,
     next_weights: u64,
     pub counters: Counters,
     // Last: ports must be dropped before their node.
@@ -138,21 +115,12 @@ impl<T: Transport> Session<T> {
         let roster = t.publisher(&topo.roster())?;
         let roster_notifier = t.notifier(&topo.roster_event())?;
         let health_subs = (1..=m).map(|i| t.subscriber(&topo.health(i))).collect::<Result<_, _>>()?;
-        let store = Store {
-            estimates: vec![BTreeMap::new(); m],
-            commands: vec![BTreeMap::new(); m],
-            last_command: vec![None; m],
-            health: vec![BTreeMap::new(); m],
-            ..Store::default()
-        };
         Ok(Session {
             m,
             last: scenario.ticks(),
             lookahead: lookahead as u64,
             verdicts,
             last_verdict_seq: None,
-            verdict: vec![0; m],
-            row_roster: Vec::new(),
             // The world may wait one deadline for a hung agent before it moves on.
             hang_limit: Duration::from_secs_f64(2.0 * scenario.timing.tick_deadline + 1.0),
             scenario: scenario.clone(),
@@ -169,9 +137,7 @@ impl<T: Transport> Session<T> {
             health_len: topo.in_degree.iter().map(|&d| d.max(1)).collect(),
             faults: ProcessFaults::new(scenario),
             health: None,
-            held: vec![0; m],
-            store,
-            next_row: 0,
+            rows: rows::Rows::new(m, scenario.ticks()),
             next_weights: 0,
             counters: Counters::default(),
             transport,
@@ -226,7 +192,7 @@ impl<T: Transport> Session<T> {
             };
             header.seal(&w);
             self.links.publish(&header, &w)?;
-            self.store.published.insert(k, (w, roster));
+            self.rows.published(k, w, roster);
             self.counters.sent += 2;
             self.next_weights += 1;
             any = true;
@@ -241,7 +207,7 @@ impl<T: Transport> Session<T> {
     /// Moves every available sample into the store; true if anything arrived.
     fn drain(&mut self) -> Result<bool, RuntimeError> {
         let before = self.counters.received;
-        let (m, counters, store) = (self.m, &mut self.counters, &mut self.store);
+        let (m, counters, rows) = (self.m, &mut self.counters, &mut self.rows);
         if let Some(sub) = &mut self.tick_sub {
             sub.drain(|h, payload| {
                 counters.received += 1;
@@ -251,32 +217,30 @@ impl<T: Transport> Session<T> {
                 let Ok(payload) = swarm_msgs::bounded(payload, m) else {
                     return tracing::warn!(tick = h.tick, len = payload.len(), "world tick of another size ignored");
                 };
-                store.latest_tick = Some(h.tick);
-                store.ticks.insert(h.tick, (*h, payload.to_vec()));
+                rows.tick_in(h.tick, (*h, payload.to_vec()));
             })?;
         }
         for (i, sub) in self.estimates.iter_mut().enumerate() {
-            counters.received += sub.drain(|s, _| drop(store.estimates[i].insert(s.tick, Box::new(*s))))? as u64;
+            counters.received += sub.drain(|s, _| rows.estimate_in(i, s.tick, Box::new(*s)))? as u64;
         }
         for (i, sub) in self.commands.iter_mut().enumerate() {
             counters.received += sub.drain(|s, _| {
                 if s.check(i + 1, None).is_ok() {
-                    store.last_command[i] = Some(s.tick);
-                    store.commands[i].insert(s.tick, *s);
+                    rows.command_in(i, s.tick, *s);
                 }
             })? as u64;
         }
-        let (last_verdict_seq, verdict) = (&mut self.last_verdict_seq, &mut self.verdict);
+        let last_verdict_seq = &mut self.last_verdict_seq;
         counters.received += self.verdicts.drain(|h, payload| {
             if let Ok(payload) = swarm_msgs::checked(payload, m, |p| h.check(p, *last_verdict_seq)) {
                 *last_verdict_seq = Some(h.seq);
-                VerdictHeader::merge_into(payload, verdict);
+                rows.merge_verdict(payload);
             }
         })? as u64;
         for (i, sub) in self.health_subs.iter_mut().enumerate() {
             let len = self.health_len[i];
             counters.received += sub.drain(|h, payload| match swarm_msgs::bounded(payload, len) {
-                Ok(payload) if h.is_intact(payload) => drop(store.health[i].insert(h.tick, (h.isolated_ticks, payload.to_vec()))),
+                Ok(payload) if h.is_intact(payload) => rows.health_in(i, h.tick, (h.isolated_ticks, payload.to_vec())),
                 _ => tracing::warn!(agent = i + 1, tick = h.tick, "health report rejected"),
             })? as u64;
         }
@@ -304,7 +268,7 @@ impl<T: Transport> Session<T> {
             if self.apply_process_faults(children)? {
                 last_progress = Instant::now();
             }
-            if self.next_row > self.last {
+            if self.rows.done() {
                 self.tick_sub = None; // lets the world's linger end
                 return Ok(());
             }
@@ -322,7 +286,7 @@ impl<T: Transport> Session<T> {
                     return Err(self.child_failed(children, i));
                 }
             }
-            let limit = if self.store.latest_tick.is_none() { STARTUP_TIMEOUT } else { self.hang_limit };
+            let limit = if self.rows.latest_tick().is_none() { STARTUP_TIMEOUT } else { self.hang_limit };
             if last_progress.elapsed() > limit {
                 return Err(CoordError::Failed(self.hang_report(children, limit)));
             }
