@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
-use swarm_core::model::FollowerModel;
+use swarm_core::model::{Dynamics, FollowerModel};
 use swarm_core::scenario::{ScenarioError, ScenarioSource};
 use swarm_core::Scenario;
 use swarm_msgs::check_capacity;

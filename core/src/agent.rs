@@ -11,7 +11,7 @@ use thiserror::Error;
 use crate::fallback::Reference;
 use crate::graph::Graph;
 use crate::leader::matrix_from_rows;
-use crate::model::FollowerModel;
+use crate::model::{Dynamics, FollowerModel, StrictFeedback};
 use crate::mpc::{Lmpc, MpcOutcome, MpcStatus, QpError};
 use crate::observer::{LeaderLink, NeighbourEstimate, Observer, ObserverState};
 use crate::scenario::{ControllerKind, Scenario};
@@ -233,7 +233,7 @@ impl AgentCore {
     /// Maps a virtual input to the applied one, enforces (6.3) exactly and never lets a
     /// non-finite value out (the held input is reused and counted).
     fn applied(&mut self, v0: &DVector<f64>) -> DVector<f64> {
-        let u = self.model.from_virtual(v0.as_slice()).zip_zip_map(&self.u_min, &self.u_max, |u, l, h| u.clamp(l, h));
+        let u = self.model.to_applied(v0.as_slice()).zip_zip_map(&self.u_min, &self.u_max, |u, l, h| u.clamp(l, h));
         if u.iter().all(|x| x.is_finite()) {
             self.held = u;
         } else {
@@ -243,9 +243,9 @@ impl AgentCore {
     }
 
     fn assumed(&self, k: u64, out: &MpcOutcome) -> AssumedTrajectory {
-        let mut u: Vec<DVector<f64>> = out.plan_v[1..].iter().map(|v| self.model.from_virtual(v.as_slice())).collect();
+        let mut u: Vec<DVector<f64>> = out.plan_v[1..].iter().map(|v| self.model.to_applied(v.as_slice())).collect();
         let last_v = &out.plan_v[out.plan_v.len() - 1];
-        u.push(self.model.from_virtual(last_v.as_slice()));
+        u.push(self.model.to_applied(last_v.as_slice()));
         let mut x: Vec<DVector<f64>> = out.plan_x[1..].to_vec();
         let tail = crate::mpc::propagate(&self.model, &x[x.len() - 1], last_v.as_slice(), self.lmpc.delta, 4);
         x.push(tail);

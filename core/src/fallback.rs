@@ -2,18 +2,18 @@
 //!
 //! v = G⁻¹(v^a + v^d), v^a = −c·s − Σλ_l(x_{l+2} − ξ_{l+2} − Δ̂_{l+2}) − f(x) + ξ̇_r,
 //! v^d = −k_s·χ̲⁻¹·sgn(s), u⁰ = sat(v). The saturation maps onto the admissible virtual-input
-//! set (the χ·v of (3.19) for boxes; see [`FollowerModel::saturate_virtual`] for the UAV).
+//! set (the χ·v of (3.19) for boxes; see [`StrictFeedback::saturate_virtual`] for the UAV).
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::model::FollowerModel;
+use crate::model::{FollowerModel, StrictFeedback};
 use crate::sliding::SlidingSurface;
 
-/// Gains of (6.15).
+/// Gains of (6.15) for a follower of model `M`.
 #[derive(Debug, Clone)]
-pub struct FeasibleLaw {
+pub struct FeasibleLaw<M = FollowerModel> {
     /// Dynamics of the follower.
-    pub model: FollowerModel,
+    pub model: M,
     /// Sliding surface (6.14b) whose variable s the law drives to zero.
     pub surface: SlidingSurface,
     /// Gain c of the −c·s term.
@@ -37,7 +37,7 @@ pub struct Reference<'a> {
     pub delta: &'a DVector<f64>,
 }
 
-impl FeasibleLaw {
+impl<M: StrictFeedback> FeasibleLaw<M> {
     /// Saturated virtual input u⁰ for state x and leader estimate ξ (already propagated to the
     /// instant of interest).
     pub fn virtual_input(&self, x: &DVector<f64>, xi: &DVector<f64>, s_hat: &DMatrix<f64>, delta: &DVector<f64>) -> DVector<f64> {

@@ -3,7 +3,7 @@
 use nalgebra::DVector;
 
 use crate::integrate::{rk4_in_place, Rk4Work};
-use crate::model::FollowerModel;
+use crate::model::{Dynamics, FollowerModel};
 use crate::scenario::Scenario;
 
 /// All followers' true states.

@@ -8,7 +8,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::model::FollowerModel;
+use crate::model::StrictFeedback;
 
 /// s = C·(x − ξ − Δ̂) with C = [λ₀I, …, λ_{r−2}I, I].
 #[derive(Debug, Clone)]
@@ -21,7 +21,7 @@ pub struct SlidingSurface {
 
 impl SlidingSurface {
     /// The surface of `model` with gains λ₀..λ_{r−2} = `lambda`.
-    pub fn new(model: &FollowerModel, lambda: &[f64]) -> Self {
+    pub fn new(model: &impl StrictFeedback, lambda: &[f64]) -> Self {
         let (n, r) = (model.n(), model.r());
         let mut c = DMatrix::zeros(n, n * r);
         for l in 0..r {
@@ -43,7 +43,7 @@ impl SlidingSurface {
     /// Then ṡ = drift + G(x)·v.
     pub fn drift(
         &self,
-        model: &FollowerModel,
+        model: &impl StrictFeedback,
         x: &DVector<f64>,
         xi: &DVector<f64>,
         xi_dot: &DVector<f64>,

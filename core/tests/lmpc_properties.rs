@@ -5,7 +5,7 @@
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use swarm_core::fallback::Reference;
-use swarm_core::model::FollowerModel;
+use swarm_core::model::{FollowerModel, StrictFeedback};
 use swarm_core::mpc::{Lmpc, MpcStatus};
 use swarm_core::Scenario;
 
@@ -52,7 +52,7 @@ fn check(case: &Case, x: Vec<f64>, xi: Vec<f64>, s_noise: f64) -> Result<(), Tes
     let (lo, hi) = case.bounds();
     let model = lmpc.model;
     for v in &out.plan_v {
-        let u = model.from_virtual(v.as_slice());
+        let u = model.to_applied(v.as_slice());
         for c in 0..u.len() {
             prop_assert!(u[c] >= lo[c] - 1e-6 && u[c] <= hi[c] + 1e-6, "u{c} = {} outside [{}, {}]", u[c], lo[c], hi[c]);
         }
@@ -63,7 +63,7 @@ fn check(case: &Case, x: Vec<f64>, xi: Vec<f64>, s_noise: f64) -> Result<(), Tes
     prop_assert!(vdot <= bound + 1e-5 * scale, "V̇ = {vdot} > max(−c‖s‖² = {decay}, law {vdot_law})");
     // The feasible law is admissible and, unsaturated with k_s = 0, decays exactly at −c‖s‖² (Lemma 6.1).
     let v_fb = lmpc.law.virtual_input(&x, &xi, &s_hat, &delta);
-    let u_fb = model.from_virtual(v_fb.as_slice());
+    let u_fb = model.to_applied(v_fb.as_slice());
     for c in 0..u_fb.len() {
         prop_assert!(u_fb[c] >= lo[c] - 1e-9 && u_fb[c] <= hi[c] + 1e-9);
     }

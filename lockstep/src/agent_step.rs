@@ -12,6 +12,7 @@ use nalgebra::{DMatrix, DVector};
 use swarm_core::agent::{AgentCore, NeighbourSample, PinSample};
 use swarm_core::graph::Graph;
 use swarm_core::leader::matrix_from_rows;
+use swarm_core::model::Dynamics;
 use swarm_core::observer::expm_scaled;
 use swarm_core::Scenario;
 use swarm_msgs::{EdgeHealth, Measurement, FLAG_ISOLATED, MAX_X};

@@ -121,6 +121,7 @@ pub(crate) fn plan_message(id: usize, nx: usize, nu: usize, p: &AssumedTrajector
 #[cfg(test)]
 mod tests {
     use super::*;
+    use swarm_core::model::Dynamics;
     use swarm_core::Scenario;
 
     fn ch6() -> Scenario {

@@ -8,7 +8,8 @@
 //! held over δ), or `[degraded].missing_input` where its command is missing
 //! ([`WorldStep::hold`], counted).
 
-use swarm_core::leader::Leader;
+use swarm_core::leader::{LeaderModel, LinearLeader};
+use swarm_core::model::Dynamics;
 use swarm_core::plant::Plant;
 use swarm_core::scenario::MissingInput;
 use swarm_core::Scenario;
@@ -28,13 +29,14 @@ pub struct WireCounters {
     pub received: u64,
 }
 
-/// Plant, leader and applied inputs of every follower, behind the actuator stage `A`.
-pub struct WorldStep<A: ActuatorStage = Ideal> {
+/// Plant, leader and applied inputs of every follower, behind the actuator stage `A`, with the
+/// leader model `L`.
+pub struct WorldStep<A: ActuatorStage = Ideal, L: LeaderModel = LinearLeader> {
     plant: Plant,
     actuators: A,
     /// The tick being integrated (the actuator stage may depend on it).
     tick: u64,
-    leader: Leader,
+    leader: L,
     u_prev: Vec<[f64; MAX_U]>,
     /// What an agent without a command gets (`[degraded].missing_input`).
     missing: Vec<[f64; MAX_U]>,
@@ -54,6 +56,13 @@ impl WorldStep {
 impl<A: ActuatorStage> WorldStep<A> {
     /// [`WorldStep::new`] with the actuator stage `actuators`.
     pub fn with_actuators(s: &Scenario, actuators: A) -> Self {
+        WorldStep::with_leader(s, actuators, LinearLeader::new(&s.leader, s.timing.comm_dt))
+    }
+}
+
+impl<A: ActuatorStage, L: LeaderModel> WorldStep<A, L> {
+    /// [`WorldStep::with_actuators`] with the leader model `leader` (ticks of `timing.comm_dt`).
+    pub fn with_leader(s: &Scenario, actuators: A, leader: L) -> Self {
         let hover = |a: &swarm_core::scenario::AgentSpec| {
             let u: Vec<f64> = a.u_min.iter().zip(&a.u_max).map(|(l, h)| 0.0f64.clamp(*l, *h)).collect();
             pack(&u)
@@ -62,7 +71,7 @@ impl<A: ActuatorStage> WorldStep<A> {
             plant: Plant::new(s),
             actuators,
             tick: 0,
-            leader: Leader::new(&s.leader, s.timing.comm_dt),
+            leader,
             u_prev: vec![[0.0; MAX_U]; s.n_agents()],
             missing: s.agents.iter().map(hover).collect(),
             policy: s.degraded.missing_input,

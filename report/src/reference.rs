@@ -2,9 +2,9 @@
 //! ξ₀(t) + Δ_i, and the closed-loop cost J recomputed from the recorded states and inputs.
 
 use nalgebra::DVector;
-use swarm_core::leader::Leader;
+use swarm_core::leader::LinearLeader;
 use swarm_core::metrics::stage_cost;
-use swarm_core::model::FollowerModel;
+use swarm_core::model::{Dynamics, FollowerModel};
 use swarm_core::sliding::SlidingSurface;
 use swarm_core::Scenario;
 
@@ -24,7 +24,7 @@ pub struct LeaderTrace {
 impl LeaderTrace {
     /// ξ₀ at the given times, by the leader's closed form on the tick grid.
     pub fn new(s: &Scenario, times: &[f64]) -> LeaderTrace {
-        let leader = Leader::new(&s.leader, s.timing.comm_dt);
+        let leader = LinearLeader::new(&s.leader, s.timing.comm_dt);
         let nx = s.leader.xi0.len();
         let mut xi0 = vec![Vec::with_capacity(times.len()); nx];
         for &t in times {

@@ -4,7 +4,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::propagate;
 use crate::fallback::Reference;
-use crate::model::FollowerModel;
+use crate::model::StrictFeedback;
 use crate::scenario::ControllerSpec;
 use crate::sliding::SlidingSurface;
 
@@ -46,13 +46,13 @@ impl QpData {
 
 impl Condensed {
     /// The fixed data for `model` and `spec` over `horizon` periods of `delta` seconds.
-    pub fn new(model: &FollowerModel, spec: &ControllerSpec, horizon: usize, delta: f64) -> Self {
+    pub fn new(model: &impl StrictFeedback, spec: &ControllerSpec, horizon: usize, delta: f64) -> Self {
         let quadrature = spec.quadrature.max(1) as usize;
         let (rv, v_ref) = model.virtual_input_weight(&spec.r);
         let q = DMatrix::from_diagonal(&DVector::from_column_slice(&spec.q));
         let surface = SlidingSurface::new(model, &spec.lambda);
         let mut c = Condensed { horizon, quadrature, delta, q, rv, v_ref, surface, linear: None };
-        if matches!(model.spec, crate::scenario::ModelSpec::Uav { .. }) {
+        if model.is_affine() {
             let x = DVector::zeros(model.nx());
             let v = DVector::zeros(model.n());
             c.linear = Some(c.jacobians(model, &x, &v));
@@ -65,7 +65,7 @@ impl Condensed {
     }
 
     /// ∂F/∂x, ∂F/∂v of the sub-step map F(x, v) = RK4 over h, by central differences.
-    fn jacobians(&self, model: &FollowerModel, x: &DVector<f64>, v: &DVector<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
+    fn jacobians(&self, model: &impl StrictFeedback, x: &DVector<f64>, v: &DVector<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
         let (nx, n, h) = (model.nx(), model.n(), self.h());
         let mut a = DMatrix::zeros(nx, nx);
         let mut b = DMatrix::zeros(nx, n);
@@ -110,7 +110,7 @@ impl Condensed {
 
     /// Builds the condensed program linearised along `nominal` (one virtual input per period).
     #[allow(clippy::needless_range_loop)] // p indexes the leader grid and picks the period.
-    pub fn build(&self, model: &FollowerModel, x0: &DVector<f64>, r: &Reference<'_>, nominal: &[DVector<f64>]) -> QpData {
+    pub fn build(&self, model: &impl StrictFeedback, x0: &DVector<f64>, r: &Reference<'_>, nominal: &[DVector<f64>]) -> QpData {
         let (nx, n) = (model.nx(), model.n());
         let nv = n * self.horizon;
         let xi = self.leader_points(r);
@@ -158,7 +158,7 @@ impl Condensed {
     #[allow(clippy::needless_range_loop)] // p indexes the leader grid and picks the period.
     pub fn plan_cost(
         &self,
-        model: &FollowerModel,
+        model: &impl StrictFeedback,
         surface: &SlidingSurface,
         plan: &[DVector<f64>],
         x0: &DVector<f64>,

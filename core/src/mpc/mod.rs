@@ -16,7 +16,7 @@ use nalgebra::DVector;
 
 use crate::fallback::{FeasibleLaw, Reference};
 use crate::integrate::rk4_step;
-use crate::model::FollowerModel;
+use crate::model::{FollowerModel, StrictFeedback};
 use crate::scenario::ControllerSpec;
 use crate::sliding::SlidingSurface;
 
@@ -89,12 +89,12 @@ pub struct MpcOutcome {
     pub iterations: u32,
 }
 
-/// One agent's LMPC with its persistent solver.
-pub struct Lmpc {
+/// One agent's LMPC with its persistent solver, for a follower of model `M`.
+pub struct Lmpc<M = FollowerModel> {
     /// Dynamics of the follower.
-    pub model: FollowerModel,
+    pub model: M,
     /// The feasible law (6.15): fallback and relaxation of (6.14h).
-    pub law: FeasibleLaw,
+    pub law: FeasibleLaw<M>,
     /// Sliding surface (6.14b).
     pub surface: SlidingSurface,
     /// Horizon steps N = T/δ.
@@ -110,7 +110,7 @@ pub struct Lmpc {
 const PREDICTION_RK4: usize = 1;
 
 /// x after holding virtual input v for `dt`, integrated with `substeps` RK4 steps.
-pub fn propagate(model: &FollowerModel, x: &DVector<f64>, v: &[f64], dt: f64, substeps: usize) -> DVector<f64> {
+pub fn propagate(model: &impl StrictFeedback, x: &DVector<f64>, v: &[f64], dt: f64, substeps: usize) -> DVector<f64> {
     let h = dt / substeps as f64;
     let mut x = x.clone();
     for _ in 0..substeps {
@@ -119,12 +119,19 @@ pub fn propagate(model: &FollowerModel, x: &DVector<f64>, v: &[f64], dt: f64, su
     x
 }
 
-impl Lmpc {
+impl<M: StrictFeedback + Clone> Lmpc<M> {
     /// Builds the solver once. `delta` is the MPC period δ.
-    pub fn new(model: FollowerModel, spec: &ControllerSpec, u_min: &[f64], u_max: &[f64], delta: f64) -> Result<Self, QpError> {
+    pub fn new(model: M, spec: &ControllerSpec, u_min: &[f64], u_max: &[f64], delta: f64) -> Result<Self, QpError> {
         let surface = SlidingSurface::new(&model, &spec.lambda);
         let horizon = ((spec.horizon / delta).round() as usize).max(1);
-        let law = FeasibleLaw { model, surface: surface.clone(), c: spec.c, k_s: spec.k_s, u_min: u_min.to_vec(), u_max: u_max.to_vec() };
+        let law = FeasibleLaw {
+            model: model.clone(),
+            surface: surface.clone(),
+            c: spec.c,
+            k_s: spec.k_s,
+            u_min: u_min.to_vec(),
+            u_max: u_max.to_vec(),
+        };
         let condensed = Condensed::new(&model, spec, horizon, delta);
         let set = model.virtual_set(u_min, u_max);
         let qp = qp::Qp::new(model.n(), horizon, &set, &spec.solver)?;

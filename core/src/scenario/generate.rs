@@ -5,7 +5,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::{AgentSpec, FormationSpec, GenerateSpec, GraphSpec, Scenario, ScenarioError, TopologySpec};
-use crate::model::FollowerModel;
+use crate::model::{Dynamics, FollowerModel};
 
 /// Stream key of the topology generator, distinct from every link-fault stream.
 const TOPOLOGY_STREAM: u64 = 0x746f_706f_6c6f_6779;

@@ -2,7 +2,7 @@
 
 use super::{ModelSpec, Scenario, ScenarioError};
 use crate::graph::Graph;
-use crate::model::FollowerModel;
+use crate::model::{Dynamics, FollowerModel, StrictFeedback};
 
 pub(super) type Check = Result<(), ScenarioError>;
 
