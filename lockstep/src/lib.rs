@@ -3,9 +3,9 @@
 //!
 //! 1. the **world step** ([`world_step`]): the world tick (t_k, ξ₀(t_k), every x_i(t_k)), sealed;
 //! 2. the **agent step** ([`agent_step`]) of every follower: its in-edges' link faults and
-//!    integrity filter ([`links`]), then the observer and the control law of
-//!    `swarm_core::agent::AgentCore`, giving its command, its estimate valid at t_{k+1} and, at
-//!    MPC instants, its assumed plan ([`messages`]);
+//!    integrity filter ([`links`]), then its control law ([`law`]; Chapter 6's observer + LMPC
+//!    of `swarm_core::agent::AgentCore`), giving its command, its neighbour payload valid at
+//!    t_{k+1} (the estimate) and, at MPC instants, its assumed plan ([`messages`]);
 //! 3. the **row assembly** ([`rows`], [`health`]): the metrics rows of `timeseries.csv`,
 //!    `mpc.csv` and `links.csv`.
 //!
@@ -18,6 +18,7 @@ pub mod actuator;
 pub mod agent_step;
 pub mod fates;
 pub mod health;
+pub mod law;
 pub mod links;
 pub mod messages;
 pub mod protocol;
@@ -27,6 +28,7 @@ mod worker;
 pub mod world_step;
 
 pub use agent_step::AgentStep;
+pub use law::{ControlLaw, NeighbourPayload};
 pub use messages::{estimate_message, InEdges, TickInput, TickOutput};
 pub use threads::{default_threads, run_into, run_lockstep, InProcessRun, LockstepError};
 pub use world_step::{WireCounters, WorldStep};

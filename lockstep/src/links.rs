@@ -1,7 +1,8 @@
 //! The receiving side of every in-edge: link faults injected from the scenario's
 //! [`LinkFaultPlan`] (drop, burst drop, corruption, delay with jitter, stuck, partition), then
-//! the integrity filter of `swarm_msgs::integrity`. Only samples that pass reach
-//! `AgentCore::offer`; the observer and the MPC never see the fault plan.
+//! the integrity filter of `swarm_msgs::integrity`. Only samples that pass reach the control
+//! law (`ControlLaw::receive`); the observer and the MPC never see the fault plan. A neighbour
+//! sample is the law's payload `P` (Chapter 6: the wire `Estimate`).
 //!
 //! Corruption goes through the codec chokepoint: the sample is encoded, `flip_bits` hits the
 //! frame, and the result is decoded and checked like any received sample, so every injected
@@ -12,11 +13,13 @@ use swarm_core::graph::Graph;
 use swarm_core::Scenario;
 use swarm_msgs::{codec, EdgeHealth, Estimate, Measurement, Reject, TickHeader};
 
+use crate::law::NeighbourPayload;
+
 /// A sample on its way over one edge.
 #[derive(Debug, Clone)]
-pub enum Frame {
-    /// Boxed: an estimate is 1.4 kB and frames are queued and moved per edge.
-    Estimate(Box<Estimate>),
+pub enum Frame<P = Estimate> {
+    /// A neighbour's payload. Boxed: an estimate is 1.4 kB and frames are queued and moved per edge.
+    Neighbour(Box<P>),
     /// The world tick as the leader's pinning edge carries it.
     Pin(TickHeader, Vec<Measurement>),
     /// Bytes the codec could not read back after corruption.
@@ -25,9 +28,9 @@ pub enum Frame {
 
 /// What came through an edge this tick.
 #[derive(Debug, Clone)]
-pub enum Accepted {
-    /// A neighbour's estimate that passed the filter.
-    Estimate(Box<Estimate>),
+pub enum Accepted<P = Estimate> {
+    /// A neighbour's payload that passed the filter.
+    Neighbour(Box<P>),
     /// Leader state ξ₀ valid at `tick`.
     Pin {
         /// The tick it is valid at.
@@ -38,28 +41,28 @@ pub enum Accepted {
 }
 
 #[derive(Debug)]
-struct InEdge {
+struct InEdge<P> {
     /// Edge index in `Graph::edges()` (and the fault plan).
     index: usize,
     from: usize,
     /// (delivery tick, arrival order, frame), delivered in that order.
-    queue: Vec<(u64, u64, Frame)>,
-    last_delivered: Option<Frame>,
+    queue: Vec<(u64, u64, Frame<P>)>,
+    last_delivered: Option<Frame<P>>,
     last_seq: Option<u64>,
     health: EdgeHealth,
 }
 
 /// Every in-edge of one agent (neighbours in `Graph::in_neighbours` order, then the pinning edge).
 #[derive(Debug)]
-pub struct InLinks {
+pub struct InLinks<P = Estimate> {
     id: usize,
     nx: usize,
     plan: LinkFaultPlan,
-    edges: Vec<InEdge>,
+    edges: Vec<InEdge<P>>,
     arrivals: u64,
 }
 
-impl InLinks {
+impl<P: NeighbourPayload> InLinks<P> {
     /// The in-edges of agent `id` with the scenario's link-fault plan.
     pub fn new(scenario: &Scenario, graph: &Graph, id: usize) -> Self {
         let plan = LinkFaultPlan::new(scenario);
@@ -99,7 +102,7 @@ impl InLinks {
 
     /// Tick k on every in-edge: `sent(from)` is the genuine sample the sender put on the link at
     /// tick k (None: the sender is absent). Returns the accepted samples, in delivery order.
-    pub fn tick(&mut self, k: u64, mut sent: impl FnMut(usize) -> Option<Frame>) -> Vec<(usize, Accepted)> {
+    pub fn tick(&mut self, k: u64, mut sent: impl FnMut(usize) -> Option<Frame<P>>) -> Vec<(usize, Accepted<P>)> {
         let mut out = Vec::new();
         for n in 0..self.edges.len() {
             let ev = self.plan.event(self.edges[n].index, k);
@@ -110,7 +113,7 @@ impl InLinks {
         out
     }
 
-    fn inject(&mut self, n: usize, k: u64, ev: LinkEvent, frame: Option<Frame>) {
+    fn inject(&mut self, n: usize, k: u64, ev: LinkEvent, frame: Option<Frame<P>>) {
         let e = &mut self.edges[n];
         let Some(frame) = frame else { return };
         e.health.sent += 1;
@@ -140,7 +143,7 @@ impl InLinks {
         self.arrivals += 1;
     }
 
-    fn deliver(&mut self, n: usize, k: u64) -> Vec<Accepted> {
+    fn deliver(&mut self, n: usize, k: u64) -> Vec<Accepted<P>> {
         let (id, nx) = (self.id, self.nx);
         let e = &mut self.edges[n];
         e.queue.sort_by_key(|(at, order, _)| (*at, *order));
@@ -172,12 +175,18 @@ fn count(h: &mut EdgeHealth, r: Reject) {
 }
 
 /// The integrity filter: what an accepted frame carries, with its sequence number.
-fn check(frame: &Frame, from: usize, id: usize, nx: usize, last: Option<u64>) -> Result<(u64, Accepted), Reject> {
+fn check<P: NeighbourPayload>(
+    frame: &Frame<P>,
+    from: usize,
+    id: usize,
+    nx: usize,
+    last: Option<u64>,
+) -> Result<(u64, Accepted<P>), Reject> {
     match frame {
         Frame::Garbled => Err(Reject::Checksum),
-        Frame::Estimate(est) => {
-            est.check(from, nx, last)?;
-            Ok((est.seq, Accepted::Estimate(est.clone())))
+        Frame::Neighbour(p) => {
+            p.check(from, nx, last)?;
+            Ok((p.seq(), Accepted::Neighbour(p.clone())))
         }
         Frame::Pin(h, payload) => {
             h.check(payload, last)?;
@@ -190,16 +199,16 @@ fn check(frame: &Frame, from: usize, id: usize, nx: usize, last: Option<u64>) ->
 }
 
 /// Encodes, flips `bits` seeded bits of the frame, decodes: what a corrupted link delivers.
-pub fn corrupt(frame: &Frame, bits: u32, seed: u64) -> Frame {
+pub fn corrupt<P: NeighbourPayload>(frame: &Frame<P>, bits: u32, seed: u64) -> Frame<P> {
     let encoded = match frame {
-        Frame::Estimate(e) => codec::encode(e.as_ref()),
+        Frame::Neighbour(p) => p.encode(),
         Frame::Pin(h, p) => codec::encode(&(*h, p.clone())),
         Frame::Garbled => return Frame::Garbled,
     };
     let Ok(mut bytes) = encoded else { return Frame::Garbled };
     flip_bits(&mut bytes, bits, seed);
     match frame {
-        Frame::Estimate(_) => codec::decode::<Estimate>(&bytes).map_or(Frame::Garbled, |e| Frame::Estimate(Box::new(e))),
+        Frame::Neighbour(_) => P::decode(&bytes).map_or(Frame::Garbled, |p| Frame::Neighbour(Box::new(p))),
         _ => codec::decode::<(TickHeader, Vec<Measurement>)>(&bytes).map_or(Frame::Garbled, |(h, p)| Frame::Pin(h, p)),
     }
 }

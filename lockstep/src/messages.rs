@@ -1,10 +1,12 @@
 //! What an agent's tick reads and writes on the wire: its in-edges in the link-weight vector, the
-//! tick's inputs as a transport delivers them, and its outputs as wire messages (estimate,
-//! command, assumed plan).
+//! tick's inputs as a transport delivers them, and its outputs as wire messages (the law's
+//! neighbour payload, command, assumed plan).
 
 use swarm_core::agent::{AgentCore, AssumedTrajectory, ControlOutput};
 use swarm_core::graph::Graph;
-use swarm_msgs::{pack, AssumedPlan, Command, Estimate, TickHeader, MAX_H, MAX_U, MAX_X};
+use swarm_msgs::{pack, AssumedPlan, Command, Estimate, TickHeader, MAX_H, MAX_U};
+
+use crate::law::ControlLaw;
 
 /// Where the weights of this agent's in-edges sit in a link-weight vector.
 #[derive(Debug, Clone)]
@@ -25,60 +27,36 @@ impl InEdges {
     }
 }
 
-/// One tick's inputs as the transport delivered them.
-pub struct TickInput<'a> {
+/// One tick's inputs as the transport delivered them; `P` is the law's neighbour payload.
+pub struct TickInput<'a, P = Estimate> {
     /// The world tick k (time, ξ₀(t_k) for the pinning edge).
     pub header: &'a TickHeader,
     /// This agent's measured state x_i(t_k).
     pub x: &'a [f64],
     /// The whole link-weight vector of tick k (edge order of `Graph::edges`).
     pub weights: &'a [f64],
-    /// In-neighbour estimates valid at t_k (same order as `InEdges::neighbours`; None = missing).
-    pub neighbours: &'a [Option<Estimate>],
+    /// In-neighbour payloads valid at t_k (same order as `InEdges::neighbours`; None = missing).
+    pub neighbours: &'a [Option<P>],
 }
 
-/// What one tick produces for the wire.
-pub struct TickOutput {
+/// What one tick produces for the wire; `P` is the law's neighbour payload.
+pub struct TickOutput<P = Estimate> {
     /// The assumed trajectory, at MPC instants.
     pub plan: Option<AssumedPlan>,
-    /// The estimate valid at t_{k+1}, sealed.
-    pub estimate: Estimate,
+    /// The payload for the out-neighbours valid at t_{k+1}, sealed (Chapter 6: the estimate).
+    pub estimate: P,
     /// The input over [t_k, t_{k+1}) with the MPC statistics (unsealed: the transport adds its
     /// message counters, then seals).
     pub command: Command,
 }
 
-/// The current observer state as a sealed wire estimate valid at t_tick.
+/// Chapter 6's observer state as a sealed wire estimate valid at t_tick (what an agent publishes
+/// before its first tick).
 pub fn estimate_message(core: &AgentCore, tick: u64, t: f64) -> Estimate {
-    estimate_unsealed(core, tick, t).sealed()
+    core.payload(tick, t, false)
 }
 
-/// [`estimate_message`] before its checksum (for a caller that sets flags first).
-pub(crate) fn estimate_unsealed(core: &AgentCore, tick: u64, t: f64) -> Estimate {
-    let st = core.estimate();
-    let nx = st.xi.len().min(MAX_X);
-    let mut s = [0.0; MAX_X * MAX_X];
-    for r in 0..nx {
-        for c in 0..nx {
-            s[r * nx + c] = st.s[(r, c)];
-        }
-    }
-    Estimate {
-        tick,
-        seq: tick,
-        t,
-        c_s: st.c_s,
-        c_delta: st.c_delta,
-        agent: core.id as u32,
-        nx: nx as u32,
-        xi: pack(st.xi.as_slice()),
-        s,
-        delta: pack(st.delta.as_slice()),
-        ..Estimate::default()
-    }
-}
-
-pub(crate) fn command_message(core: &AgentCore, k: u64, out: &ControlOutput, solve_ns: u64) -> Command {
+pub(crate) fn command_message(id: usize, k: u64, out: &ControlOutput, solve_ns: u64) -> Command {
     let (mpc_ran, status, iterations, cost) = match out.mpc {
         Some(r) => (1, r.status as u8, r.iterations, r.cost),
         None => (0, 0, 0, 0.0),
@@ -90,7 +68,7 @@ pub(crate) fn command_message(core: &AgentCore, k: u64, out: &ControlOutput, sol
         msgs_sent: 0,
         msgs_received: 0,
         u: pack::<MAX_U>(out.u.as_slice()),
-        agent: core.id as u32,
+        agent: id as u32,
         nu: out.u.len() as u32,
         mpc_ran,
         iterations,

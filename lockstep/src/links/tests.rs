@@ -9,7 +9,7 @@ fn scenario(extra: &str) -> Scenario {
 fn estimate(from: usize, k: u64) -> Frame {
     let mut e = Estimate { agent: from as u32, nx: 6, tick: k, seq: k, t: k as f64 * 0.01, ..Estimate::default() };
     e.xi[0] = k as f64;
-    Frame::Estimate(Box::new(e.sealed()))
+    Frame::Neighbour(Box::new(e.sealed()))
 }
 
 fn run(extra: &str, ticks: u64) -> (Vec<EdgeHealth>, Vec<u64>) {
@@ -19,7 +19,7 @@ fn run(extra: &str, ticks: u64) -> (Vec<EdgeHealth>, Vec<u64>) {
     let mut got = Vec::new();
     for k in 0..ticks {
         for (_, a) in links.tick(k, |from| Some(estimate(from, k))) {
-            if let Accepted::Estimate(e) = a {
+            if let Accepted::Neighbour(e) = a {
                 got.push(e.tick);
             }
         }
@@ -60,8 +60,8 @@ fn non_finite_and_wrong_dimension_are_rejected() {
     let s = scenario("");
     let g = Graph::from_spec(&s.graph);
     let mut links = InLinks::new(&s, &g, 5);
-    let nan = Frame::Estimate(Box::new(Estimate { agent: 3, nx: 6, tick: 1, seq: 1, xi: [f64::NAN; 12], ..Estimate::default() }.sealed()));
-    let wide = Frame::Estimate(Box::new(Estimate { agent: 4, nx: 5, tick: 1, seq: 1, ..Estimate::default() }.sealed()));
+    let nan = Frame::Neighbour(Box::new(Estimate { agent: 3, nx: 6, tick: 1, seq: 1, xi: [f64::NAN; 12], ..Estimate::default() }.sealed()));
+    let wide = Frame::Neighbour(Box::new(Estimate { agent: 4, nx: 5, tick: 1, seq: 1, ..Estimate::default() }.sealed()));
     let got = links.tick(1, |from| Some(if from == 3 { nan.clone() } else { wide.clone() }));
     assert!(got.is_empty());
     let h = links.health();

@@ -1,0 +1,72 @@
+//! The agent's control law as the agent step drives it, and the payload it exchanges with its
+//! neighbours. One file per law; today's is Chapter 6's adaptive observer + LMPC
+//! ([`chapter6`], `swarm_core::agent::AgentCore`, whose payload is the wire `Estimate`).
+//!
+//! The agent step owns what every law shares: the in-edges' link faults and integrity filter,
+//! the leader sample over the pinning edge (brought forward with the leader model), the timing
+//! of the solve, and the wire messages of the command and the assumed plan. The law owns what
+//! it knows and computes.
+
+pub mod chapter6;
+
+use swarm_core::agent::{ControlOutput, ObserveReport, PinSample};
+use swarm_msgs::codec::CodecError;
+use swarm_msgs::Reject;
+
+/// What a law sends its out-neighbours every tick, as the link layer handles it: queued,
+/// corrupted through the codec chokepoint, and checked by the integrity filter.
+pub trait NeighbourPayload: Clone + std::fmt::Debug {
+    /// Sequence number: the filter rejects a repeated or older one.
+    fn seq(&self) -> u64;
+
+    /// The integrity filter for a payload on the edge `from` → this agent, whose vehicle has
+    /// `nx` states; `last_seq` is the last accepted sequence number on that edge.
+    fn check(&self, from: usize, nx: usize, last_seq: Option<u64>) -> Result<(), Reject>;
+
+    /// The payload as a codec frame (`swarm_msgs::codec`).
+    fn encode(&self) -> Result<Vec<u8>, CodecError>;
+
+    /// A payload read back from a codec frame.
+    fn decode(bytes: &[u8]) -> Result<Self, CodecError>;
+}
+
+/// One follower's control law, tick by tick: [`receive`](ControlLaw::receive) what passed the
+/// in-edges, [`control`](ControlLaw::control) at x_i(t_k), [`observe`](ControlLaw::observe) to
+/// t_{k+1}, then [`payload`](ControlLaw::payload) for the out-neighbours.
+pub trait ControlLaw {
+    /// What the law sends its out-neighbours and reads from its in-neighbours.
+    type Payload: NeighbourPayload;
+
+    /// The agent, from 1.
+    fn id(&self) -> usize;
+
+    /// (nx, nu): its vehicle's state and applied-input dimensions.
+    fn dims(&self) -> (usize, usize);
+
+    /// Whether the leader reaches this agent over a pinning edge (b_i > 0).
+    fn is_pinned(&self) -> bool;
+
+    /// Whether tick k is an MPC instant (the agent step times the control of those).
+    fn is_mpc_instant(&self, k: u64) -> bool;
+
+    /// A payload from in-neighbour `from` that passed the link layer; false when the law cannot
+    /// use it (not an in-neighbour, wrong dimensions).
+    fn receive(&mut self, from: usize, payload: &Self::Payload) -> bool;
+
+    /// A restarted agent seeds its state from what its in-neighbours sent; whether it did.
+    fn rejoin(&mut self) -> bool;
+
+    /// The applied input over [t_k, t_{k+1}) for the measured state x_i(t_k).
+    fn control(&mut self, k: u64, x: &[f64]) -> ControlOutput;
+
+    /// Advances the law's own state to t_{k+1} with this tick's faulty in-edge weights (by
+    /// sender) and the leader sample, if any; says which in-neighbours it used.
+    fn observe(&mut self, weights: &[(usize, f64)], pin: Option<PinSample<'_>>) -> ObserveReport;
+
+    /// The payload for the out-neighbours, valid at t_tick = `t`, sealed; `isolated`: no fresh
+    /// leader data reached this agent at its last step.
+    fn payload(&self, tick: u64, t: f64, isolated: bool) -> Self::Payload;
+}
+
+#[cfg(test)]
+mod tests;
