@@ -22,7 +22,7 @@ use swarm_core::Scenario;
 use swarm_lockstep::protocol::AgentSchedule;
 use swarm_lockstep::{TickInput, TickOutput};
 use swarm_msgs::{
-    AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RosterHeader, RuntimeError, TickHeader,
+    AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RosterHeader, RuntimeError, TickHeader, TickStats,
     VerdictHeader,
 };
 use swarm_transport::{lookahead_for, NoItems, Notify, Publish, Topology, Transport, Wait};
@@ -216,7 +216,7 @@ impl<T: Transport> AgentPorts<T> {
         let mut tick_sub = self.transport.subscriber(&self.topo.world_tick())?;
         if first_tick > 0 {
             // Rejoin hello: the coordinator lists this agent in the roster once it listens.
-            self.publish_health(first_tick - 1, &[], 0)?;
+            self.publish_health(first_tick - 1, &[], 0, TickStats::default())?;
         }
         let mut served = 0;
         let (mut t_wait, mut wakes) = (Duration::ZERO, 0u64);
@@ -296,20 +296,23 @@ impl<T: Transport> AgentPorts<T> {
             on_tick(&TickInput { header: &header, x: &x, weights: &self.weights_scratch, neighbours: &neighbours }, &payload);
         self.t_step += s0.elapsed();
         let notify_world = self.scenario.is_sync_tick(k) || k == first_tick;
+        let stats = output.stats;
         self.publish_outputs(output, notify_world)?;
-        self.publish_health(k, &health, isolated_ticks)?;
+        self.publish_health(k, &health, isolated_ticks, stats)?;
         self.weights.retain(|&t, _| t > k);
         self.schedule.served(roster);
         Ok(Next::Served)
     }
 
-    fn publish_health(&mut self, tick: u64, health: &[EdgeHealth], isolated_ticks: u64) -> Result<(), RuntimeError> {
+    fn publish_health(&mut self, tick: u64, health: &[EdgeHealth], isolated_ticks: u64, stats: TickStats) -> Result<(), RuntimeError> {
+        let stats = TickStats { msgs_sent: self.sent + 1, msgs_received: self.received, ..stats };
         let mut header = HealthHeader {
             tick,
             seq: tick,
             isolated_ticks,
             agent: self.id as u32,
             n_edges: health.len() as u32,
+            stats,
             ..HealthHeader::default()
         };
         header.seal(health);
@@ -325,8 +328,7 @@ impl<T: Transport> AgentPorts<T> {
         }
         self.publish_estimate(&out.estimate)?;
         self.sent += 1;
-        let command = Command { msgs_sent: self.sent, msgs_received: self.received, ..out.command }.sealed();
-        self.command.publish(&command, &[])?;
+        self.command.publish(&out.command.sealed(), &[])?;
         if notify_world {
             self.command_notifier.notify()?;
         }

@@ -18,7 +18,7 @@ use swarm_msgs::{EdgeHealth, Measurement, MAX_X};
 
 use crate::law::ControlLaw;
 use crate::links::{Accepted, Frame, InLinks};
-use crate::messages::{command_message, plan_message, InEdges, TickInput, TickOutput};
+use crate::messages::{command_message, plan_message, tick_stats, InEdges, TickInput, TickOutput};
 use crate::Clock;
 
 /// The agent's receive-side state across ticks, for the law `C` and the leader model `L`.
@@ -100,7 +100,7 @@ impl<C: ControlLaw, L: LeaderModel> AgentStep<C, L> {
         }
         self.isolated_ticks += u64::from(report.isolated);
         let estimate = law.payload(k + 1, (k + 1) as f64 * self.comm_dt, report.isolated);
-        TickOutput { plan, estimate, command: command_message(law.id(), k, &out, solve_ns) }
+        TickOutput { plan, estimate, command: command_message(law.id(), k, &out), stats: tick_stats(&out, solve_ns) }
     }
 
     fn receive(&mut self, law: &mut C, edges: &InEdges, input: &TickInput<'_, C::Payload>, payload: &[Measurement]) {

@@ -4,7 +4,7 @@
 
 use swarm_core::agent::{AgentCore, AssumedTrajectory, ControlOutput};
 use swarm_core::graph::Graph;
-use swarm_msgs::{pack, AssumedPlan, Command, Estimate, TickHeader, MAX_H, MAX_U};
+use swarm_msgs::{pack, AssumedPlan, Command, Estimate, TickHeader, TickStats, MAX_H, MAX_U};
 
 use crate::law::ControlLaw;
 
@@ -45,9 +45,10 @@ pub struct TickOutput<P = Estimate> {
     pub plan: Option<AssumedPlan>,
     /// The payload for the out-neighbours valid at t_{k+1}, sealed (Chapter 6: the estimate).
     pub estimate: P,
-    /// The input over [t_k, t_{k+1}) with the MPC statistics (unsealed: the transport adds its
-    /// message counters, then seals).
+    /// The input over [t_k, t_{k+1}) (unsealed: the transport seals it).
     pub command: Command,
+    /// The statistics of the tick (the transport adds its message counters).
+    pub stats: TickStats,
 }
 
 /// Chapter 6's observer state as a sealed wire estimate valid at t_tick (what an agent publishes
@@ -56,26 +57,17 @@ pub fn estimate_message(core: &AgentCore, tick: u64, t: f64) -> Estimate {
     core.payload(tick, t, false)
 }
 
-pub(crate) fn command_message(id: usize, k: u64, out: &ControlOutput, solve_ns: u64) -> Command {
+pub(crate) fn command_message(id: usize, k: u64, out: &ControlOutput) -> Command {
+    Command { tick: k, u: pack::<MAX_U>(out.u.as_slice()), agent: id as u32, nu: out.u.len() as u32, seq: k, ..Command::default() }
+}
+
+/// The statistics of a tick whose control took `solve_ns` (message counters zero).
+pub(crate) fn tick_stats(out: &ControlOutput, solve_ns: u64) -> TickStats {
     let (mpc_ran, status, iterations, cost) = match out.mpc {
         Some(r) => (1, r.status as u8, r.iterations, r.cost),
         None => (0, 0, 0, 0.0),
     };
-    Command {
-        tick: k,
-        cost,
-        solve_ns,
-        msgs_sent: 0,
-        msgs_received: 0,
-        u: pack::<MAX_U>(out.u.as_slice()),
-        agent: id as u32,
-        nu: out.u.len() as u32,
-        mpc_ran,
-        iterations,
-        status,
-        seq: k,
-        ..Command::default()
-    }
+    TickStats { cost, solve_ns, mpc_ran, iterations, status, ..TickStats::default() }
 }
 
 pub(crate) fn plan_message(id: usize, nx: usize, nu: usize, p: &AssumedTrajectory) -> AssumedPlan {

@@ -17,7 +17,7 @@ use swarm_core::mpc::MpcStatus;
 use swarm_core::observer::matrix_from_row_major;
 use swarm_core::sliding::SlidingSurface;
 use swarm_core::Scenario;
-use swarm_msgs::{Command, Estimate, Measurement, TickHeader};
+use swarm_msgs::{Command, Estimate, Measurement, TickHeader, TickStats};
 use swarm_record::columns;
 
 /// Writes `,v` (shortest round-trip text; `,` alone for a missing entry).
@@ -162,6 +162,8 @@ pub struct TickRow<'a> {
     pub estimates: &'a [Option<&'a Estimate>],
     /// Every agent's command of tick k (None: missing).
     pub commands: &'a [Option<Command>],
+    /// Every agent's statistics of tick k (None: missing; then no `mpc.csv` row).
+    pub stats: &'a [Option<TickStats>],
 }
 
 impl Collector {
@@ -223,6 +225,9 @@ impl Collector {
                 continue;
             };
             self.agent_row(i, h, &xi0, m, est, cmd)?;
+            if let Some(Some(stats)) = row.stats.get(i) {
+                self.stats_row(i, h.t, stats)?;
+            }
         }
         Ok(())
     }
@@ -272,20 +277,22 @@ impl Collector {
         st.last = err;
         st.worst = st.worst.max(err);
         st.max_u_violation = st.max_u_violation.max(viol);
-        st.msgs_sent = cmd.msgs_sent;
-        st.msgs_received = cmd.msgs_received;
-        if cmd.mpc_ran == 1 {
-            self.mpc_row(i, h.t, cmd)?;
-        }
         Ok(())
     }
 
-    fn mpc_row(&mut self, i: usize, t: f64, cmd: &Command) -> std::io::Result<()> {
-        let status = MpcStatus::from_code(cmd.status);
+    /// The message counters and, at an MPC instant, the `mpc.csv` row of agent i's tick.
+    fn stats_row(&mut self, i: usize, t: f64, stats: &TickStats) -> std::io::Result<()> {
+        let st = &mut self.stats[i];
+        st.msgs_sent = stats.msgs_sent;
+        st.msgs_received = stats.msgs_received;
+        if stats.mpc_ran != 1 {
+            return Ok(());
+        }
+        let status = MpcStatus::from_code(stats.status);
         let name = status.map_or("unknown", MpcStatus::name);
-        let solve_us = cmd.solve_ns as f64 / 1000.0;
-        write!(self.mpc, "{t:.6},{},{name},{solve_us:.3},{}", i + 1, cmd.iterations)?;
-        put(&mut self.mpc, Some(cmd.cost))?;
+        let solve_us = stats.solve_ns as f64 / 1000.0;
+        write!(self.mpc, "{t:.6},{},{name},{solve_us:.3},{}", i + 1, stats.iterations)?;
+        put(&mut self.mpc, Some(stats.cost))?;
         self.mpc.write_all(b"\n")?;
         let st = &mut self.stats[i];
         st.solves += 1;

@@ -208,11 +208,12 @@ impl<'a> Loop<'a> {
     fn end(&mut self, shared: &TickShared, mut outs: Vec<AgentTick>) -> Result<(), LockstepError> {
         let (k, m) = (shared.k, self.scenario.n_agents());
         outs.sort_by_key(|t| t.agent);
-        let mut commands = vec![None; m];
+        let (mut commands, mut stats) = (vec![None; m], vec![None; m]);
         let mut next = vec![None; m];
         let (mut compute, mut slowest) = (0.0, 0.0f64);
         for t in &outs {
             commands[t.agent - 1] = Some(t.output.command);
+            stats[t.agent - 1] = Some(t.output.stats);
             next[t.agent - 1] = Some(t.output.estimate);
             compute += t.us;
             slowest = slowest.max(t.us);
@@ -225,7 +226,13 @@ impl<'a> Loop<'a> {
             self.collector.absent[i] = gone || shared.current[i].is_none();
         }
         let estimates: Vec<Option<&Estimate>> = shared.current.iter().map(Option::as_ref).collect();
-        let row = TickRow { header: &shared.header, measurements: &shared.measurements, estimates: &estimates, commands: &commands };
+        let row = TickRow {
+            header: &shared.header,
+            measurements: &shared.measurements,
+            estimates: &estimates,
+            commands: &commands,
+            stats: &stats,
+        };
         self.collector.add(&row).map_err(|source| LockstepError::Io { what: timeseries::FILE, source })?;
         for t in &outs {
             self.health

@@ -1,5 +1,6 @@
-//! Agent → coordinator: service `agent/{i}/health`, the receiving transport's per-in-edge
-//! counters after each tick (the metrics of issue 3).
+//! Agent → coordinator: service `agent/{i}/health`, the agent's report after each tick: the
+//! statistics of its tick ([`TickStats`]) and the receiving side's per-in-edge counters (the
+//! metrics of issue 3).
 //!
 //! User header [`HealthHeader`] + slice payload `[EdgeHealth]`, one entry per in-edge of the
 //! agent (the pinning edge 0 → i included). Counters are cumulative over the agent process's life.
@@ -11,7 +12,7 @@ use crate::integrity::{Fnv64, PROTOCOL_VERSION};
 /// Header of one agent's health report after tick `tick`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
 #[repr(C)]
-#[type_name("swarm.HealthHeader.v3")]
+#[type_name("swarm.HealthHeader.v4")]
 pub struct HealthHeader {
     /// The tick after which the counters were taken.
     pub tick: u64,
@@ -29,6 +30,32 @@ pub struct HealthHeader {
     pub n_edges: u32,
     /// 1 when the agent is isolated at this tick.
     pub isolated: u32,
+    /// The statistics of the tick.
+    pub stats: TickStats,
+}
+
+/// What one agent's tick cost: its MPC solve and its message counters (telemetry, never an
+/// input of another process).
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm.TickStats.v1")]
+pub struct TickStats {
+    /// Predicted cost of the MPC plan (0 when no MPC ran).
+    pub cost: f64,
+    /// Wall time of `control` at an MPC instant, ns.
+    pub solve_ns: u64,
+    /// Samples this agent has published so far (cumulative, this report included).
+    pub msgs_sent: u64,
+    /// Samples this agent has received so far (cumulative).
+    pub msgs_received: u64,
+    /// 1 when the tick is an MPC instant.
+    pub mpc_ran: u32,
+    /// Solver iterations at an MPC instant.
+    pub iterations: u32,
+    /// `MpcStatus` code (meaningful when `mpc_ran == 1`).
+    pub status: u8,
+    /// Explicit padding, so the layout has no hidden bytes.
+    pub _pad: [u8; 7],
 }
 
 /// Counters of one in-edge `from → to` at the receiver (cumulative).
@@ -101,7 +128,14 @@ impl HealthHeader {
             .u64(self.tick)
             .u64(self.isolated_ticks)
             .u32(self.n_edges)
-            .u32(self.isolated);
+            .u32(self.isolated)
+            .f64(self.stats.cost)
+            .u64(self.stats.solve_ns)
+            .u64(self.stats.msgs_sent)
+            .u64(self.stats.msgs_received)
+            .u32(self.stats.mpc_ran)
+            .u32(self.stats.iterations)
+            .u32(u32::from(self.stats.status));
         payload.iter().fold(h, |h, e| e.hash(h)).finish()
     }
 

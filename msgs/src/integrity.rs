@@ -274,21 +274,7 @@ impl TickHeader {
 impl Command {
     /// Checksum over every field except `checksum` and the padding.
     pub fn digest(&self) -> u64 {
-        Fnv64::default()
-            .u32(self.version)
-            .u32(self.agent)
-            .u64(self.seq)
-            .u64(self.tick)
-            .f64(self.cost)
-            .u64(self.solve_ns)
-            .u64(self.msgs_sent)
-            .u64(self.msgs_received)
-            .f64s(&self.u)
-            .u32(self.nu)
-            .u32(self.mpc_ran)
-            .u32(self.iterations)
-            .u32(u32::from(self.status))
-            .finish()
+        Fnv64::default().u32(self.version).u32(self.agent).u64(self.seq).u64(self.tick).f64s(&self.u).u32(self.nu).finish()
     }
 
     /// The command with `version` and `checksum` set; call last, before publishing.

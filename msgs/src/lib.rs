@@ -24,7 +24,7 @@ pub mod signals;
 pub mod world_to_agent;
 
 pub use agent_to_agent::{AssumedPlan, Estimate, FLAG_ISOLATED};
-pub use agent_to_coordinator::{EdgeHealth, HealthHeader};
+pub use agent_to_coordinator::{EdgeHealth, HealthHeader, TickStats};
 pub use agent_to_world::Command;
 pub use coordinator_to_agent::{LinkHeader, RosterHeader};
 pub use integrity::{bounded, checked, Reject, PROTOCOL_VERSION};
@@ -109,7 +109,9 @@ mod tests {
         assert_eq!(size_of::<Measurement>(), 136);
         assert_eq!(size_of::<Estimate>(), 1408);
         assert_eq!(size_of::<AssumedPlan>(), 24 + 8 * MAX_H * (MAX_X + MAX_U));
-        assert_eq!(size_of::<Command>(), 112);
+        assert_eq!(size_of::<Command>(), 72);
+        assert_eq!(size_of::<TickStats>(), 48);
+        assert_eq!(size_of::<HealthHeader>(), 96);
         assert_eq!(size_of::<LinkHeader>(), 48);
         assert_eq!(size_of::<RosterHeader>(), 32);
         assert_eq!(size_of::<EdgeHealth>(), 8 * 13);

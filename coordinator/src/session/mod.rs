@@ -240,7 +240,7 @@ impl<T: Transport> Session<T> {
         for (i, sub) in self.health_subs.iter_mut().enumerate() {
             let len = self.health_len[i];
             counters.received += sub.drain(|h, payload| match swarm_msgs::bounded(payload, len) {
-                Ok(payload) if h.is_intact(payload) => rows.health_in(i, h.tick, (h.isolated_ticks, payload.to_vec())),
+                Ok(payload) if h.is_intact(payload) => rows.health_in(i, h.tick, (h.stats, h.isolated_ticks, payload.to_vec())),
                 _ => tracing::warn!(agent = i + 1, tick = h.tick, "health report rejected"),
             })? as u64;
         }

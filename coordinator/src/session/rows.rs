@@ -4,6 +4,7 @@
 
 use super::*;
 use swarm_lockstep::protocol::{Close, Open, OpenRow, Payloads, Row, RowFinaliser};
+use swarm_msgs::TickStats;
 use swarm_record::columns::{links, timeseries};
 
 /// The samples as the coordinator receives them.
@@ -14,8 +15,8 @@ impl Payloads for Samples {
     /// Boxed: an estimate is 1.4 kB, and a B-tree moves its values when nodes split.
     type Estimate = Box<Estimate>;
     type Command = Command;
-    /// (isolated ticks, per-edge counters)
-    type Health = (u64, Vec<EdgeHealth>);
+    /// (the tick's statistics, isolated ticks, per-edge counters)
+    type Health = (TickStats, u64, Vec<EdgeHealth>);
     type Weights = Vec<f64>;
 }
 
@@ -68,12 +69,13 @@ impl<T: Transport> Session<T> {
         let (header, measurements) = &row.tick;
         let estimates: Vec<Option<&Estimate>> = row.estimates.iter().map(|e| e.as_deref()).collect();
         collector.absent = row.absent;
-        let tick_row = TickRow { header, measurements, estimates: &estimates, commands: &row.commands };
+        let stats: Vec<Option<TickStats>> = row.health.iter().map(|h| h.as_ref().map(|(s, _, _)| *s)).collect();
+        let tick_row = TickRow { header, measurements, estimates: &estimates, commands: &row.commands, stats: &stats };
         collector.add(&tick_row).map_err(|e| CoordError::Io { path: timeseries::FILE.into(), source: e })?;
         let Some(log) = self.health.as_mut() else { return Ok(()) };
         let weights = row.weights.as_deref().unwrap_or_default();
         for (i, report) in row.health.iter().enumerate() {
-            if let Some((iso, edges)) = report {
+            if let Some((_, iso, edges)) = report {
                 log.add(header.t, i + 1, *iso, edges, weights).map_err(|e| CoordError::Io { path: links::FILE.into(), source: e })?;
             }
         }

@@ -112,7 +112,7 @@ fn another_law_with_its_own_payload_runs_through_the_agent_step() {
     assert_eq!(law.heard, vec![(2, 0), (3, 0)]);
     assert!(law.rejoined);
     assert_eq!(out.estimate, Beacon { agent: 4, tick: 1, value: 2.0 });
-    assert_eq!((out.command.agent, out.command.tick, out.command.mpc_ran), (4, 0, 0));
+    assert_eq!((out.command.agent, out.command.tick, out.stats.mpc_ran), (4, 0, 0));
     assert!(out.plan.is_none());
     assert!(step.health().iter().filter(|h| h.from != 0).all(|h| h.delivered == 1));
 }
