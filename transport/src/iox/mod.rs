@@ -3,7 +3,7 @@
 //!
 //! A channel is a publish/subscribe service (fixed-size payload `H`, or a slice `[T]` with the
 //! user header `H`), an event channel an event service; every service of a run is built with
-//! the same QoS in every process ([`services`]). One process is one node.
+//! the same QoS in every process (`services.rs`). One process is one node.
 
 use std::path::Path;
 use std::time::{Duration, Instant};
