@@ -1,6 +1,6 @@
 use super::*;
 
-const CH6: &str = include_str!("../../../configs/ch6.toml");
+const CH6: &str = include_str!("../../../../configs/ch6.toml");
 
 #[test]
 fn only_pinned_agents_know_the_leader() {
