@@ -29,7 +29,7 @@ pub use agent_to_world::Command;
 pub use coordinator_to_agent::{LinkHeader, RosterHeader};
 pub use integrity::{bounded, checked, Reject, PROTOCOL_VERSION};
 pub use ownership::{leftovers, RunLock};
-pub use runtime::{create_node, create_waitset, run_config, wait_until, RuntimeError};
+pub use runtime::{create_node, create_waitset, run_config, RuntimeError};
 pub use world_to_agent::{Measurement, TickHeader, VerdictHeader};
 
 use thiserror::Error;

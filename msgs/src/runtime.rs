@@ -1,8 +1,8 @@
-//! Per-run iceoryx2 configuration and blocking waits for start-up (what a run owns, and its
-//! clean-up: [`crate::ownership`]).
+//! Per-run iceoryx2 configuration, node and WaitSet creation (what a run owns, and its clean-up:
+//! [`crate::ownership`]; waiting is `swarm_transport`'s).
 
 use std::fmt::Debug;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use iceoryx2::prelude::*;
 
@@ -89,21 +89,6 @@ pub fn create_node<S: Service>(cfg: &Config, name: &str) -> Result<Node<S>, Runt
 /// a termination was requested.
 pub fn create_waitset<S: Service>() -> Result<WaitSet<S>, RuntimeError> {
     WaitSetBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<S>().map_err(|e| RuntimeError::ipc("waitset", e))
-}
-
-/// Blocks (1 ms node waits, no spinning) until `ready()` holds or `timeout` passes. An
-/// interrupted wait is retried; a termination request ends it with `Interrupted`.
-pub fn wait_until<S: Service>(node: &Node<S>, what: &str, timeout: Duration, mut ready: impl FnMut() -> bool) -> Result<(), RuntimeError> {
-    let start = Instant::now();
-    while !ready() {
-        crate::signals::check()?;
-        if start.elapsed() >= timeout {
-            return Err(RuntimeError::Timeout { what: what.into(), secs: timeout.as_secs_f64() });
-        }
-        // The only errors are `Interrupt` (EINTR) and, in another signal mode, `TerminationRequest`.
-        let _ = node.wait(Duration::from_millis(1));
-    }
-    Ok(())
 }
 
 /// Attempts of an `open_or_create` on transient errors (concurrent start-up), 20 ms apart.
