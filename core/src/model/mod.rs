@@ -1,8 +1,8 @@
 //! Follower dynamics, as two traits and one file per model.
 //!
 //! [`Dynamics`] is what the world integrates: a state, an applied input and ẋ. Any vehicle is one
-//! (Chapter 5's 6-DOF quadrotor will be). [`StrictFeedback`] is the canonical form (6.1) that the
-//! Chapter 6 observer, sliding surface, feasible law and LMPC are written against:
+//! (Chapter 5's 6-DOF quadrotor, [`sixdof`], is one and nothing more). [`StrictFeedback`] is the
+//! canonical form (6.1) that the Chapter 6 observer, sliding surface, feasible law and LMPC are written against:
 //! ẋ_1 = x_2, …, ẋ_{r−1} = x_r, ẋ_r = f(x) + G(x)·v, with y = x_1 ∈ ℝⁿ.
 //!
 //! `v` is the *virtual* input that enters (6.1) affinely. For the third-order systems of (6.75)
@@ -15,12 +15,14 @@
 //! A new model is a new file here, a variant of `FollowerModel` and of `ModelSpec`.
 
 mod follower;
+pub mod sixdof;
 pub mod third_order;
 pub mod uav;
 
 use nalgebra::{DMatrix, DVector};
 
 pub use follower::FollowerModel;
+pub use sixdof::SixDof;
 pub use third_order::{ThirdOrderA, ThirdOrderB, ThirdOrderC};
 pub use uav::Uav;
 
