@@ -1,6 +1,7 @@
 #![warn(missing_docs)]
 //! Pure core of the swarm: the mathematics of the seed (Xu, 2024) with no IPC, no processes and
-//! no clock: models, leader, graph, link faults, scenario, and Chapter 6's law in `chapter6`.
+//! no clock: models (with Chapter 5's rotor mixer in `rotor`), leader, graph, link faults, scenario,
+//! and Chapter 6's law in `chapter6`.
 //! Process crates (`world`, `agent`, `coordinator`) are thin shells around it.
 //!
 //! Equation numbers in comments refer to the seed: B. Xu, *An Integrated Fault-tolerant Model
@@ -15,6 +16,7 @@ pub mod links;
 pub mod metrics;
 pub mod model;
 pub mod plant;
+pub mod rotor;
 pub mod scenario;
 
 // Chapter 6's modules keep their paths (`swarm_core::observer`, ...).

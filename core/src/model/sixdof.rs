@@ -127,12 +127,12 @@ mod tests {
     }
 
     fn uav1() -> SixDof {
-        SixDof::table_5_1(1).unwrap()
+        SixDof::table_5_1(1).expect("UAV 1")
     }
 
     #[test]
     fn table_5_1_is_transcribed() {
-        let m = SixDof::table_5_1(4).unwrap();
+        let m = SixDof::table_5_1(4).expect("UAV 4");
         assert_eq!((m.mass, m.inertia, m.gravity), (2.70, [0.051, 0.051, 0.071], 9.81));
         assert_eq!(uav1().inertia, [0.043, 0.043, 0.063]);
         assert!(SixDof::table_5_1(0).is_none() && SixDof::table_5_1(5).is_none());
@@ -204,9 +204,9 @@ mod tests {
         assert_eq!(w0, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
         let eta = [0.3, -0.4, 1.1];
         let (w, wi) = (euler_rate_matrix(&eta), euler_rate_matrix_inv(&eta));
-        for r in 0..3 {
+        for (r, row) in w.iter().enumerate() {
             for c in 0..3 {
-                let p: f64 = (0..3).map(|k| w[r][k] * wi[k][c]).sum();
+                let p: f64 = row.iter().zip(&wi).map(|(a, wk)| a * wk[c]).sum();
                 assert!((p - if r == c { 1.0 } else { 0.0 }).abs() < 1e-12, "({r},{c}) = {p}");
             }
         }
