@@ -16,9 +16,14 @@
 //! l = 0.30486 m is Table 4.1's (line 1912); Chapter 5 gives none (D5.34). c_l, c_r and κ are
 //! never given (D2.5): κ has no default here and the seed's fault scenario does not depend on it.
 //! The clip keeps each rotor's thrust in [0, F̄/4] (spec §0 item 4), F̄ = 28.8 N by default
-//! (§6, D5.4), and reports which rotors it cut and by how much.
+//! (§6, D5.4), and reports which rotors it cut and by how much. The rotor faults (2.8)–(2.10)
+//! and the whole command → fault → clip → mixer chain are in [`fault`].
+
+pub mod fault;
 
 use thiserror::Error;
+
+pub use fault::{deliver, RotorFault, RotorFaultError, VehicleFault};
 
 /// The arm length l of Table 4.1 (line 1912), m; Chapter 5 adopts it (D5.34).
 pub const ARM_LENGTH: f64 = 0.30486;
