@@ -2,6 +2,13 @@
 //! applies it to every command before the plant integrates it, so an actuator fault (Chapter 5's
 //! rotor faults) is a new stage here and nothing else: the agent step never sees the true
 //! actuator, only its own command and the measured state.
+//!
+//! Stages: [`Ideal`] (the default) and [`RotorActuators`] ([`rotor_faults`]): Chapter 5's rotors,
+//! mixer, clip and the rotor fault of one vehicle over a window, for the 6-DOF plant's wrench.
+
+pub mod rotor_faults;
+
+pub use rotor_faults::{RotorActuators, RotorFaultEvent, RotorStageError, SaturationLog};
 
 /// Maps a commanded input to the input the vehicle actually receives.
 pub trait ActuatorStage: Send {

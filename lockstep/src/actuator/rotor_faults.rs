@@ -1,0 +1,262 @@
+//! Chapter 5's rotor actuators, with the rotor fault (2.8)–(2.10), (5.3) of one vehicle over a
+//! time window. Every vehicle's command is the wrench (u_F, u_τφ, u_τθ, u_τψ) of the 6-DOF
+//! plant (`swarm_core::model::sixdof`); each goes through its rotors
+//! (`swarm_core::rotor::deliver`: M_nom⁻¹, the fault if active, the clip to [0, F̄/4], the mixer),
+//! and the plant receives the delivered wrench (F, τ_φ, τ_θ, τ_ψ). Healthy vehicles pass through
+//! the same rotors, so the physical clip holds for all of them (spec §0 item 4); outside any clip
+//! their wrench is the command to rounding (M_nom·M_nom⁻¹).
+//!
+//! The world applies the stage once per tick with the command held over [t_k, t_{k+1}), so the
+//! fault is active over tick k iff t_k = k·δ lies in [start, end): it starts at the first tick
+//! boundary at or after `start` (the seed's 15 s is tick 150 at δ = 0.1 s).
+
+use swarm_core::rotor::{deliver, Mixer, RotorClip, RotorFault, RotorFaultError, Saturation};
+use thiserror::Error;
+
+use super::ActuatorStage;
+
+/// Ticks k·δ within this many ticks of a window edge count as on it (15 s / 0.1 s is tick 150
+/// whichever way the division rounds).
+const EDGE_TOLERANCE: f64 = 1e-9;
+
+/// A rotor stage that cannot be built.
+#[derive(Debug, Clone, Copy, PartialEq, Error)]
+pub enum RotorStageError {
+    /// The fault itself is invalid.
+    #[error("rotor fault: {0}")]
+    Fault(#[from] RotorFaultError),
+    /// The window is not start ≥ 0, end > start (both finite; no end is "for ever").
+    #[error("rotor fault window [{start}, {end:?}) s: needs 0 <= start < end")]
+    Window {
+        /// Start, s.
+        start: f64,
+        /// End, s (`None`: never ends).
+        end: Option<f64>,
+    },
+    /// The tick period must be finite and positive.
+    #[error("tick period = {0} s: must be finite and > 0")]
+    TickPeriod(f64),
+}
+
+/// A rotor fault of one vehicle from `start` until `end` (simulated time, s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RotorFaultEvent {
+    /// The faulty vehicle, 0-based (the seed's UAV 1 is 0).
+    pub vehicle: usize,
+    /// When the fault begins, s.
+    pub start: f64,
+    /// When it ends, s; `None` for a fault that lasts to the end of the run (the seed's).
+    pub end: Option<f64>,
+    /// What the rotors do meanwhile.
+    pub fault: RotorFault,
+}
+
+impl RotorFaultEvent {
+    /// The seed's Chapter 5 fault (lines 2612–2613): UAV 1 (vehicle 0) from t = 15 s on,
+    /// [`RotorFault::seed_15s`].
+    pub fn seed_chapter5() -> RotorFaultEvent {
+        RotorFaultEvent { vehicle: 0, start: 15.0, end: None, fault: RotorFault::seed_15s() }
+    }
+}
+
+/// How long and how far one vehicle's rotors were clipped.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SaturationLog {
+    /// Ticks actuated.
+    pub ticks: u64,
+    /// Ticks on which each rotor was clipped.
+    pub saturated_ticks: [u64; 4],
+    /// The largest cut of each rotor over the run, |asked − delivered|, N.
+    pub worst: [f64; 4],
+    /// The last tick's cuts.
+    pub last: Saturation,
+}
+
+impl SaturationLog {
+    fn record(&mut self, s: &Saturation) {
+        self.ticks += 1;
+        for j in 0..4 {
+            if s.excess[j] != 0.0 {
+                self.saturated_ticks[j] += 1;
+                self.worst[j] = self.worst[j].max(s.excess[j].abs());
+            }
+        }
+        self.last = *s;
+    }
+}
+
+/// The rotors of every vehicle, one of them faulty over a window: an [`ActuatorStage`].
+#[derive(Debug, Clone)]
+pub struct RotorActuators {
+    mixer: Mixer,
+    clip: RotorClip,
+    /// (vehicle, first tick, first tick after, fault).
+    event: Option<(usize, u64, Option<u64>, RotorFault)>,
+    logs: Vec<SaturationLog>,
+    mismatched: u64,
+}
+
+impl RotorActuators {
+    /// Healthy rotors on every vehicle: mixer and clip only.
+    pub fn healthy(mixer: Mixer, clip: RotorClip) -> RotorActuators {
+        RotorActuators { mixer, clip, event: None, logs: Vec::new(), mismatched: 0 }
+    }
+
+    /// Healthy rotors except for `event`, on a world whose ticks last `tick_period` s (δ).
+    pub fn with_fault(mixer: Mixer, clip: RotorClip, event: RotorFaultEvent, tick_period: f64) -> Result<RotorActuators, RotorStageError> {
+        event.fault.validate()?;
+        if !(tick_period.is_finite() && tick_period > 0.0) {
+            return Err(RotorStageError::TickPeriod(tick_period));
+        }
+        let bad_window = RotorStageError::Window { start: event.start, end: event.end };
+        if !(event.start.is_finite() && event.start >= 0.0) || event.end.is_some_and(|e| !(e.is_finite() && e > event.start)) {
+            return Err(bad_window);
+        }
+        let tick = |t: f64| (t / tick_period - EDGE_TOLERANCE).ceil().max(0.0) as u64;
+        let window = (tick(event.start), event.end.map(tick));
+        let mut stage = RotorActuators::healthy(mixer, clip);
+        stage.event = Some((event.vehicle, window.0, window.1, event.fault));
+        Ok(stage)
+    }
+
+    /// The fault vehicle `i` has over tick `k`, if any.
+    pub fn fault_at(&self, i: usize, k: u64) -> Option<&RotorFault> {
+        match &self.event {
+            Some((v, start, end, fault)) if *v == i && k >= *start && end.is_none_or(|e| k < e) => Some(fault),
+            _ => None,
+        }
+    }
+
+    /// Vehicle `i`'s clip record so far (`None` before its first tick).
+    pub fn saturation(&self, i: usize) -> Option<&SaturationLog> {
+        self.logs.get(i).filter(|l| l.ticks > 0)
+    }
+
+    /// Commands that were not a 4-entry wrench, passed through unchanged (a misconfigured world).
+    pub fn mismatched_inputs(&self) -> u64 {
+        self.mismatched
+    }
+}
+
+impl ActuatorStage for RotorActuators {
+    fn actuate(&mut self, i: usize, k: u64, commanded: &[f64], applied: &mut [f64]) {
+        let Ok(wrench) = <&[f64; 4]>::try_from(commanded) else {
+            self.mismatched += 1;
+            applied.copy_from_slice(commanded);
+            return;
+        };
+        let (delivered, saturation) = deliver(&self.mixer, &self.clip, self.fault_at(i, k), wrench);
+        applied.copy_from_slice(&delivered);
+        if self.logs.len() <= i {
+            self.logs.resize(i + 1, SaturationLog::default());
+        }
+        self.logs[i].record(&saturation);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use swarm_core::model::{Dynamics, SixDof};
+    use swarm_core::rotor::{ARM_LENGTH, THRUST_BOUND};
+
+    const DT: f64 = 0.1;
+
+    fn parts() -> (Mixer, RotorClip) {
+        (Mixer::new(ARM_LENGTH, 0.02).expect("valid mixer"), RotorClip::from_thrust_bound(THRUST_BOUND).expect("valid clip"))
+    }
+
+    fn seed_stage(end: Option<f64>) -> RotorActuators {
+        let (mixer, clip) = parts();
+        let event = RotorFaultEvent { end, ..RotorFaultEvent::seed_chapter5() };
+        RotorActuators::with_fault(mixer, clip, event, DT).expect("valid stage")
+    }
+
+    fn actuate(stage: &mut RotorActuators, i: usize, k: u64, u: &[f64; 4]) -> [f64; 4] {
+        let mut applied = [f64::NAN; 4];
+        stage.actuate(i, k, u, &mut applied);
+        applied
+    }
+
+    fn close(a: &[f64; 4], b: &[f64; 4]) -> bool {
+        a.iter().zip(b).all(|(a, b)| (a - b).abs() <= 1e-12)
+    }
+
+    const HOVER_1: [f64; 4] = [2.62 * 9.81, 0.0, 0.0, 0.0];
+    const FAULTY_HOVER_1: [f64; 4] = [25.13198, -0.60972, 0.0, 0.0];
+
+    #[test]
+    fn the_seed_fault_starts_at_tick_150_on_uav_1_only() {
+        let mut stage = seed_stage(None);
+        assert!(close(&actuate(&mut stage, 0, 149, &HOVER_1), &HOVER_1));
+        // 0.9·25.7022 + 2 N and −2l N·m (spec §1.3), from t = 15 s on.
+        assert!(close(&actuate(&mut stage, 0, 150, &HOVER_1), &FAULTY_HOVER_1));
+        assert!(close(&actuate(&mut stage, 0, 300, &HOVER_1), &FAULTY_HOVER_1));
+        assert!(close(&actuate(&mut stage, 1, 150, &HOVER_1), &HOVER_1));
+        assert!(stage.fault_at(0, 150).is_some() && stage.fault_at(1, 150).is_none());
+    }
+
+    #[test]
+    fn a_window_with_an_end_heals_at_its_end() {
+        let mut stage = seed_stage(Some(20.0));
+        assert!(close(&actuate(&mut stage, 0, 199, &HOVER_1), &FAULTY_HOVER_1));
+        assert!(close(&actuate(&mut stage, 0, 200, &HOVER_1), &HOVER_1));
+        // A window edge off the tick grid starts at the next tick boundary.
+        let (mixer, clip) = parts();
+        let event = RotorFaultEvent { start: 15.05, ..RotorFaultEvent::seed_chapter5() };
+        let stage = RotorActuators::with_fault(mixer, clip, event, DT).expect("valid stage");
+        assert!(stage.fault_at(0, 150).is_none() && stage.fault_at(0, 151).is_some());
+    }
+
+    #[test]
+    fn the_faulty_wrench_gives_the_plant_the_spec_s_accelerations() {
+        let mut stage = seed_stage(None);
+        let uav1 = SixDof::table_5_1(1).expect("UAV 1");
+        let mut dx = [0.0; 12];
+        uav1.rhs_virtual_into(&[0.0; 12], &actuate(&mut stage, 0, 150, &HOVER_1), &mut dx);
+        // ṗ = ϑ_τφ0/Jxx = −0.60972/0.043 = −14.18 rad/s² (spec §1.3); v̇_z = 25.13198/2.62 − 9.81.
+        assert!((dx[9] + 0.60972 / 0.043).abs() < 1e-9 && (dx[9] + 14.18).abs() < 5e-3);
+        assert!((dx[5] - (25.13198 / 2.62 - 9.81)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_log_says_how_long_and_how_far_each_rotor_was_clipped() {
+        let mut stage = seed_stage(None);
+        assert!(stage.saturation(0).is_none());
+        let full = [THRUST_BOUND, 0.0, 0.0, 0.0];
+        for k in 148..152 {
+            actuate(&mut stage, 0, k, &full);
+        }
+        let log = stage.saturation(0).expect("actuated");
+        // Healthy at F̄/4 each: no cut. Faulty: rotors 1 and 4 asked 0.9·7.2 + 1 = 7.48, cut 0.28.
+        assert_eq!((log.ticks, log.saturated_ticks), (4, [2, 0, 0, 2]));
+        assert!((log.worst[0] - 0.28).abs() < 1e-12 && log.worst[1] == 0.0 && (log.worst[3] - 0.28).abs() < 1e-12);
+        assert_eq!(log.last.saturated(), [true, false, false, true]);
+        // A negative rotor command is clipped at 0 on a healthy vehicle too.
+        let applied = actuate(&mut stage, 2, 0, &[1.0, 2.0, 0.0, 0.0]);
+        assert_eq!(stage.saturation(2).map(|l| l.saturated_ticks), Some([1, 0, 0, 1]));
+        assert!(applied[0] > 1.0);
+    }
+
+    #[test]
+    fn a_command_that_is_not_a_wrench_passes_through_and_is_counted() {
+        let mut stage = seed_stage(None);
+        let mut applied = [0.0; 3];
+        stage.actuate(0, 200, &[1.0, 2.0, 3.0], &mut applied);
+        assert_eq!((applied, stage.mismatched_inputs()), ([1.0, 2.0, 3.0], 1));
+    }
+
+    #[test]
+    fn a_bad_stage_is_an_error_naming_the_value() {
+        let (mixer, clip) = parts();
+        let ev = RotorFaultEvent::seed_chapter5();
+        let bad = |e: RotorFaultEvent, dt: f64| RotorActuators::with_fault(mixer, clip, e, dt).err();
+        assert_eq!(bad(ev, 0.0), Some(RotorStageError::TickPeriod(0.0)));
+        assert_eq!(bad(RotorFaultEvent { end: Some(15.0), ..ev }, DT), Some(RotorStageError::Window { start: 15.0, end: Some(15.0) }));
+        assert!(matches!(bad(RotorFaultEvent { start: -1.0, ..ev }, DT), Some(RotorStageError::Window { .. })));
+        let mut fault = RotorFault::seed_15s();
+        fault.thrust_effectiveness[1] = 0.0;
+        let err = bad(RotorFaultEvent { fault, ..ev }, DT).map(|e| e.to_string());
+        assert_eq!(err.as_deref(), Some("rotor fault: rotor 2 thrust effectiveness = 0: must be in (0, 1]"));
+    }
+}
