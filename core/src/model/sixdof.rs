@@ -70,7 +70,7 @@ pub fn euler_rate_matrix(eta: &[f64]) -> [[f64; 3]; 3] {
     [[1.0, sp * tt, cp * tt], [0.0, cp, -sp], [0.0, sp / ct, cp / ct]]
 }
 
-/// W⁻¹(η), row-major (spec §1.1 [chk]): ω = W⁻¹(η) η̇, used by the angle layer (5.26).
+/// W⁻¹(η), row-major (spec §1.1, checked there): ω = W⁻¹(η) η̇, used by the angle layer (5.26).
 pub fn euler_rate_matrix_inv(eta: &[f64]) -> [[f64; 3]; 3] {
     let (sp, cp) = eta[0].sin_cos();
     let (st, ct) = eta[1].sin_cos();
@@ -196,6 +196,22 @@ mod tests {
         // φ = 0.1: towards −y.
         let r = thrust_axis(&[0.1, 0.0, 0.0]);
         assert!((r[1] + 0.1f64.sin()).abs() < 1e-15 && r[0] == 0.0);
+    }
+
+    #[test]
+    fn rk4_rolls_as_half_tau_over_jxx_t_squared() {
+        use crate::integrate::{rk4_in_place, Rk4Work};
+        let m = uav1();
+        let (u, h) = ([m.hover_thrust(), 0.01, 0.0, 0.0], 0.01);
+        let (mut x, mut work) = ([0.0; 12], Rk4Work::default());
+        for _ in 0..100 {
+            rk4_in_place(&mut x, h, &mut work, |_, x, out| m.rhs_virtual_into(x, &u, out));
+        }
+        // θ = ψ = 0 and q = r = 0 throughout, so φ̇ = p = (τ_φ/Jxx)·t and φ(1 s) = τ_φ/(2 Jxx).
+        assert!((x[9] - 0.01 / 0.043).abs() < 1e-12, "p = {}", x[9]);
+        assert!((x[6] - 0.005 / 0.043).abs() < 1e-12, "φ = {}", x[6]);
+        assert!(x[7].abs() < 1e-15 && x[8].abs() < 1e-15 && x[10] == 0.0 && x[11] == 0.0);
+        assert!(x[1] < 0.0, "a positive roll tilts the thrust towards −y");
     }
 
     #[test]

@@ -80,7 +80,7 @@ impl RotorFault {
     }
 
     /// The seed's fault of Chapters 4 and 5 from t = 15 s (lines 1979, 2613), read as in spec §1.3
-    /// [R]: +1 N on rotors 1 and 4 ("T₁ and T₄", D5.31) and a 10 % loss "in forces and torques"
+    /// (a reconstruction): +1 N on rotors 1 and 4 ("T₁ and T₄", D5.31) and a 10 % loss "in forces and torques"
     /// on all four rotors, ϑ_cl = ϑ_cr = 0.9.
     pub fn seed_15s() -> RotorFault {
         RotorFault::common(0.9, 0.9, [1.0, 0.0, 0.0, 1.0])

@@ -29,7 +29,7 @@ pub use fault::{deliver, RotorFault, RotorFaultError, VehicleFault};
 pub const ARM_LENGTH: f64 = 0.30486;
 
 /// The default thrust bound F̄ᵢ of every Chapter 5 UAV, N: not given by the seed, inferred from
-/// κ₁ ≈ 11 (lines 2408, 2583; spec §2.10, D5.4) [R/D].
+/// κ₁ ≈ 11 (lines 2408, 2583; spec §2.10, D5.4), a reconstruction and a default.
 pub const THRUST_BOUND: f64 = 28.8;
 
 /// Sign of each rotor in the roll row of (2.6a) (times l).
