@@ -1,12 +1,13 @@
 #![warn(missing_docs)]
 //! Pure core of the swarm: the mathematics of the seed (Xu, 2024) with no IPC, no processes and
 //! no clock: models (with Chapter 5's rotor mixer in `rotor`), leader, graph, link faults, scenario,
-//! and Chapter 6's law in `chapter6`.
+//! Chapter 5's onboard layers in `chapter5` and Chapter 6's law in `chapter6`.
 //! Process crates (`world`, `agent`, `coordinator`) are thin shells around it.
 //!
 //! Equation numbers in comments refer to the seed: B. Xu, *An Integrated Fault-tolerant Model
 //! Predictive Control Framework for UAV Systems* (2024).
 
+pub mod chapter5;
 pub mod chapter6;
 pub mod faults;
 pub mod graph;
