@@ -6,7 +6,7 @@
 //! ```
 //!
 //! With ω = ωᵈ this gives ė_η = −c_η e_η exactly (5.39). W is the corrected one of spec §1.1
-//! (D2.3). ηᵈ is piecewise constant by (5.20b), so η̇ᵈ = 0 between outer updates (D5.14, [D]);
+//! (D2.3). ηᵈ is piecewise constant by (5.20b), so η̇ᵈ = 0 between outer updates (D5.14, \[D\]);
 //! [`AngleLayer::desired_rates`] still takes η̇ᵈ for a caller that differences the outer samples.
 //!
 //! The rate layer (5.28) needs ω̇ᵈ, which the seed never writes. With η̇ᵈ = 0 it is analytic

@@ -14,7 +14,7 @@
 //!
 //! ϑ_ζ = m/ϑ_cl (true value ≥ m), ϑ⁰_ζ = m⁻¹r(η)ϑ_F0, ϑᵃ_ζ the assumed-trajectory mismatch.
 //! The rates are frozen over [t_k, t_{k+1}), so ϑ̂(t_{k+1}) = ϑ̂(t_k) + δ·rate_k exactly. The seed
-//! states no projection for these; a box is kept here [D] (ϑ̂_ζ must stay > 0: (5.22a) divides
+//! states no projection for these; a box is kept here \[D\] (ϑ̂_ζ must stay > 0: (5.22a) divides
 //! by it). u_ζ = r(ηᵈ)u_F is inverted with Chapter 4's corrected formulas (D4.10) and saturated
 //! in norm (Ω_F of (5.4), read as [ϑ̄_F0, F̄ − ϑ̄_F0], D5.3) and in tilt (Ω_η, §6), D4.12.
 
@@ -58,7 +58,7 @@ pub struct OuterEstimate {
 }
 
 impl OuterEstimate {
-    /// The initial estimates ϑ̂_ζ(0) = m, ϑ̂⁰_ζ(0) = ϑ̂ᵃ_ζ(0) = 0 (D5.27, [D]).
+    /// The initial estimates ϑ̂_ζ(0) = m, ϑ̂⁰_ζ(0) = ϑ̂ᵃ_ζ(0) = 0 (D5.27, \[D\]).
     pub fn nominal(mass: f64) -> OuterEstimate {
         OuterEstimate { mult: mass, add: [0.0; 3], mismatch: [0.0; 3] }
     }
@@ -136,7 +136,7 @@ pub struct ThrustCommand {
     pub saturated: bool,
 }
 
-/// The box the outer estimates are kept in [D].
+/// The box the outer estimates are kept in \[D\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OuterProjection {
     /// Bounds of ϑ̂_ζ, kg (lower > 0).

@@ -10,14 +10,14 @@
 //! Readings adopted (spec §2.7, each proved there by the Lyapunov derivative):
 //! - ϑ_ω = (Jxx/ϑ_cl, Jyy/ϑ_cl, Jzz/ϑ_cr), not the printed J·ϑ (D5.15): only then does (5.28)
 //!   cancel the plant ω̇ = −f_ω + J⁻¹Θu + J⁻¹ϑ_τ0. The fault-free value is J's diagonal, the
-//!   initial estimate here (D5.27, [D]); ϑ⁰_ω = J⁻¹ϑ_τ0 as printed, initially 0.
+//!   initial estimate here (D5.27, \[D\]); ϑ⁰_ω = J⁻¹ϑ_τ0 as printed, initially 0.
 //! - (5.29b) is printed with −k; that makes the error system a saddle (spec §0 item 5 saw UAV 1's
 //!   error double by 30 s). The sign here is +k.
 //! - The plant's −f_ω governs, not (5.35e)'s +f_ω (D5.20).
 //!
 //! The layer is "continuous" in the seed (line 2308). Here it is sample-and-hold at the inner
 //! period h_in: u_τ is computed at each inner sample and held, and each estimate moves by
-//! h_in·rate then is projected onto a box [D]. Spec §0 item 3 found that with adaptation on,
+//! h_in·rate then is projected onto a box \[D\]. Spec §0 item 3 found that with adaptation on,
 //! the desired-angle steps at each outer update wind ϑ̂_ω up (under pure feedback
 //! −ϑ̂⁻¹u_τe_ω = c_ω e_ω² > 0, so ϑ̂_ω only grows) until the sampled loop's gain c_ω·h_in·ϑ̂_ω/ϑ_ω
 //! passes 2, and that 20 ms and 10 ms inner periods went non-finite. The projection keeps ϑ̂_ω in
@@ -27,10 +27,10 @@
 use super::{gyroscopic, project};
 
 /// Default inner period h_in of the angle and rate layers, s (spec §2.8 and §6: h_in ≤ 2 ms,
-/// the world step; spec §0 item 3 requires ≤ 5 ms with adaptation on) [D].
+/// the world step; spec §0 item 3 requires ≤ 5 ms with adaptation on) \[D\].
 pub const DEFAULT_INNER_PERIOD: f64 = 0.002;
 
-/// The box ϑ̂_ω and ϑ̂⁰_ω are projected onto after every update [D] (the seed states none).
+/// The box ϑ̂_ω and ϑ̂⁰_ω are projected onto after every update \[D\] (the seed states none).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RateProjection {
     /// Lower bound of ϑ̂_ω per axis, kg·m² (must be > 0: (5.29a) divides by ϑ̂_ω).
@@ -91,7 +91,7 @@ pub struct RateEstimate {
 }
 
 impl RateEstimate {
-    /// The fault-free initial estimates: ϑ̂_ω(0) = diag(J), ϑ̂⁰_ω(0) = 0 (D5.27, [D]).
+    /// The fault-free initial estimates: ϑ̂_ω(0) = diag(J), ϑ̂⁰_ω(0) = 0 (D5.27, \[D\]).
     pub fn nominal(inertia: [f64; 3]) -> RateEstimate {
         RateEstimate { mult: inertia, add: [0.0; 3] }
     }
