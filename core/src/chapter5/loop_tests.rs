@@ -3,7 +3,7 @@
 
 use super::angle::AngleLayer;
 use super::outer::{OuterEstimate, OuterLayer, PinState, SlidingErrors};
-use super::rate::{RateEstimate, RateLayer, DEFAULT_INNER_PERIOD};
+use super::rate::{RateEstimate, RateLayer, RateProjection, DEFAULT_INNER_PERIOD};
 use crate::integrate::{rk4_in_place, Rk4Work};
 use crate::model::sixdof::SixDof;
 use crate::model::Dynamics;
@@ -161,12 +161,10 @@ fn under_the_seed_fault_the_inner_estimates_move_the_way_the_spec_says_and_stay_
     assert!(roll_frozen > 0.015 && roll < 0.5 * roll_frozen, "adaptive |φ| = {roll}, frozen {roll_frozen}");
 }
 
-#[test]
-fn at_a_20_ms_inner_period_the_projection_keeps_the_adaptive_loop_finite() {
-    // Spec §0 item 3: desired-angle steps every δ = 0.1 s wind ϑ̂_ω up (under pure feedback its
-    // rate is k_ω c_ω e_ω² > 0); without a bound a 20 ms inner loop went non-finite within a
-    // second. With the box ϑ̂_ω ≤ 2J the sampled gain c_ω h ϑ̂/ϑ ≤ 1.4 < 2 and the loop holds.
-    let mut v = Vehicle::uav1([0.0; 12], true);
+/// UAV 1 with the seed's fault, its inner layers at 20 ms, stepping ηᵈ = ±(0.1, −0.1, 0) every
+/// δ = 0.1 s for 5 s; stops at the first non-finite value. Returns the peak of each ϑ̂_ω,j and
+/// whether the run stayed finite.
+fn steps_at_20_ms(v: &mut Vehicle) -> ([f64; 3], bool) {
     v.fault = Some(RotorFault::seed_15s());
     let (h, u_f) = (0.02, v.model.hover_thrust() / 0.9);
     let mut peak = [0.0f64; 3];
@@ -175,14 +173,39 @@ fn at_a_20_ms_inner_period_the_projection_keeps_the_adaptive_loop_finite() {
         let eta_d = [0.1 * sign, -0.1 * sign, 0.0];
         for _ in 0..5 {
             v.attitude_step(u_f, &eta_d, h);
-            assert!(v.finite() && v.in_box(), "outer step {k}: {:?} {:?}", v.x, v.est);
+            if !v.finite() {
+                return (peak, false);
+            }
             for (p, m) in peak.iter_mut().zip(&v.est.mult) {
                 *p = p.max(*m);
             }
         }
     }
-    assert!(v.part(6).iter().all(|a| a.abs() < 0.5), "attitude stays bounded: {:?}", v.part(6));
-    assert!(peak[0] > 1.5 * 0.043, "the steps do wind ϑ̂_ω,φ up (peak {peak:?}): the box is what bounds it");
+    (peak, true)
+}
+
+#[test]
+fn at_a_20_ms_inner_period_the_projection_keeps_the_adaptive_loop_finite() {
+    // Spec §0 item 3: desired-angle steps every δ = 0.1 s wind ϑ̂_ω up (under pure feedback its
+    // rate is k_ω c_ω e_ω² > 0); without a bound a 20 ms inner loop went non-finite. The box of
+    // `RateProjection::for_period` keeps (c_ω + c_η) h ϑ̂/ϑ ≤ 1.5 < 2 and the loop holds, with
+    // the rotors and their clip and without them (the law's unsaturated torque as is).
+    for through_rotors in [true, false] {
+        let mut v = Vehicle::uav1([0.0; 12], through_rotors);
+        v.rate.projection = RateProjection::for_period(v.model.inertia, 35.0, 20.0, 0.02);
+        let (peak, finite) = steps_at_20_ms(&mut v);
+        assert!(finite && v.in_box(), "rotors {through_rotors}: {:?} {:?}", v.x, v.est);
+        assert!(v.part(6).iter().all(|a| a.abs() < 0.5), "attitude stays bounded: {:?}", v.part(6));
+        let upper = v.rate.projection.mult_upper[0];
+        assert!(peak[0] > 0.99 * upper, "the steps wind ϑ̂_ω,φ up to the box (peak {peak:?}, bound {upper})");
+    }
+    // Without the box the unsaturated loop is lost, as spec §0 item 3 found (the rotor clip alone
+    // keeps it finite, with ϑ̂_ω,φ wound to tens of times J).
+    let mut free = Vehicle::uav1([0.0; 12], false);
+    free.rate.projection.mult_upper = [f64::INFINITY; 3];
+    free.rate.projection.add_bound = [f64::INFINITY; 3];
+    let (_, finite) = steps_at_20_ms(&mut free);
+    assert!(!finite, "{:?} {:?}", free.x, free.est);
 }
 
 #[test]
@@ -215,5 +238,6 @@ fn the_three_layers_hold_a_hover_through_the_seed_fault_and_the_outer_estimate_r
     assert!(dist < 0.5, "UAV 1 stays near its slot: {dist} m, {:?}", v.part(0));
     // Spec §0 item 1: ϑ̂_ζ1 rises after the fault, ϑ̂⁰_ω1,φ falls.
     assert!(est.mult > at_fault.mult, "ϑ̂_ζ: {} at the fault, {} at 20 s", at_fault.mult, est.mult);
+    assert!(est.add[2] < at_fault.add[2], "ϑ̂⁰_ζ,z does not rise (§0 item 1): {:?}", est.add);
     assert!(v.est.add[0] < 0.0, "ϑ̂⁰_ω,φ = {}", v.est.add[0]);
 }

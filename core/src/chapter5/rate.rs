@@ -20,9 +20,11 @@
 //! h_in·rate then is projected onto a box \[D\]. Spec §0 item 3 found that with adaptation on,
 //! the desired-angle steps at each outer update wind ϑ̂_ω up (under pure feedback
 //! −ϑ̂⁻¹u_τe_ω = c_ω e_ω² > 0, so ϑ̂_ω only grows) until the sampled loop's gain c_ω·h_in·ϑ̂_ω/ϑ_ω
-//! passes 2, and that 20 ms and 10 ms inner periods went non-finite. The projection keeps ϑ̂_ω in
-//! [`RateProjection::DEFAULT_LOWER`, `RateProjection::DEFAULT_UPPER`]·J, which at 20 ms caps that
-//! gain at 35·0.02·2 = 1.4 (fault-free; less under a LOE). The default h_in is 2 ms (§2.8, ≤ 5 ms).
+//! passes its limit, and that 20 ms and 10 ms inner periods went non-finite. The projection keeps
+//! ϑ̂_ω in [0.5, 2]·J by default ([`RateProjection::for_inertia`]); with the ω̇ᵈ feed-forward the
+//! sampled loop's limit is (c_ω + c_η)·h_in·ϑ̂_ω/ϑ_ω ≈ 2, which a 2 ms period never nears but a
+//! 20 ms one passes below 2J, so [`RateProjection::for_period`] lowers the upper bound for a slow
+//! period. The default h_in is 2 ms (§2.8; §0 requires ≤ 5 ms with adaptation on).
 
 use super::{gyroscopic, project};
 
@@ -51,13 +53,31 @@ impl RateProjection {
     /// UAV 1 (spec §1.3).
     pub const DEFAULT_ADD_BOUND: f64 = 30.0;
 
-    /// The default box for a vehicle of principal inertia `inertia` (kg·m²).
+    /// The cap on (c_ω + c_η)·h_in·ϑ̂_ω/J in [`RateProjection::for_period`]. Linearised about
+    /// hover, one axis of the sampled angle+rate cascade (torque held over h_in, ω̇ᵈ ≈ −c_η ω fed
+    /// forward) has a root crossing −1 when (c_ω + c_η)·h_in·ϑ̂/ϑ ≈ 2 (at h_in = 20 ms, c_ω = 35,
+    /// c_η = 20: ϑ̂/ϑ ≈ 1.82); 1.5 leaves a spectral radius of about 0.74.
+    pub const SAMPLED_GAIN_CAP: f64 = 1.5;
+
+    /// The default box for a vehicle of principal inertia `inertia` (kg·m²), right for an inner
+    /// period of a few ms (at 2 ms [`RateProjection::for_period`] gives the same box).
     pub fn for_inertia(inertia: [f64; 3]) -> RateProjection {
         RateProjection {
             mult_lower: inertia.map(|j| Self::DEFAULT_LOWER * j),
             mult_upper: inertia.map(|j| Self::DEFAULT_UPPER * j),
             add_bound: [Self::DEFAULT_ADD_BOUND; 3],
         }
+    }
+
+    /// The default box with its upper bound lowered to J·[`RateProjection::SAMPLED_GAIN_CAP`]/
+    /// ((c_ω + c_η)·h_in) where that is below [`RateProjection::DEFAULT_UPPER`], so that a
+    /// slow inner period `h_in` (s) stays inside the sampled loop's stability limit (spec §0 item 3).
+    pub fn for_period(inertia: [f64; 3], c_omega: f64, c_eta: f64, h_in: f64) -> RateProjection {
+        let cap = (Self::SAMPLED_GAIN_CAP / ((c_omega + c_eta) * h_in)).min(Self::DEFAULT_UPPER);
+        let mut p = Self::for_inertia(inertia);
+        p.mult_upper = inertia.map(|j| cap * j);
+        p.mult_lower = inertia.map(|j| Self::DEFAULT_LOWER.min(cap) * j);
+        p
     }
 }
 
@@ -211,5 +231,15 @@ mod tests {
         assert_eq!(next.mult[0], 2.0 * J1[0], "winds up to the upper bound");
         assert_eq!(next.mult[1], 0.5 * J1[1], "winds down to the lower bound");
         assert_eq!((next.add[0], next.add[1]), (30.0, -30.0));
+    }
+
+    #[test]
+    fn a_slow_inner_period_lowers_the_upper_bound_only() {
+        assert_eq!(RateProjection::for_period(J1, 35.0, 20.0, 0.002), RateProjection::for_inertia(J1));
+        let p = RateProjection::for_period(J1, 35.0, 20.0, 0.02);
+        let cap = 1.5 / (55.0 * 0.02);
+        assert!((p.mult_upper[0] - cap * J1[0]).abs() < 1e-15 && p.mult_lower == [0.5 * J1[0], 0.5 * J1[1], 0.5 * J1[2]]);
+        // The seed's fault (ϑ_ω = J/0.9) stays inside the box at 20 ms.
+        assert!(p.mult_upper[0] > J1[0] / 0.9);
     }
 }
