@@ -208,21 +208,30 @@ fn at_a_20_ms_inner_period_the_projection_keeps_the_adaptive_loop_finite() {
     assert!(!finite, "{:?} {:?}", free.x, free.est);
 }
 
-#[test]
-fn the_three_layers_hold_a_hover_through_the_seed_fault_and_the_outer_estimate_rises() {
-    // UAV 1 pinned to a fixed leader at (0, 0, 10) (f₀ = 0, Δ = 0), outer layer every δ = 0.1 s
-    // with the feasible law (5.14) and (5.22), inner layers at 2 ms; the seed's fault from 5 s.
+/// The end of [`hover_three_layers`]: the vehicle, the outer estimates at the fault and at the
+/// end, and UAV 1's final distance from its slot (m).
+struct HoverRun {
+    v: Vehicle,
+    at_fault: OuterEstimate,
+    est: OuterEstimate,
+    dist: f64,
+}
+
+/// UAV 1 pinned to a fixed leader at (0, 0, 10) (f₀ = 0, Δ = 0) from (0.5, −0.3, 10.2): the outer
+/// layer every δ = 0.1 s with the feasible law (5.14) and (5.22) (Ω_F from `bias_bound`), the
+/// inner layers at 2 ms, through the rotors with `fault` from 5 s, for 20 s.
+fn hover_three_layers(fault: RotorFault, bias_bound: f64) -> HoverRun {
     let mut x = [0.0; 12];
     x[..3].copy_from_slice(&[0.5, -0.3, 10.2]);
     let mut v = Vehicle::uav1(x, true);
-    let outer = OuterLayer::table_5_3(1, v.model.mass, 2.0).expect("UAV 1");
+    let outer = OuterLayer::table_5_3(1, v.model.mass, bias_bound).expect("UAV 1");
     let mut est = OuterEstimate::nominal(v.model.mass);
     let leader = PinState { weight: 1.0, position: [0.0, 0.0, 10.0], velocity: [0.0; 3], offset: [0.0; 3] };
     let (delta, per) = (0.1, (0.1 / DEFAULT_INNER_PERIOD).round() as usize);
     let mut at_fault = est;
     for k in 0..200 {
         if k == 50 {
-            v.fault = Some(RotorFault::seed_15s());
+            v.fault = Some(fault);
             at_fault = est;
         }
         let err = SlidingErrors::new(outer.gains.lambda, &v.part(0), &v.part(3), &[], Some(&leader));
@@ -235,9 +244,29 @@ fn the_three_layers_hold_a_hover_through_the_seed_fault_and_the_outer_estimate_r
         assert!(v.finite() && v.in_box() && est.mult.is_finite(), "k = {k}: {:?}", v.x);
     }
     let dist = v.part(0).iter().zip(&leader.position).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+    HoverRun { v, at_fault, est, dist }
+}
+
+#[test]
+fn the_three_layers_hold_a_hover_through_the_seed_fault_and_the_outer_estimate_rises() {
+    let HoverRun { v, at_fault, est, dist } = hover_three_layers(RotorFault::seed_15s(), 2.0);
     assert!(dist < 0.5, "UAV 1 stays near its slot: {dist} m, {:?}", v.part(0));
-    // Spec §0 item 1: ϑ̂_ζ1 rises after the fault, ϑ̂⁰_ω1,φ falls.
+    // Spec §0 item 1: ϑ̂_ζ1 rises after the fault, ϑ̂⁰_ω1,φ falls, ϑ̂⁰_ζ1,z does not rise.
     assert!(est.mult > at_fault.mult, "ϑ̂_ζ: {} at the fault, {} at 20 s", at_fault.mult, est.mult);
     assert!(est.add[2] < at_fault.add[2], "ϑ̂⁰_ζ,z does not rise (§0 item 1): {:?}", est.add);
     assert!(v.est.add[0] < 0.0, "ϑ̂⁰_ω,φ = {}", v.est.add[0]);
+}
+
+#[test]
+fn a_pure_loss_of_effectiveness_raises_the_multiplicative_estimates_towards_m_over_theta() {
+    // A 5 % LOE on all rotors, no bias: the true ϑ_ζ = m/0.95 = 2.758 and ϑ_ω = J/0.95. The hover
+    // needs u_F = mg/0.95 = 27.05 N, inside Ω_F = [0, 28.8] (ϑ̄_F0 = 0).
+    let HoverRun { v, at_fault, est, dist } = hover_three_layers(RotorFault::common(0.95, 0.95, [0.0; 4]), 0.0);
+    assert!(dist < 0.5, "{dist} m, {:?}", v.part(0));
+    // Scale: at least half-way to the true value within the 15 s after the fault (2.750 measured
+    // on 2026-12-16 at this commit's parent), without overshooting it by more than 0.1.
+    let truth = 2.62 / 0.95;
+    assert!(est.mult > 0.5 * (at_fault.mult + truth) && est.mult < truth + 0.1, "ϑ̂_ζ: {} then {}", at_fault.mult, est.mult);
+    // No roll bias: the roll estimates stay near their nominal values.
+    assert!(v.est.add[0].abs() < 0.5 && v.est.mult[0] < 0.043 / 0.95 + 0.01, "{:?}", v.est);
 }
