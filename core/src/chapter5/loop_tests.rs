@@ -264,7 +264,7 @@ fn a_pure_loss_of_effectiveness_raises_the_multiplicative_estimates_towards_m_ov
     let HoverRun { v, at_fault, est, dist } = hover_three_layers(RotorFault::common(0.95, 0.95, [0.0; 4]), 0.0);
     assert!(dist < 0.5, "{dist} m, {:?}", v.part(0));
     // Scale: at least half-way to the true value within the 15 s after the fault (2.750 measured
-    // on 2026-12-16 at this commit's parent), without overshooting it by more than 0.1.
+    // on 2026-12-16), without overshooting it by more than 0.1.
     let truth = 2.62 / 0.95;
     assert!(est.mult > 0.5 * (at_fault.mult + truth) && est.mult < truth + 0.1, "ϑ̂_ζ: {} then {}", at_fault.mult, est.mult);
     // No roll bias: the roll estimates stay near their nominal values.

@@ -188,7 +188,8 @@ impl OuterLayer {
     }
 
     /// (5.14): the thrust vector u_ζ = r(ηᵈ)u_F, N. `assumed_accel` is Σ_j a_ij v̇ⱼᵃ and `leader_term`
-    /// is bᵢ f₀(t_k), both m/s².
+    /// is bᵢ f₀(t_k), both m/s². Needs wᵢ > 0 (an in-neighbour or the pin; every UAV of Figure 5.2
+    /// has wᵢ = 1), else the result is not finite.
     pub fn feasible_thrust_vector(
         &self,
         est: &OuterEstimate,
