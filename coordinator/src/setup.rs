@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
-use swarm_core::model::{Dynamics, FollowerModel};
+use swarm_core::model::{Dynamics, PlantModel};
 use swarm_core::scenario::{ScenarioError, ScenarioSource};
 use swarm_core::Scenario;
 use swarm_msgs::check_capacity;
@@ -73,7 +73,7 @@ pub fn validate(cli: &RunArgs) -> Result<(Scenario, String, Launcher, Option<Pre
 pub fn check_wire_capacity(scenario: &Scenario) -> Result<(), CoordError> {
     let steps = (scenario.controller.horizon / scenario.timing.mpc_dt).round() as usize;
     for (i, a) in scenario.agents.iter().enumerate() {
-        let model = FollowerModel::new(a.model);
+        let model = PlantModel::new(a.model);
         check_capacity(i + 1, model.nx().max(a.x0.len()), model.nu().max(a.u_min.len()), steps)
             .map_err(|e| CoordError::BadInput(e.to_string()))?;
     }

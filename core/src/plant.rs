@@ -3,14 +3,14 @@
 use nalgebra::DVector;
 
 use crate::integrate::{rk4_in_place, Rk4Work};
-use crate::model::{Dynamics, FollowerModel};
+use crate::model::{Dynamics, PlantModel};
 use crate::scenario::Scenario;
 
 /// All followers' true states.
 #[derive(Debug, Clone)]
 pub struct Plant {
     /// Dynamics of each follower (agent i at index i − 1).
-    pub models: Vec<FollowerModel>,
+    pub models: Vec<PlantModel>,
     /// True state x_i of each follower (agent i at index i − 1).
     pub states: Vec<DVector<f64>>,
     world_dt: f64,
@@ -24,7 +24,7 @@ impl Plant {
     /// Every follower at its `x0`, integrated at the scenario's `world_dt`.
     pub fn new(scenario: &Scenario) -> Self {
         Plant {
-            models: scenario.agents.iter().map(|a| FollowerModel::new(a.model)).collect(),
+            models: scenario.agents.iter().map(|a| PlantModel::new(a.model)).collect(),
             states: scenario.agents.iter().map(|a| DVector::from_column_slice(&a.x0)).collect(),
             world_dt: scenario.timing.world_dt,
             steps_per_tick: scenario.world_steps_per_tick().max(1),

@@ -24,7 +24,14 @@ impl Case {
 
     fn lmpc(&self) -> Lmpc {
         let a = &self.scenario.agents[self.agent];
-        Lmpc::new(FollowerModel::new(a.model), &self.scenario.controller, &a.u_min, &a.u_max, self.scenario.timing.mpc_dt).expect("solver")
+        Lmpc::new(
+            FollowerModel::new(a.model).expect("(6.1) form"),
+            &self.scenario.controller,
+            &a.u_min,
+            &a.u_max,
+            self.scenario.timing.mpc_dt,
+        )
+        .expect("solver")
     }
 
     fn s0(&self) -> DMatrix<f64> {

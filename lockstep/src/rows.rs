@@ -12,7 +12,7 @@ use std::path::Path;
 use nalgebra::{DMatrix, DVector};
 use swarm_core::leader::matrix_from_rows;
 use swarm_core::metrics::{dist, form_err, frobenius_dist, stage_cost, u_violation, ClosedLoopCost};
-use swarm_core::model::{Dynamics, FollowerModel};
+use swarm_core::model::{Dynamics, PlantModel};
 use swarm_core::mpc::MpcStatus;
 use swarm_core::observer::matrix_from_row_major;
 use swarm_core::sliding::SlidingSurface;
@@ -173,7 +173,7 @@ impl Collector {
             .agents
             .iter()
             .map(|a| {
-                let model = FollowerModel::new(a.model);
+                let model = PlantModel::new(a.model);
                 AgentTruth {
                     nx: model.nx(),
                     nu: model.nu(),

@@ -4,7 +4,7 @@
 use nalgebra::DVector;
 use swarm_core::leader::LinearLeader;
 use swarm_core::metrics::stage_cost;
-use swarm_core::model::{Dynamics, FollowerModel};
+use swarm_core::model::{Dynamics, FollowerModel, PlantModel};
 use swarm_core::sliding::SlidingSurface;
 use swarm_core::Scenario;
 
@@ -43,7 +43,7 @@ impl LeaderTrace {
 
 /// Output dimension n of agent i (position components of x).
 pub fn output_dim(s: &Scenario, i: usize) -> usize {
-    FollowerModel::new(s.agents[i - 1].model).n()
+    PlantModel::new(s.agents[i - 1].model).n()
 }
 
 /// J = Σ_k (‖s‖²_Q + ‖u‖²_R)·δ at the MPC instants of one agent, whole run and from 5 s.
@@ -62,7 +62,9 @@ pub fn closed_loop_costs(run: &Run, leader: &LeaderTrace) -> Vec<AgentCost> {
         .enumerate()
         .map(|(idx, tr)| {
             let spec = &s.agents[idx];
-            let surface = SlidingSurface::new(&FollowerModel::new(spec.model), &s.controller.lambda);
+            // A validated run's agents all have the form (6.1) (Chapter 6's law refuses others).
+            let Ok(model) = FollowerModel::new(spec.model) else { return AgentCost::default() };
+            let surface = SlidingSurface::new(&model, &s.controller.lambda);
             let delta = DVector::from_column_slice(&spec.displacement);
             let mut cost = AgentCost::default();
             for (k, &t) in tr.t.iter().enumerate() {

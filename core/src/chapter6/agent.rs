@@ -11,7 +11,7 @@ use thiserror::Error;
 use crate::fallback::Reference;
 use crate::graph::Graph;
 use crate::leader::matrix_from_rows;
-use crate::model::{Dynamics, FollowerModel, StrictFeedback};
+use crate::model::{Dynamics, FollowerModel, NotStrictFeedback, StrictFeedback};
 use crate::mpc::{Lmpc, MpcOutcome, MpcStatus, QpError};
 use crate::observer::{LeaderLink, NeighbourEstimate, Observer, ObserverState};
 use crate::scenario::{ControllerKind, Scenario};
@@ -22,6 +22,14 @@ pub enum AgentError {
     /// The agent number (first) is not in 1..=M (second).
     #[error("agent {0} does not exist (the scenario has {1} agents)")]
     NoSuchAgent(usize, usize),
+    /// The agent's model has no strict-feedback form (6.1) (validation refuses it first).
+    #[error("agent {id}: {source}")]
+    Model {
+        /// The agent, from 1.
+        id: usize,
+        /// Which model.
+        source: NotStrictFeedback,
+    },
     /// The agent's LMPC program could not be set up.
     #[error("agent {id}: cannot build its LMPC: {source}")]
     Solver {
@@ -148,7 +156,7 @@ impl AgentCore {
     pub fn new(scenario: &Scenario, id: usize) -> Result<Self, AgentError> {
         let m = scenario.n_agents();
         let spec = scenario.agents.get(id.wrapping_sub(1)).ok_or(AgentError::NoSuchAgent(id, m))?;
-        let model = FollowerModel::new(spec.model);
+        let model = FollowerModel::new(spec.model).map_err(|source| AgentError::Model { id, source })?;
         let graph = Graph::from_spec(&scenario.graph);
         let in_neighbours = graph.in_neighbours(id);
         let di = DVector::from_column_slice(&spec.displacement);

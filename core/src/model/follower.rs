@@ -1,6 +1,7 @@
 //! The closed set of models a scenario can name, dispatched statically to the model files.
 
 use nalgebra::{DMatrix, DVector};
+use thiserror::Error;
 
 use super::{Dynamics, StrictFeedback, ThirdOrderA, ThirdOrderB, ThirdOrderC, Uav, VirtualInputSet};
 use crate::scenario::ModelSpec;
@@ -18,15 +19,23 @@ pub enum FollowerModel {
     Uav(Uav),
 }
 
+/// A model a scenario can name that has no strict-feedback form (6.1) (the world still integrates
+/// it, as a `PlantModel`).
+#[derive(Debug, Clone, Copy, PartialEq, Error)]
+#[error("model `{}` has no strict-feedback form (6.1)", .0.name())]
+pub struct NotStrictFeedback(pub ModelSpec);
+
 impl FollowerModel {
-    /// The model of a scenario's `ModelSpec`.
-    pub fn new(spec: ModelSpec) -> Self {
-        match spec {
+    /// The model of a scenario's `ModelSpec`, if it has the form (6.1) (Chapter 5's 6-DOF
+    /// quadrotor has not).
+    pub fn new(spec: ModelSpec) -> Result<Self, NotStrictFeedback> {
+        Ok(match spec {
             ModelSpec::ThirdOrderA => FollowerModel::ThirdOrderA(ThirdOrderA),
             ModelSpec::ThirdOrderB => FollowerModel::ThirdOrderB(ThirdOrderB),
             ModelSpec::ThirdOrderC => FollowerModel::ThirdOrderC(ThirdOrderC),
             ModelSpec::Uav { mass, gravity } => FollowerModel::Uav(Uav { mass, gravity }),
-        }
+            ModelSpec::Quadrotor6Dof { .. } => return Err(NotStrictFeedback(spec)),
+        })
     }
 }
 
@@ -112,7 +121,7 @@ mod tests {
     use super::*;
 
     fn uav() -> FollowerModel {
-        FollowerModel::new(ModelSpec::Uav { mass: 2.618, gravity: 9.81 })
+        FollowerModel::new(ModelSpec::Uav { mass: 2.618, gravity: 9.81 }).expect("(6.1) form")
     }
 
     #[test]
@@ -148,12 +157,19 @@ mod tests {
     #[test]
     fn dimensions_of_every_model() {
         let dims = |s| {
-            let m = FollowerModel::new(s);
+            let m = FollowerModel::new(s).expect("(6.1) form");
             (m.n(), m.r(), m.nx(), m.nu(), m.is_affine())
         };
         assert_eq!(dims(ModelSpec::ThirdOrderA), (1, 3, 3, 1, false));
         assert_eq!(dims(ModelSpec::ThirdOrderC), (1, 3, 3, 1, false));
         assert_eq!(dims(ModelSpec::Uav { mass: 1.0, gravity: 9.81 }), (3, 2, 6, 4, true));
+    }
+
+    #[test]
+    fn the_6dof_quadrotor_is_no_follower_model() {
+        let spec = ModelSpec::Quadrotor6Dof { mass: None, inertia: None, gravity: 9.81, arm: 0.3, kappa: 0.02, thrust_bound: 28.8 };
+        let err = FollowerModel::new(spec).expect_err("no (6.1) form");
+        assert_eq!(err.to_string(), "model `quadrotor_6dof` has no strict-feedback form (6.1)");
     }
 
     #[test]

@@ -11,17 +11,22 @@
 //! so that v̇ = −g + w is linear in w; the applied input (u_F, φ, θ, ψ) is recovered in closed
 //! form with ψ = 0.
 //!
-//! [`FollowerModel`] is the closed set a scenario can name (`ModelSpec`), dispatched statically.
-//! A new model is a new file here, a variant of `FollowerModel` and of `ModelSpec`.
+//! [`FollowerModel`] is the closed set of (6.1) models a scenario can name (`ModelSpec`),
+//! dispatched statically; [`PlantModel`] is what the world integrates: any `FollowerModel` or
+//! the 6-DOF quadrotor (`ModelSpec::Quadrotor6Dof`), which Chapter 6's law refuses. A new model
+//! is a new file here, a variant of `ModelSpec` and of `FollowerModel` (or, without the form
+//! (6.1), of `PlantModel` only).
 
 mod follower;
+mod plant_model;
 pub mod sixdof;
 pub mod third_order;
 pub mod uav;
 
 use nalgebra::{DMatrix, DVector};
 
-pub use follower::FollowerModel;
+pub use follower::{FollowerModel, NotStrictFeedback};
+pub use plant_model::PlantModel;
 pub use sixdof::SixDof;
 pub use third_order::{ThirdOrderA, ThirdOrderB, ThirdOrderC};
 pub use uav::Uav;

@@ -16,8 +16,9 @@
 //! W(η) is the corrected one of the spec §1.1: the seed prints cos ψ·tan θ in entry (1,3)
 //! (lines 660 and 2073, defect D2.3); it is cos φ·tan θ.
 //!
-//! The model has no strict-feedback form (6.1) and is not (yet) a `FollowerModel`: Chapter 5's
-//! layered law does not use Chapter 6's machinery, and the scenario does not name it yet.
+//! The model has no strict-feedback form (6.1) and is not a `FollowerModel`: Chapter 5's
+//! layered law does not use Chapter 6's machinery. The scenario names it
+//! (`ModelSpec::Quadrotor6Dof`) and the world integrates it as a `PlantModel`.
 
 use super::Dynamics;
 

@@ -1,5 +1,6 @@
 //! `[[faults]]`: the typed fault plan of a run (issue 3). Link faults are applied by the receiving
-//! transport layer, process faults by the coordinator; the observer and MPC never read this.
+//! transport layer, process faults by the coordinator, actuator faults by the world's actuator
+//! stage; the observer and MPC never read this.
 
 use serde::{Deserialize, Serialize};
 
@@ -104,6 +105,17 @@ pub enum FaultKind {
     Hang,
     /// Respawn a crashed agent at the window's start.
     Restart,
+    /// A rotor fault (2.8)–(2.10) of a vehicle with rotors (`quadrotor_6dof`) over the window
+    /// (default the whole run; an end at or past `duration` lasts to the end): rotor j delivers
+    /// (1 − loss[j])·f^c_j + bias[j], its drag moment losing the same share.
+    Actuator {
+        /// Loss of effectiveness ρ_j ∈ [0, 1) of each rotor (0.1 = 10 %). Default 0.
+        #[serde(default)]
+        loss: [f64; 4],
+        /// Thrust bias b_j of each rotor, N. Default 0.
+        #[serde(default)]
+        bias: [f64; 4],
+    },
 }
 
 fn d_one() -> f64 {
@@ -116,7 +128,15 @@ fn d_bits() -> u32 {
 impl FaultKind {
     /// Faults that act on links (the rest act on processes).
     pub fn is_link_fault(&self) -> bool {
-        !matches!(self, FaultKind::Crash | FaultKind::Hang | FaultKind::Restart)
+        !matches!(self, FaultKind::Crash | FaultKind::Hang | FaultKind::Restart | FaultKind::Actuator { .. })
+    }
+
+    /// The rotors' state under an actuator fault (`None` for any other kind): effectiveness
+    /// 1 − loss on thrust and drag moment, the bias per rotor.
+    pub fn rotor_fault(&self) -> Option<crate::rotor::RotorFault> {
+        let FaultKind::Actuator { loss, bias } = self else { return None };
+        let effectiveness = loss.map(|l| 1.0 - l);
+        Some(crate::rotor::RotorFault { thrust_effectiveness: effectiveness, torque_effectiveness: effectiveness, bias: *bias })
     }
 
     /// snake_case name, as the `kind` of the TOML table.
@@ -132,6 +152,7 @@ impl FaultKind {
             FaultKind::Crash => "crash",
             FaultKind::Hang => "hang",
             FaultKind::Restart => "restart",
+            FaultKind::Actuator { .. } => "actuator",
         }
     }
 }

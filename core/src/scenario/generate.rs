@@ -5,7 +5,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::{AgentSpec, FormationSpec, GenerateSpec, GraphSpec, Scenario, ScenarioError, TopologySpec};
-use crate::model::{Dynamics, FollowerModel};
+use crate::model::{Dynamics, PlantModel};
 
 /// Stream key of the topology generator, distinct from every link-fault stream.
 const TOPOLOGY_STREAM: u64 = 0x746f_706f_6c6f_6779;
@@ -136,7 +136,7 @@ impl Scenario {
         let Some(g) = self.generate.clone() else { return Ok(()) };
         check(&g)?;
         let m = g.agents;
-        let model = FollowerModel::new(g.agent.model);
+        let model = PlantModel::new(g.agent.model);
         let (n, nx) = (model.n(), model.nx());
         if self.leader.xi0.len() != nx {
             return Err(ScenarioError::invalid(

@@ -16,7 +16,6 @@ mod overrides;
 mod types;
 mod validate;
 mod validate_faults;
-
 pub use extends::{ScenarioSource, MAX_EXTENDS_DEPTH};
 pub use faults::*;
 pub use generate::{formation_offsets, topology_edges};
@@ -155,12 +154,24 @@ impl Scenario {
         tree.try_into().map_err(|e: toml::de::Error| ScenarioError::Parse(e.to_string()))
     }
 
-    /// The second half of [`Scenario::from_toml_str`]: bounds the agent count, expands
-    /// `[generate]` and validates.
-    pub fn resolve(mut self) -> Result<Scenario, ScenarioError> {
+    /// The second half of [`Scenario::from_toml_str`]: [`Scenario::resolve_world`], then the
+    /// checks of Chapter 6's law ([`Scenario::validate_chapter6`]).
+    pub fn resolve(self) -> Result<Scenario, ScenarioError> {
+        let s = self.resolve_world()?;
+        s.validate_chapter6()?;
+        Ok(s)
+    }
+
+    /// Bounds the agent count, expands `[generate]`, fills in the per-agent model defaults (a
+    /// 6-DOF quadrotor's Table 5.1 mass and inertia) and validates what the world needs
+    /// ([`Scenario::validate_world`]), whatever law would fly it.
+    pub fn resolve_world(mut self) -> Result<Scenario, ScenarioError> {
         limits::check_agent_count(self.declared_agents())?;
         self.expand_generated()?;
-        self.validate()?;
+        for (i, a) in self.agents.iter_mut().enumerate() {
+            a.model = a.model.with_agent_defaults(i + 1);
+        }
+        self.validate_world()?;
         Ok(self)
     }
 
@@ -225,6 +236,8 @@ impl Scenario {
     }
 }
 
+#[cfg(test)]
+mod actuator_tests;
 #[cfg(test)]
 mod extends_tests;
 #[cfg(test)]

@@ -114,10 +114,72 @@ pub enum ModelSpec {
         #[serde(default = "d_gravity")]
         gravity: f64,
     },
+    /// (2.5) = (5.1): Chapter 5's 6-DOF quadrotor, state (ζ, v, η, ω) ∈ ℝ¹², applied input the
+    /// wrench (F N, τ_φ, τ_θ, τ_ψ N·m) through four rotors (2.6)–(2.7). It has no strict-feedback
+    /// form (6.1): the world integrates it, Chapter 6's law refuses it.
+    #[serde(rename = "quadrotor_6dof")]
+    Quadrotor6Dof {
+        /// Mass m, kg. Default: Table 5.1's UAV of this agent's number (agents 1..=4).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        mass: Option<f64>,
+        /// (Jxx, Jyy, Jzz), kg·m². Default: Table 5.1's UAV of this agent's number (agents 1..=4).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        inertia: Option<[f64; 3]>,
+        /// Gravitational acceleration gᶻ, m/s². Default 9.81.
+        #[serde(default = "d_gravity")]
+        gravity: f64,
+        /// Rotor arm length l of the mixer (2.6), m. Default 0.30486 (Table 4.1).
+        #[serde(default = "d_arm")]
+        arm: f64,
+        /// Drag-to-thrust ratio κ = c_r / c_l of (2.7), m. Required: the seed never gives it.
+        kappa: f64,
+        /// Vehicle thrust bound F̄ (5.2), N; each rotor is clipped to [0, F̄/4]. Default 28.8.
+        #[serde(default = "d_thrust_bound")]
+        thrust_bound: f64,
+    },
 }
 
 fn d_gravity() -> f64 {
     9.81
+}
+fn d_arm() -> f64 {
+    crate::rotor::ARM_LENGTH
+}
+fn d_thrust_bound() -> f64 {
+    crate::rotor::THRUST_BOUND
+}
+
+impl ModelSpec {
+    /// snake_case name, as the `kind` of the TOML table.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ModelSpec::ThirdOrderA => "third_order_a",
+            ModelSpec::ThirdOrderB => "third_order_b",
+            ModelSpec::ThirdOrderC => "third_order_c",
+            ModelSpec::Uav { .. } => "uav",
+            ModelSpec::Quadrotor6Dof { .. } => "quadrotor_6dof",
+        }
+    }
+
+    /// Whether the vehicle flies on rotors the world models (an actuator fault can hit them).
+    pub fn has_rotors(&self) -> bool {
+        matches!(self, ModelSpec::Quadrotor6Dof { .. })
+    }
+
+    /// This spec with the defaults that depend on the agent's number `agent` (from 1) filled in:
+    /// a 6-DOF quadrotor's mass and inertia from Table 5.1 (agents 1..=4; others keep `None`).
+    pub fn with_agent_defaults(self, agent: usize) -> ModelSpec {
+        let ModelSpec::Quadrotor6Dof { mass, inertia, gravity, arm, kappa, thrust_bound } = self else { return self };
+        let table = crate::model::SixDof::table_5_1(agent);
+        ModelSpec::Quadrotor6Dof {
+            mass: mass.or(table.map(|t| t.mass)),
+            inertia: inertia.or(table.map(|t| t.inertia)),
+            gravity,
+            arm,
+            kappa,
+            thrust_bound,
+        }
+    }
 }
 
 /// One follower.

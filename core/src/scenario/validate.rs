@@ -2,7 +2,7 @@
 
 use super::{ModelSpec, Scenario, ScenarioError};
 use crate::graph::Graph;
-use crate::model::{Dynamics, FollowerModel, StrictFeedback};
+use crate::model::{Dynamics, FollowerModel, PlantModel, StrictFeedback};
 
 pub(super) type Check = Result<(), ScenarioError>;
 
@@ -42,6 +42,22 @@ fn square(field: &str, rows: &[Vec<f64>], n: usize) -> Check {
     Ok(())
 }
 
+/// A 6-DOF quadrotor's parameters: mass and inertia given (or Table 5.1's), every one > 0.
+fn validate_six_dof(p: &str, spec: ModelSpec) -> Check {
+    let ModelSpec::Quadrotor6Dof { mass, inertia, gravity, arm, kappa, thrust_bound } = spec else { return Ok(()) };
+    let table = "Table 5.1 gives UAVs 1..=4 only: set it for this agent";
+    let mass = mass.ok_or_else(|| ScenarioError::invalid(format!("{p}.model.mass"), mass, table))?;
+    let inertia = inertia.ok_or_else(|| ScenarioError::invalid(format!("{p}.model.inertia"), inertia, table))?;
+    positive(&format!("{p}.model.mass"), mass)?;
+    for (c, j) in inertia.iter().enumerate() {
+        positive(&format!("{p}.model.inertia[{c}]"), *j)?;
+    }
+    positive(&format!("{p}.model.gravity"), gravity)?;
+    positive(&format!("{p}.model.arm"), arm)?;
+    positive(&format!("{p}.model.kappa"), kappa)?;
+    positive(&format!("{p}.model.thrust_bound"), thrust_bound)
+}
+
 /// Whether `k` is (numerically) a positive integer multiple ratio a/b.
 fn multiple(a: f64, b: f64) -> bool {
     let r = a / b;
@@ -49,8 +65,16 @@ fn multiple(a: f64, b: f64) -> bool {
 }
 
 impl Scenario {
-    /// Validates every table; the first problem found is returned.
+    /// Validates every table ([`Scenario::validate_world`], then
+    /// [`Scenario::validate_chapter6`]); the first problem found is returned.
     pub fn validate(&self) -> Check {
+        self.validate_world()?;
+        self.validate_chapter6()
+    }
+
+    /// What the world needs: name, clocks, leader, agents and their models, graph, links and
+    /// `[[faults]]` (any model, the 6-DOF quadrotor included).
+    pub fn validate_world(&self) -> Check {
         if self.name.is_empty() || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
             return Err(ScenarioError::invalid("name", &self.name, "must be non-empty ASCII letters, digits, '-' or '_'"));
         }
@@ -70,9 +94,24 @@ impl Scenario {
         }
         self.validate_graph()?;
         self.validate_links()?;
-        self.validate_observer(nx)?;
+        self.validate_faults()
+    }
+
+    /// What Chapter 6's law (the only law the schedulers run) needs: every agent of the form
+    /// (6.1), the observer, the controller and the work bounds. The 6-DOF quadrotor has no form
+    /// (6.1) and is refused here until Chapter 5's law exists.
+    pub fn validate_chapter6(&self) -> Check {
+        for (i, a) in self.agents.iter().enumerate() {
+            if FollowerModel::new(a.model).is_err() {
+                return Err(ScenarioError::invalid(
+                    format!("agents[{i}].model.kind"),
+                    a.model.name(),
+                    "has no strict-feedback form (6.1), which Chapter 6's law needs; Chapter 5's law is not built yet",
+                ));
+            }
+        }
+        self.validate_observer(self.leader.xi0.len())?;
         self.validate_controller()?;
-        self.validate_faults()?;
         self.validate_costs()
     }
 
@@ -105,7 +144,8 @@ impl Scenario {
             positive(&format!("{p}.model.mass"), mass)?;
             positive(&format!("{p}.model.gravity"), gravity)?;
         }
-        let m = FollowerModel::new(a.model);
+        validate_six_dof(&p, a.model)?;
+        let m = PlantModel::new(a.model);
         if m.nx() != nx {
             return Err(ScenarioError::invalid(
                 format!("{p}.model"),
@@ -142,7 +182,7 @@ impl Scenario {
             if a.u_min[3] > 0.0 || a.u_max[3] < 0.0 {
                 return Err(ScenarioError::invalid(format!("{p}.u_min[3]"), a.u_min[3], "yaw bounds must contain ψ = 0"));
             }
-        } else if a.u_min[0] > 0.0 || a.u_max[0] < 0.0 {
+        } else if !a.model.has_rotors() && (a.u_min[0] > 0.0 || a.u_max[0] < 0.0) {
             return Err(ScenarioError::invalid(format!("{p}.u_min"), &a.u_min, "bounds must contain 0 (3.19)"));
         }
         Ok(())
@@ -249,7 +289,11 @@ impl Scenario {
 
     fn validate_controller(&self) -> Check {
         let c = &self.controller;
-        let model = FollowerModel::new(self.agents[0].model);
+        let chapter6 = |i: usize| {
+            let spec = self.agents[i].model;
+            FollowerModel::new(spec).map_err(|e| ScenarioError::invalid(format!("agents[{i}].model.kind"), spec.name(), e.to_string()))
+        };
+        let model = chapter6(0)?;
         positive("controller.horizon", c.horizon)?;
         if c.horizon < self.timing.mpc_dt - 1e-12 {
             return Err(ScenarioError::invalid(
@@ -264,7 +308,7 @@ impl Scenario {
         positive("controller.c", c.c)?;
         non_negative("controller.k_s", c.k_s)?;
         for (i, a) in self.agents.iter().enumerate() {
-            let m = FollowerModel::new(a.model);
+            let m = chapter6(i)?;
             if (m.n(), m.r(), m.nu()) != (model.n(), model.r(), model.nu()) {
                 return Err(ScenarioError::invalid(
                     format!("agents[{i}].model"),

@@ -1,5 +1,5 @@
-//! Validation of `[[faults]]`: targets, windows, link-fault parameters, and process faults that
-//! the lockstep can execute.
+//! Validation of `[[faults]]`: targets, windows, link-fault parameters, process faults that
+//! the lockstep can execute, and actuator faults on vehicles with rotors.
 
 use super::validate::{positive, Check};
 use super::{Scenario, ScenarioError};
@@ -30,6 +30,7 @@ impl Scenario {
             }
             match &f.fault {
                 K::Crash | K::Hang | K::Restart => self.validate_process_fault(&p, f)?,
+                K::Actuator { loss, bias } => self.validate_actuator_fault(&p, k, f, loss, bias)?,
                 _ => validate_link_fault(&p, f, &graph)?,
             }
         }
@@ -72,6 +73,46 @@ impl Scenario {
                 format!("{p}.window"),
                 f.window,
                 format!("agent {a} hangs before it and is given up only at the sync tick of t = {t} s: restart it after that"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Scenario {
+    /// An actuator fault: aimed at one agent whose model has rotors, each loss in [0, 1), each
+    /// bias finite, a window of positive length that overlaps no other actuator fault of it.
+    fn validate_actuator_fault(&self, p: &str, k: usize, f: &super::FaultSpec, loss: &[f64; 4], bias: &[f64; 4]) -> Check {
+        let super::FaultTarget::Agent(a) = f.target else {
+            return Err(ScenarioError::invalid(format!("{p}.target"), f.target, "an actuator fault needs target = { agent = i }"));
+        };
+        let model = self.agents[a - 1].model;
+        if !model.has_rotors() {
+            return Err(ScenarioError::invalid(
+                format!("{p}.target.agent"),
+                a,
+                format!("agent {a}'s model `{}` has no rotors (an actuator fault needs `quadrotor_6dof`)", model.name()),
+            ));
+        }
+        for j in 0..4 {
+            if !(0.0..1.0).contains(&loss[j]) {
+                return Err(ScenarioError::invalid(format!("{p}.fault.loss[{j}]"), loss[j], "must be in [0, 1)"));
+            }
+            if !bias[j].is_finite() {
+                return Err(ScenarioError::invalid(format!("{p}.fault.bias[{j}]"), bias[j], "must be finite (N)"));
+            }
+        }
+        let span = |g: &super::FaultSpec| g.window.unwrap_or([0.0, f64::INFINITY]);
+        let [start, end] = span(f);
+        if end <= start {
+            return Err(ScenarioError::invalid(format!("{p}.window"), f.window, "an actuator fault needs start < end"));
+        }
+        let same = |g: &super::FaultSpec| matches!(g.fault, super::FaultKind::Actuator { .. }) && g.target == f.target;
+        if let Some(j) = self.faults[..k].iter().position(|g| same(g) && span(g)[0] < end && start < span(g)[1]) {
+            return Err(ScenarioError::invalid(
+                format!("{p}.window"),
+                f.window,
+                format!("overlaps faults[{j}], an actuator fault of agent {a}"),
             ));
         }
         Ok(())
