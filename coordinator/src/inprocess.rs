@@ -21,6 +21,7 @@ impl From<LockstepError> for CoordError {
     fn from(e: LockstepError) -> Self {
         match e {
             LockstepError::Agent(e) => CoordError::BadInput(e.to_string()),
+            LockstepError::Actuators(e) => CoordError::BadInput(e.to_string()),
             LockstepError::Io { what, source } => CoordError::Io { path: what.into(), source },
             LockstepError::Stopped => CoordError::Failed(e.to_string()),
             LockstepError::Runtime(RuntimeError::Interrupted) => CoordError::Interrupted,

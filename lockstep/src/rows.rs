@@ -12,7 +12,7 @@ use std::path::Path;
 use nalgebra::{DMatrix, DVector};
 use swarm_core::leader::matrix_from_rows;
 use swarm_core::metrics::{dist, form_err, frobenius_dist, stage_cost, u_violation, ClosedLoopCost};
-use swarm_core::model::{Dynamics, PlantModel};
+use swarm_core::model::{Dynamics, FollowerModel};
 use swarm_core::mpc::MpcStatus;
 use swarm_core::observer::matrix_from_row_major;
 use swarm_core::sliding::SlidingSurface;
@@ -173,17 +173,19 @@ impl Collector {
             .agents
             .iter()
             .map(|a| {
-                let model = PlantModel::new(a.model);
-                AgentTruth {
+                // The rows' sliding surface is Chapter 6's, of the form (6.1): a validated
+                // scenario has no other model (`Scenario::validate_chapter6`).
+                let model = FollowerModel::new(a.model).map_err(std::io::Error::other)?;
+                Ok(AgentTruth {
                     nx: model.nx(),
                     nu: model.nu(),
                     u_min: a.u_min.clone(),
                     u_max: a.u_max.clone(),
                     displacement: DVector::from_column_slice(&a.displacement),
                     surface: SlidingSurface::new(&model, &scenario.controller.lambda),
-                }
+                })
             })
-            .collect();
+            .collect::<std::io::Result<_>>()?;
         let max_nx = agents.iter().map(|a| a.nx).max().unwrap_or(0);
         let max_nu = agents.iter().map(|a| a.nu).max().unwrap_or(0);
         let mut ts = BufWriter::new(File::create(out_dir.join(columns::timeseries::FILE))?);

@@ -16,6 +16,7 @@ use swarm_msgs::{Estimate, Measurement, RuntimeError, TickHeader};
 use swarm_record::columns::{links, timeseries};
 use thiserror::Error;
 
+use crate::actuator::{RotorActuators, RotorStageError};
 use crate::fates::Fates;
 use crate::health::HealthLog;
 use crate::protocol::WorldSchedule;
@@ -43,6 +44,9 @@ pub enum LockstepError {
     /// SIGINT/SIGTERM.
     #[error(transparent)]
     Runtime(#[from] RuntimeError),
+    /// The world's actuator stage could not be built (bad rotors or actuator fault).
+    #[error("world actuators: {0}")]
+    Actuators(#[from] RotorStageError),
 }
 
 /// What an in-process run reports besides its rows.
@@ -130,7 +134,7 @@ pub fn run_lockstep(
                 }
             });
         }
-        let mut run = Loop::new(scenario, collector, health, current);
+        let mut run = Loop::new(scenario, collector, health, current)?;
         let start = Instant::now();
         for k in 0..=scenario.ticks() {
             // Set only where a process installed the handler (bench): Ctrl-C then ends this
@@ -159,7 +163,7 @@ struct Loop<'a> {
     scenario: &'a Scenario,
     collector: &'a mut Collector,
     health: &'a mut HealthLog,
-    world: WorldStep,
+    world: WorldStep<RotorActuators>,
     fates: Fates,
     /// Whom the world waits for and gives up, as in the world process.
     world_schedule: WorldSchedule,
@@ -169,9 +173,14 @@ struct Loop<'a> {
 }
 
 impl<'a> Loop<'a> {
-    fn new(scenario: &'a Scenario, collector: &'a mut Collector, health: &'a mut HealthLog, current: Vec<Option<Estimate>>) -> Self {
-        Loop {
-            world: WorldStep::new(scenario),
+    fn new(
+        scenario: &'a Scenario,
+        collector: &'a mut Collector,
+        health: &'a mut HealthLog,
+        current: Vec<Option<Estimate>>,
+    ) -> Result<Self, RotorStageError> {
+        Ok(Loop {
+            world: WorldStep::from_scenario(scenario)?,
             fates: Fates::new(scenario),
             world_schedule: WorldSchedule::new(crate::worker::in_neighbours(scenario)),
             schedule: LinkSchedule::new(scenario),
@@ -180,7 +189,7 @@ impl<'a> Loop<'a> {
             scenario,
             collector,
             health,
-        }
+        })
     }
 
     /// Tick k's inputs: the faults of tick k, the world tick, the weights, the roster.

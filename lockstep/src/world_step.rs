@@ -15,7 +15,7 @@ use swarm_core::scenario::MissingInput;
 use swarm_core::Scenario;
 use swarm_msgs::{pack, Measurement, TickHeader, MAX_U};
 
-use crate::actuator::{ActuatorStage, Ideal};
+use crate::actuator::{ActuatorStage, Ideal, RotorActuators, RotorStageError};
 
 /// The world's message counters that ride in each tick header (the process run's; zero in
 /// process).
@@ -53,6 +53,16 @@ impl WorldStep {
     }
 }
 
+impl WorldStep<RotorActuators> {
+    /// The world of a validated scenario with the actuator stage its models and `[[faults]]`
+    /// ask for ([`RotorActuators::from_scenario`]: 6-DOF quadrotors fly through their rotors and
+    /// actuator faults, every other vehicle receives its command). Every scheduler builds its
+    /// world with this one function, so they fly the same inputs.
+    pub fn from_scenario(s: &Scenario) -> Result<Self, RotorStageError> {
+        Ok(WorldStep::with_actuators(s, RotorActuators::from_scenario(s)?))
+    }
+}
+
 impl<A: ActuatorStage> WorldStep<A> {
     /// [`WorldStep::new`] with the actuator stage `actuators`.
     pub fn with_actuators(s: &Scenario, actuators: A) -> Self {
@@ -78,6 +88,11 @@ impl<A: ActuatorStage, L: LeaderModel> WorldStep<A, L> {
             comm_dt: s.timing.comm_dt,
             held_inputs: 0,
         }
+    }
+
+    /// The actuator stage (its logs, its faults).
+    pub fn actuators(&self) -> &A {
+        &self.actuators
     }
 
     /// Number of followers.
@@ -150,5 +165,71 @@ impl<A: ActuatorStage, L: LeaderModel> WorldStep<A, L> {
     /// States that went non-finite and were frozen.
     pub fn non_finite_states(&self) -> u64 {
         self.plant.non_finite_states
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const HOVER: &str = include_str!("../../core/tests/fixtures/six_dof_hover.toml");
+
+    /// The fixture's two 6-DOF quadrotors (the world's validation only: Chapter 6's law refuses
+    /// them), UAV 1 with the seed's rotor fault from t = 15 s (tick 150 at comm_dt = 0.1 s).
+    fn world(overrides: &[(&str, &str)]) -> WorldStep<RotorActuators> {
+        let overrides: Vec<(String, String)> = overrides.iter().map(|(p, v)| (p.to_string(), v.to_string())).collect();
+        let s = Scenario::parse_toml(HOVER, &overrides).and_then(Scenario::resolve_world).expect("a valid world");
+        WorldStep::from_scenario(&s).expect("valid rotors")
+    }
+
+    /// Each agent's state at tick k + 1 after flying the hover wrench (F = m·g, τ = 0) from k.
+    fn hover_tick<A: ActuatorStage>(w: &mut WorldStep<A>, k: u64) -> Vec<Vec<f64>> {
+        w.tick(k, false, WireCounters::default());
+        for (i, mass) in [2.62, 2.65].into_iter().enumerate() {
+            w.apply(i, &pack(&[mass * 9.81, 0.0, 0.0, 0.0]));
+        }
+        let (_, measured) = w.tick(k + 1, false, WireCounters::default());
+        measured.iter().map(|m| m.x[..12].to_vec()).collect()
+    }
+
+    #[test]
+    fn the_scenario_s_actuator_fault_changes_the_delivered_wrench_at_its_tick() {
+        let mut w = world(&[]);
+        assert!(w.actuators().fault_at(0, 149).is_none() && w.actuators().fault_at(0, 150).is_some());
+        for k in 0..149 {
+            hover_tick(&mut w, k);
+        }
+        // Healthy through tick 149: attitude and rates stay at zero (the rotors round M_nom·M_nom⁻¹).
+        let before = hover_tick(&mut w, 149);
+        assert!(before[0][6..].iter().all(|v| v.abs() < 1e-9), "{:?}", before[0]);
+        // Tick 150, UAV 1: τ_φ = −2l = −0.60972 N·m (spec §1.3), so p(t₁₅₁) = −0.60972/0.043·0.1 s
+        // (q = r = 0 keep ω × Jω = 0); the thrust 0.9·m·g + 2 N = 25.132 N < m·g lets it sink
+        // at about (25.132/2.62 − 9.81) m/s² (less as it rolls).
+        let after = hover_tick(&mut w, 150);
+        let p = -0.60972 / 0.043 * 0.1;
+        assert!((after[0][9] - p).abs() < 1e-9, "p = {} vs {p}", after[0][9]);
+        let sink = (25.13198 / 2.62 - 9.81) * 0.1;
+        assert!((after[0][5] - before[0][5] - sink).abs() < 1e-3, "v_z {} → {} vs {sink}", before[0][5], after[0][5]);
+        // UAV 2 is healthy.
+        assert!(after[1][6..].iter().all(|v| v.abs() < 1e-9), "{:?}", after[1]);
+        assert_eq!(w.actuators().saturation(0).map(|l| l.ticks), Some(151));
+    }
+
+    #[test]
+    fn a_window_that_ends_heals_the_rotors_and_no_fault_flies_healthy() {
+        let w = world(&[("faults.0.window", "[15.0, 16.0]")]);
+        assert!(w.actuators().fault_at(0, 159).is_some() && w.actuators().fault_at(0, 160).is_none());
+        let mut w = world(&[("faults.0.target.agent", "2")]);
+        assert!(w.actuators().fault_at(0, 150).is_none() && w.actuators().fault_at(1, 150).is_some());
+        // A vehicle's healthy rotors deliver its command, to rounding (M_nom·M_nom⁻¹).
+        let typed = Scenario::parse_toml(HOVER, &[]).and_then(Scenario::resolve_world).expect("a valid world");
+        let mut healthy = WorldStep::with_actuators(&typed, Ideal);
+        for k in 0..150 {
+            hover_tick(&mut w, k);
+            hover_tick(&mut healthy, k);
+        }
+        let (a, b) = (hover_tick(&mut w, 150), hover_tick(&mut healthy, 150));
+        assert!(a[0].iter().zip(&b[0]).all(|(x, y)| (x - y).abs() < 1e-9), "{:?} vs {:?}", a[0], b[0]);
+        assert!((a[1][9] + 0.60972 / 0.046 * 0.1).abs() < 1e-9, "UAV 2 faulty: p = {}", a[1][9]);
     }
 }

@@ -21,6 +21,7 @@ use std::time::{Duration, Instant};
 use iceoryx2::prelude::ipc;
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
+use swarm_lockstep::actuator::RotorActuators;
 use swarm_lockstep::protocol::WorldSchedule;
 use swarm_lockstep::{WireCounters, WorldStep};
 use swarm_msgs::{RuntimeError, VerdictHeader};
@@ -46,7 +47,7 @@ pub use process::{load_scenario, WorldArgs, WorldError, WorldReport};
 struct World {
     scenario: Scenario,
     /// Plant, leader and applied inputs (the lockstep's world step).
-    step: WorldStep,
+    step: WorldStep<RotorActuators>,
     sent: u64,
     received: u64,
     wall_ns_prev: u64,
@@ -261,7 +262,7 @@ pub fn run_with<T: Transport>(transport: &T, scenario: Scenario) -> Result<World
     let mut waiter = T::waiter(&ws, &listeners, &[true, false], None)?;
     let m = scenario.n_agents();
     let mut world = World {
-        step: WorldStep::new(&scenario),
+        step: WorldStep::from_scenario(&scenario)?,
         sent: 0,
         received: 0,
         wall_ns_prev: 0,

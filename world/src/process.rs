@@ -25,13 +25,15 @@ pub enum WorldError {
     Runtime(#[from] RuntimeError),
     #[error("tick {tick}: no command within {secs} s from agent(s) {missing:?}")]
     Deadline { tick: u64, secs: f64, missing: Vec<usize> },
+    #[error("world actuators: {0}")]
+    Actuators(#[from] swarm_lockstep::actuator::RotorStageError),
 }
 
 impl WorldError {
     /// Process exit code: 2 bad input, 3 tick deadline missed, 130 interrupted, 1 otherwise.
     pub fn exit_code(&self) -> i32 {
         match self {
-            WorldError::Scenario(_) => 2,
+            WorldError::Scenario(_) | WorldError::Actuators(_) => 2,
             WorldError::Deadline { .. } => 3,
             WorldError::Runtime(RuntimeError::Interrupted) => 130,
             WorldError::Runtime(_) => 1,

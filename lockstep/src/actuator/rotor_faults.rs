@@ -9,8 +9,15 @@
 //! The world applies the stage once per tick with the command held over [t_k, t_{k+1}), so the
 //! fault is active over tick k iff t_k = k·δ lies in [start, end): it starts at the first tick
 //! boundary at or after `start` (the seed's 15 s is tick 150 at δ = 0.1 s).
+//!
+//! A scenario's stage ([`RotorActuators::from_scenario`], what every scheduler's world flies
+//! with) gives each 6-DOF quadrotor its own rotors (its `arm`, `kappa`, `thrust_bound`) and
+//! each `[[faults]] kind = "actuator"` to its vehicle; a vehicle without rotors (every model of
+//! Chapter 6) receives its command unchanged, so a run without 6-DOF agents is the ideal one.
 
-use swarm_core::rotor::{deliver, Mixer, RotorClip, RotorFault, RotorFaultError, Saturation};
+use swarm_core::rotor::{deliver, Mixer, MixerError, RotorClip, RotorFault, RotorFaultError, Saturation};
+use swarm_core::scenario::ModelSpec;
+use swarm_core::Scenario;
 use thiserror::Error;
 
 use super::ActuatorStage;
@@ -36,6 +43,14 @@ pub enum RotorStageError {
     /// The tick period must be finite and positive.
     #[error("tick period = {0} s: must be finite and > 0")]
     TickPeriod(f64),
+    /// A vehicle's mixer or clip is invalid.
+    #[error("rotors of vehicle {vehicle}: {source}")]
+    Rotors {
+        /// The vehicle, 0-based.
+        vehicle: usize,
+        /// Why.
+        source: MixerError,
+    },
 }
 
 /// A rotor fault of one vehicle from `start` until `end` (simulated time, s).
@@ -85,13 +100,18 @@ impl SaturationLog {
     }
 }
 
-/// The rotors of every vehicle, one of them faulty over a window: an [`ActuatorStage`].
+/// One vehicle's rotors: its mixer and its clip.
+type Rotors = (Mixer, RotorClip);
+
+/// The rotors of every vehicle, some faulty over windows: an [`ActuatorStage`].
 #[derive(Debug, Clone)]
 pub struct RotorActuators {
-    mixer: Mixer,
-    clip: RotorClip,
-    /// (vehicle, first tick, first tick after, fault).
-    event: Option<(usize, u64, Option<u64>, RotorFault)>,
+    /// Each vehicle's rotors (`None`: no rotors, the command passes unchanged); when empty,
+    /// `every` for every vehicle.
+    vehicles: Vec<Option<Rotors>>,
+    every: Option<Rotors>,
+    /// (vehicle, first tick, first tick after, fault), windows of one vehicle disjoint.
+    events: Vec<(usize, u64, Option<u64>, RotorFault)>,
     logs: Vec<SaturationLog>,
     mismatched: u64,
 }
@@ -99,11 +119,44 @@ pub struct RotorActuators {
 impl RotorActuators {
     /// Healthy rotors on every vehicle: mixer and clip only.
     pub fn healthy(mixer: Mixer, clip: RotorClip) -> RotorActuators {
-        RotorActuators { mixer, clip, event: None, logs: Vec::new(), mismatched: 0 }
+        RotorActuators { vehicles: Vec::new(), every: Some((mixer, clip)), events: Vec::new(), logs: Vec::new(), mismatched: 0 }
     }
 
     /// Healthy rotors except for `event`, on a world whose ticks last `tick_period` s (δ).
     pub fn with_fault(mixer: Mixer, clip: RotorClip, event: RotorFaultEvent, tick_period: f64) -> Result<RotorActuators, RotorStageError> {
+        let mut stage = RotorActuators::healthy(mixer, clip);
+        stage.add_fault(event, tick_period)?;
+        Ok(stage)
+    }
+
+    /// The stage of a validated scenario, the one construction every scheduler's world uses:
+    /// each `quadrotor_6dof` agent's rotors (mixer of its `arm` and `kappa`, clip to
+    /// [0, `thrust_bound`/4]), other agents' commands passed unchanged, and every
+    /// `[[faults]] kind = "actuator"` over its window on ticks of `timing.comm_dt`.
+    pub fn from_scenario(s: &Scenario) -> Result<RotorActuators, RotorStageError> {
+        let rotors = |(vehicle, a): (usize, &swarm_core::scenario::AgentSpec)| match a.model {
+            ModelSpec::Quadrotor6Dof { arm, kappa, thrust_bound, .. } => {
+                let bad = |source| RotorStageError::Rotors { vehicle, source };
+                Ok::<_, RotorStageError>(Some((
+                    Mixer::new(arm, kappa).map_err(bad)?,
+                    RotorClip::from_thrust_bound(thrust_bound).map_err(bad)?,
+                )))
+            }
+            _ => Ok(None),
+        };
+        let vehicles = s.agents.iter().enumerate().map(rotors).collect::<Result<Vec<_>, _>>()?;
+        let mut stage = RotorActuators { vehicles, every: None, events: Vec::new(), logs: Vec::new(), mismatched: 0 };
+        for f in &s.faults {
+            let (Some(fault), swarm_core::scenario::FaultTarget::Agent(agent)) = (f.fault.rotor_fault(), f.target) else { continue };
+            let (start, end) = f.window.map_or((0.0, None), |[a, b]| (a, Some(b)));
+            stage.add_fault(RotorFaultEvent { vehicle: agent - 1, start, end, fault }, s.timing.comm_dt)?;
+        }
+        Ok(stage)
+    }
+
+    /// Adds `event` on a world whose ticks last `tick_period` s (δ); the first event of a
+    /// vehicle whose window covers a tick is the one in force.
+    pub fn add_fault(&mut self, event: RotorFaultEvent, tick_period: f64) -> Result<(), RotorStageError> {
         event.fault.validate()?;
         if !(tick_period.is_finite() && tick_period > 0.0) {
             return Err(RotorStageError::TickPeriod(tick_period));
@@ -113,17 +166,22 @@ impl RotorActuators {
             return Err(bad_window);
         }
         let tick = |t: f64| (t / tick_period - EDGE_TOLERANCE).ceil().max(0.0) as u64;
-        let window = (tick(event.start), event.end.map(tick));
-        let mut stage = RotorActuators::healthy(mixer, clip);
-        stage.event = Some((event.vehicle, window.0, window.1, event.fault));
-        Ok(stage)
+        self.events.push((event.vehicle, tick(event.start), event.end.map(tick), event.fault));
+        Ok(())
     }
 
     /// The fault vehicle `i` has over tick `k`, if any.
     pub fn fault_at(&self, i: usize, k: u64) -> Option<&RotorFault> {
-        match &self.event {
-            Some((v, start, end, fault)) if *v == i && k >= *start && end.is_none_or(|e| k < e) => Some(fault),
-            _ => None,
+        let active = |(v, start, end, _): &&(usize, u64, Option<u64>, RotorFault)| *v == i && k >= *start && end.is_none_or(|e| k < e);
+        self.events.iter().find(active).map(|(.., fault)| fault)
+    }
+
+    /// Vehicle `i`'s rotors, if it has any.
+    fn rotors(&self, i: usize) -> Option<Rotors> {
+        if self.vehicles.is_empty() {
+            self.every
+        } else {
+            self.vehicles.get(i).copied().flatten()
         }
     }
 
@@ -140,12 +198,16 @@ impl RotorActuators {
 
 impl ActuatorStage for RotorActuators {
     fn actuate(&mut self, i: usize, k: u64, commanded: &[f64], applied: &mut [f64]) {
+        let Some((mixer, clip)) = self.rotors(i) else {
+            applied.copy_from_slice(commanded);
+            return;
+        };
         let Ok(wrench) = <&[f64; 4]>::try_from(commanded) else {
             self.mismatched += 1;
             applied.copy_from_slice(commanded);
             return;
         };
-        let (delivered, saturation) = deliver(&self.mixer, &self.clip, self.fault_at(i, k), wrench);
+        let (delivered, saturation) = deliver(&mixer, &clip, self.fault_at(i, k), wrench);
         applied.copy_from_slice(&delivered);
         if self.logs.len() <= i {
             self.logs.resize(i + 1, SaturationLog::default());
@@ -244,6 +306,16 @@ mod tests {
         let mut applied = [0.0; 3];
         stage.actuate(0, 200, &[1.0, 2.0, 3.0], &mut applied);
         assert_eq!((applied, stage.mismatched_inputs()), ([1.0, 2.0, 3.0], 1));
+    }
+
+    #[test]
+    fn a_scenario_without_rotors_passes_every_command_unchanged() {
+        let ch6 = Scenario::from_toml_str(include_str!("../../../configs/ch6.toml"), &[]).expect("ch6");
+        let mut stage = RotorActuators::from_scenario(&ch6).expect("no rotors");
+        // A UAV (6.80) command (u_F, φ, θ, ψ) is no wrench: it must not be mixed.
+        let u = [1.3, 0.2, -0.3, 0.0];
+        assert_eq!((actuate(&mut stage, 0, 0, &u), stage.mismatched_inputs()), (u, 0));
+        assert!(stage.saturation(0).is_none() && stage.fault_at(0, 0).is_none());
     }
 
     #[test]
