@@ -107,7 +107,7 @@ pub enum FaultKind {
     Restart,
     /// A rotor fault (2.8)–(2.10) of a vehicle with rotors (`quadrotor_6dof`) over the window
     /// (default the whole run; an end at or past `duration` lasts to the end): rotor j delivers
-    /// (1 − loss[j])·f^c_j + bias[j], its drag moment losing the same share.
+    /// (1 − ρ_j)·f^c_j + b_j (ρ = `loss`, b = `bias`), its drag moment losing the same share.
     Actuator {
         /// Loss of effectiveness ρ_j ∈ [0, 1) of each rotor (0.1 = 10 %). Default 0.
         #[serde(default)]
