@@ -11,6 +11,7 @@
 //! the caller holds each command over its period (closed loops are in the tests).
 
 pub mod angle;
+pub mod lmpc;
 pub mod outer;
 pub mod rate;
 
