@@ -1,7 +1,7 @@
 //! The outer translation layer's LMPC (5.19) (spec §2.4), one instant t_k, as a pure function.
 //!
 //! Decision variables are the thrust vectors u_ζ,n = r(ηᵈ_n)u_F,n ∈ ℝ³ (N), n = 0..N_p−1, each held
-//! over one period δ, with ψᵈ = 0 fixed (the spec's exact convex reformulation [R]). Then:
+//! over one period δ, with ψᵈ = 0 fixed (the spec's exact convex reformulation \[R\]). Then:
 //!
 //! ```text
 //! own model (5.19b)  v̇ᵖ = −g e₃ + u_ζ/ϑ̂_ζ(t_k) + ϑ̂⁰_ζ(t_k)      (linear: exact prediction)
@@ -12,7 +12,7 @@
 //! Lyapunov (5.19g)   sᵀ(λe_v + w v̇ᵖ(t_k) − Σ a_ij v̇ⱼᵃ(t_k) + ϑ̂ᵃ_ζ − b f₀) ≤ max(−c_ζ‖s‖², same at u_sat)
 //! ```
 //!
-//! Readings adopted [D]: the cost integral is a right-endpoint sum over the grid nodes (node 0 does
+//! Readings adopted \[D\]: the cost integral is a right-endpoint sum over the grid nodes (node 0 does
 //! not depend on the inputs); R_F(u_F − F*)² and ‖ηᵈ‖²_{Rη} are taken through their small-angle
 //! images u_z − F*, φᵈ ≈ −u_y/F*, θᵈ ≈ u_x/F* with F* = m gᶻ (the spec's option); Ω_F's lower bound
 //! is the inner row u_z ≥ ϑ̄_F0 and Ω_η's box the inner tilt cone (both as §2.4 reads them). The row
@@ -60,7 +60,7 @@ impl LmpcSettings {
 pub struct NeighbourPlan {
     /// a_ij, its received state ζⱼ(t_k), vⱼ(t_k) (5.19e), and Δ_ij.
     pub state: NeighbourState,
-    /// aⱼᵃ[n] = −g + ϑ̂_ζj⁻¹ r(ηⱼᵈᵃ[n]) u_Fjᵃ[n] + ϑ̂⁰_ζj, n = 0..N_p−1, m/s² (5.19c).
+    /// aⱼᵃ\[n\] = −g + ϑ̂_ζj⁻¹ r(ηⱼᵈᵃ\[n\]) u_Fjᵃ\[n\] + ϑ̂⁰_ζj, n = 0..N_p−1, m/s² (5.19c).
     pub accel: Vec<[f64; 3]>,
 }
 
@@ -126,7 +126,7 @@ pub fn initial_assumed(mass: f64, gravity: f64, horizon: usize) -> Vec<[f64; 3]>
 }
 
 /// (5.19c) for the receiver: the constant accelerations of assumed inputs under the sender's
-/// estimates at t_k, aᵃ[n] = −g e₃ + u_ζᵃ[n]/ϑ̂_ζ + ϑ̂⁰_ζ.
+/// estimates at t_k, aᵃ\[n\] = −g e₃ + u_ζᵃ\[n\]/ϑ̂_ζ + ϑ̂⁰_ζ.
 pub fn assumed_accelerations(inputs: &[[f64; 3]], est: &OuterEstimate, gravity: f64) -> Vec<[f64; 3]> {
     inputs.iter().map(|u| accel(u, est, gravity)).collect()
 }

@@ -46,15 +46,15 @@ fn simulated_cost(layer: &OuterLayer, st: &LmpcSettings, x: &LmpcInput<'_>, plan
         for (j, nb) in x.neighbours.iter().enumerate() {
             nbs[j] = step(nbs[j].0, nbs[j].1, nb.accel[n.min(nb.accel.len() - 1)]);
         }
-        let mut s = [0.0; 3];
         for k in 0..3 {
+            let mut s = 0.0;
             for (j, nb) in x.neighbours.iter().enumerate() {
-                s[k] += nb.state.weight * (lam * (own.0[k] - nbs[j].0[k] - nb.state.offset[k]) + own.1[k] - nbs[j].1[k]);
+                s += nb.state.weight * (lam * (own.0[k] - nbs[j].0[k] - nb.state.offset[k]) + own.1[k] - nbs[j].1[k]);
             }
             if let Some(l) = x.leader {
-                s[k] += l.pin.weight * (lam * (own.0[k] - l.position[n + 1][k] - l.pin.offset[k]) + own.1[k] - l.velocity[n + 1][k]);
+                s += l.pin.weight * (lam * (own.0[k] - l.position[n + 1][k] - l.pin.offset[k]) + own.1[k] - l.velocity[n + 1][k]);
             }
-            cost += d * st.q[k] * s[k] * s[k];
+            cost += d * st.q[k] * s * s;
         }
     }
     cost
