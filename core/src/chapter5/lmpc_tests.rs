@@ -174,3 +174,35 @@ fn e_no_solution_falls_back_to_the_saturated_feasible_law() {
     let out = solve(&l, &LmpcSettings::table_5_3(), &bad);
     assert_eq!((out.status, out.iterations), (MpcStatus::NumericalError, 0));
 }
+
+#[test]
+fn a_closed_loop_on_the_prediction_model_converges_to_the_slot() {
+    // The plant is (5.19b) itself with exact estimates; the leader moves at constant velocity.
+    let (l, st) = (layer(), LmpcSettings::table_5_3());
+    let v0 = [0.0, 2.0 * std::f64::consts::PI / 3.0, 0.0];
+    let est = OuterEstimate::nominal(M1);
+    let (mut z, mut v) = ([10.0, 2.0, 21.0], [0.0, 2.0, 0.0]);
+    let mut worst_row = f64::NEG_INFINITY;
+    for k in 0..150 {
+        let mut lead = leader(v0, st.horizon, st.delta);
+        for p in lead.position.iter_mut() {
+            p[1] += v0[1] * st.delta * k as f64;
+        }
+        lead.pin.position = lead.position[0];
+        let x = input(z, v, &[], Some(&lead));
+        let out = solve(&l, &st, &x);
+        assert_eq!(out.status, MpcStatus::Solved, "k = {k}");
+        let t = lyapunov_terms(&l, &x);
+        worst_row =
+            worst_row.max((t.vdot(&out.thrust_vector) - t.target.max(t.vdot(&saturate(&l, &feasible_law(&l, &x))))) / norm(&t.a).max(1e-9));
+        let a = accel(&out.thrust_vector, &est, l.gravity);
+        z = std::array::from_fn(|i| z[i] + st.delta * v[i] + 0.5 * st.delta * st.delta * a[i]);
+        v = std::array::from_fn(|i| v[i] + st.delta * a[i]);
+    }
+    let t_end = 150.0 * st.delta;
+    let slot = [8.0, v0[1] * t_end, 20.0];
+    let err = norm(&std::array::from_fn::<f64, 3, _>(|i| z[i] - slot[i]));
+    // From ‖ζ̃₁(0)‖ = 3 the sliding mode s = 0 decays at λ = 0.2/s: 3·e^{−3} = 0.149 at 15 s.
+    assert!(err < 0.17, "‖ζ̃₁(15 s)‖ = {err}");
+    assert!(worst_row < 1e-6, "(5.19g) violated by {worst_row}");
+}
