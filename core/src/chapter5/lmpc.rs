@@ -137,6 +137,7 @@ fn accel(u: &[f64; 3], est: &OuterEstimate, gravity: f64) -> [f64; 3] {
 }
 
 /// `u` pushed into the input set: u_z ≥ lo, the tilt cone, then ‖u‖ ≤ hi (radial; keeps the tilt).
+/// In the set whenever hi·cos α ≥ lo (26.8·cos 0.5 = 23.5 ≥ 2 for UAV 1).
 pub fn saturate(layer: &OuterLayer, u: &[f64; 3]) -> [f64; 3] {
     let (lo, hi) = layer.thrust_set;
     let z = u[2].max(lo);
