@@ -1,6 +1,8 @@
 //! Chapter 5's onboard layers (spec §2.4–§2.7) as pure functions over explicit state: the
-//! distributed triple-layer FTMPC of four 6-DOF quadrotors (lines 2026–2633), without the LMPC.
+//! distributed triple-layer FTMPC of four 6-DOF quadrotors (lines 2026–2633). Not wired into an agent yet.
 //!
+//! - [`lmpc`]: the outer layer's LMPC (5.19) over the in-neighbours' assumed trajectories, with
+//!   the feasible law (5.14) as fallback and the shifted assumed trajectory (5.21) to publish.
 //! - [`outer`]: the outer translation layer's errors (5.8)–(5.9), the auxiliary/feasible law
 //!   (5.14) and its saturated inversion into (u_F, ηᵈ), and the sampled adaptive laws (5.22).
 //! - [`angle`]: the intermediate angle layer (5.25)–(5.26), desired body rates from ηᵈ.
