@@ -171,34 +171,43 @@ impl Estimate {
     }
 }
 
-impl VerdictHeader {
-    /// Checksum over the header fields (not `checksum`) and every payload entry.
-    pub fn digest(&self, payload: &[u32]) -> u64 {
-        let h = Fnv64::default().u32(self.version).u64(self.seq).u64(self.tick).u32(self.n_agents);
-        payload.iter().fold(h, |h, v| h.u32(*v)).finish()
-    }
+/// Digest, seal and check of a header over one `u32` per agent (`VerdictHeader`,
+/// `RosterHeader`: the same fields, the same rules).
+macro_rules! per_agent_header {
+    ($header:ty) => {
+        impl $header {
+            /// Checksum over the header fields (not `checksum`) and every payload entry.
+            pub fn digest(&self, payload: &[u32]) -> u64 {
+                let h = Fnv64::default().u32(self.version).u64(self.seq).u64(self.tick).u32(self.n_agents);
+                payload.iter().fold(h, |h, v| h.u32(*v)).finish()
+            }
 
-    /// Sets `version`, `n_agents` and `checksum` for `payload`; call last, before publishing.
-    pub fn seal(&mut self, payload: &[u32]) {
-        self.version = PROTOCOL_VERSION;
-        self.n_agents = payload.len() as u32;
-        self.checksum = self.digest(payload);
-    }
+            /// Sets `version`, `n_agents` and `checksum` for `payload`; call last, before publishing.
+            pub fn seal(&mut self, payload: &[u32]) {
+                self.version = PROTOCOL_VERSION;
+                self.n_agents = payload.len() as u32;
+                self.checksum = self.digest(payload);
+            }
 
-    /// Receiver check against `payload` and the last accepted sequence number.
-    pub fn check(&self, payload: &[u32], last_seq: Option<u64>) -> Result<(), Reject> {
-        if self.checksum != self.digest(payload) {
-            return Err(Reject::Checksum);
+            /// Receiver check against `payload` and the last accepted sequence number.
+            pub fn check(&self, payload: &[u32], last_seq: Option<u64>) -> Result<(), Reject> {
+                if self.checksum != self.digest(payload) {
+                    return Err(Reject::Checksum);
+                }
+                if self.version != PROTOCOL_VERSION {
+                    return Err(Reject::Version);
+                }
+                if self.n_agents as usize != payload.len() {
+                    return Err(Reject::Dimension);
+                }
+                check_seq(self.seq, last_seq)
+            }
         }
-        if self.version != PROTOCOL_VERSION {
-            return Err(Reject::Version);
-        }
-        if self.n_agents as usize != payload.len() {
-            return Err(Reject::Dimension);
-        }
-        check_seq(self.seq, last_seq)
-    }
+    };
 }
+
+per_agent_header!(VerdictHeader);
+per_agent_header!(RosterHeader);
 
 impl Measurement {
     /// Checksum of entry `index` of the world tick with sequence number `seq`.
@@ -339,35 +348,6 @@ impl LinkHeader {
         }
         if !all_finite(payload) {
             return Err(Reject::NonFinite);
-        }
-        check_seq(self.seq, last_seq)
-    }
-}
-
-impl RosterHeader {
-    /// Checksum over the header fields (not `checksum`) and every payload entry.
-    pub fn digest(&self, payload: &[u32]) -> u64 {
-        let h = Fnv64::default().u32(self.version).u64(self.seq).u64(self.tick).u32(self.n_agents);
-        payload.iter().fold(h, |h, v| h.u32(*v)).finish()
-    }
-
-    /// Sets `version`, `n_agents` and `checksum` for `payload`; call last, before publishing.
-    pub fn seal(&mut self, payload: &[u32]) {
-        self.version = PROTOCOL_VERSION;
-        self.n_agents = payload.len() as u32;
-        self.checksum = self.digest(payload);
-    }
-
-    /// Receiver check against `payload` and the last accepted sequence number.
-    pub fn check(&self, payload: &[u32], last_seq: Option<u64>) -> Result<(), Reject> {
-        if self.checksum != self.digest(payload) {
-            return Err(Reject::Checksum);
-        }
-        if self.version != PROTOCOL_VERSION {
-            return Err(Reject::Version);
-        }
-        if self.n_agents as usize != payload.len() {
-            return Err(Reject::Dimension);
         }
         check_seq(self.seq, last_seq)
     }

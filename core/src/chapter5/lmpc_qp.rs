@@ -6,7 +6,7 @@
 //! response is piecewise quadratic, and s at node n gains Σ_{m<n} (w/ϑ̂_ζ)(λδ²(n − m − ½) + δ)·u_m.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT};
 use nalgebra::{DMatrix, DVector};
 
 use super::{accel, LmpcInput, LmpcSettings, LyapunovTerms, MpcStatus};
@@ -165,24 +165,8 @@ impl Condensed {
         let Some(mut solver) = solver else { return (MpcStatus::NumericalError, None, 0) };
         solver.solve();
         let sol = &solver.solution;
-        let status = map_status(sol.status, sol.x.iter().all(|v| v.is_finite()));
+        let status = MpcStatus::from_clarabel(sol.status, sol.x.iter().all(|v| v.is_finite()));
         let plan = status.is_solution().then(|| sol.x.chunks(3).map(|u| [u[0], u[1], u[2]]).collect());
         (status, plan, sol.iterations)
-    }
-}
-
-/// clarabel's status as Chapter 6's wire status (the same policy, notes §1.5).
-fn map_status(s: SolverStatus, finite: bool) -> MpcStatus {
-    match s {
-        SolverStatus::Solved if finite => MpcStatus::Solved,
-        SolverStatus::AlmostSolved if finite => MpcStatus::AlmostSolved,
-        SolverStatus::Solved | SolverStatus::AlmostSolved => MpcStatus::NonFinite,
-        SolverStatus::MaxIterations => MpcStatus::MaxIterations,
-        SolverStatus::MaxTime => MpcStatus::MaxTime,
-        SolverStatus::PrimalInfeasible
-        | SolverStatus::DualInfeasible
-        | SolverStatus::AlmostPrimalInfeasible
-        | SolverStatus::AlmostDualInfeasible => MpcStatus::Infeasible,
-        _ => MpcStatus::NumericalError,
     }
 }

@@ -46,6 +46,22 @@ pub enum MpcStatus {
 }
 
 impl MpcStatus {
+    /// clarabel's status as the wire status (notes §1.5): a solution with a non-finite entry is
+    /// `NonFinite`, every infeasibility certificate is `Infeasible`, anything else unexpected is a
+    /// `NumericalError`. Every LMPC of the project maps its solves through this one policy.
+    pub fn from_clarabel(status: clarabel::solver::SolverStatus, finite: bool) -> Self {
+        use clarabel::solver::SolverStatus as S;
+        match status {
+            S::Solved if finite => MpcStatus::Solved,
+            S::AlmostSolved if finite => MpcStatus::AlmostSolved,
+            S::Solved | S::AlmostSolved => MpcStatus::NonFinite,
+            S::MaxIterations => MpcStatus::MaxIterations,
+            S::MaxTime => MpcStatus::MaxTime,
+            S::PrimalInfeasible | S::DualInfeasible | S::AlmostPrimalInfeasible | S::AlmostDualInfeasible => MpcStatus::Infeasible,
+            _ => MpcStatus::NumericalError,
+        }
+    }
+
     /// snake_case name, as in `mpc.csv`.
     pub fn name(self) -> &'static str {
         match self {

@@ -3,7 +3,7 @@
 //! per ball per period. Built once; P, q, the Lyapunov row and its right-hand side are updated in place.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use clarabel::solver::{DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT};
 use thiserror::Error;
 
 use super::condense::QpData;
@@ -152,18 +152,7 @@ impl Qp {
         self.solver.solve();
         let sol = &self.solver.solution;
         let finite = sol.x.iter().all(|v| v.is_finite());
-        let status = match sol.status {
-            SolverStatus::Solved if finite => MpcStatus::Solved,
-            SolverStatus::AlmostSolved if finite => MpcStatus::AlmostSolved,
-            SolverStatus::Solved | SolverStatus::AlmostSolved => MpcStatus::NonFinite,
-            SolverStatus::MaxIterations => MpcStatus::MaxIterations,
-            SolverStatus::MaxTime => MpcStatus::MaxTime,
-            SolverStatus::PrimalInfeasible
-            | SolverStatus::DualInfeasible
-            | SolverStatus::AlmostPrimalInfeasible
-            | SolverStatus::AlmostDualInfeasible => MpcStatus::Infeasible,
-            _ => MpcStatus::NumericalError,
-        };
+        let status = MpcStatus::from_clarabel(sol.status, finite);
         Ok(QpSolution { status, v: sol.x.clone(), iterations: sol.iterations })
     }
 }
