@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 use thiserror::Error;
 
-use super::{Dynamics, StrictFeedback, ThirdOrderA, ThirdOrderB, ThirdOrderC, Uav, VirtualInputSet};
+use super::{StrictFeedback, ThirdOrderA, ThirdOrderB, ThirdOrderC, Uav, VirtualInputSet};
 use crate::scenario::ModelSpec;
 
 /// The dynamics of one follower, as its scenario's `ModelSpec` names it.
@@ -51,29 +51,9 @@ macro_rules! each {
     };
 }
 
+forward_dynamics!(FollowerModel { ThirdOrderA, ThirdOrderB, ThirdOrderC, Uav });
+
 // Every method is forwarded, defaults included, so a model's own override is the one that runs.
-impl Dynamics for FollowerModel {
-    fn n(&self) -> usize {
-        each!(self, m => m.n())
-    }
-
-    fn nx(&self) -> usize {
-        each!(self, m => m.nx())
-    }
-
-    fn nu(&self) -> usize {
-        each!(self, m => m.nu())
-    }
-
-    fn to_virtual(&self, u: &[f64]) -> DVector<f64> {
-        each!(self, m => m.to_virtual(u))
-    }
-
-    fn rhs_virtual_into(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
-        each!(self, m => m.rhs_virtual_into(x, v, out))
-    }
-}
-
 impl StrictFeedback for FollowerModel {
     fn r(&self) -> usize {
         each!(self, m => m.r())
@@ -119,6 +99,7 @@ impl StrictFeedback for FollowerModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::Dynamics;
 
     fn uav() -> FollowerModel {
         FollowerModel::new(ModelSpec::Uav { mass: 2.618, gravity: 9.81 }).expect("(6.1) form")

@@ -17,6 +17,35 @@
 //! is a new file here, a variant of `ModelSpec` and of `FollowerModel` (or, without the form
 //! (6.1), of `PlantModel` only).
 
+/// `impl Dynamics` for a closed set of models (an enum of one model per variant), forwarding every
+/// method, defaults included, so a model's own override is the one that runs: one list of the
+/// trait's methods for every set.
+macro_rules! forward_dynamics {
+    ($set:ident { $($variant:ident),+ $(,)? }) => {
+        impl $crate::model::Dynamics for $set {
+            fn n(&self) -> usize {
+                match self { $($set::$variant(m) => m.n()),+ }
+            }
+
+            fn nx(&self) -> usize {
+                match self { $($set::$variant(m) => m.nx()),+ }
+            }
+
+            fn nu(&self) -> usize {
+                match self { $($set::$variant(m) => m.nu()),+ }
+            }
+
+            fn to_virtual(&self, u: &[f64]) -> nalgebra::DVector<f64> {
+                match self { $($set::$variant(m) => m.to_virtual(u)),+ }
+            }
+
+            fn rhs_virtual_into(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
+                match self { $($set::$variant(m) => m.rhs_virtual_into(x, v, out)),+ }
+            }
+        }
+    };
+}
+
 mod follower;
 mod plant_model;
 pub mod sixdof;

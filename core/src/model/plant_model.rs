@@ -3,9 +3,7 @@
 //! The plant needs [`Dynamics`] only, so it takes any of them; a law that needs (6.1) asks
 //! [`FollowerModel::new`], which refuses the 6-DOF quadrotor.
 
-use nalgebra::DVector;
-
-use super::{Dynamics, FollowerModel, SixDof};
+use super::{FollowerModel, SixDof};
 use crate::scenario::ModelSpec;
 
 /// The dynamics the world integrates for one vehicle, as its scenario's `ModelSpec` names it.
@@ -35,42 +33,12 @@ impl PlantModel {
     }
 }
 
-/// `m.call` on the model inside, whichever it is.
-macro_rules! each {
-    ($self:ident, $m:ident => $call:expr) => {
-        match $self {
-            PlantModel::Follower($m) => $call,
-            PlantModel::SixDof($m) => $call,
-        }
-    };
-}
-
-// Every method is forwarded, defaults included, so a model's own override is the one that runs.
-impl Dynamics for PlantModel {
-    fn n(&self) -> usize {
-        each!(self, m => m.n())
-    }
-
-    fn nx(&self) -> usize {
-        each!(self, m => m.nx())
-    }
-
-    fn nu(&self) -> usize {
-        each!(self, m => m.nu())
-    }
-
-    fn to_virtual(&self, u: &[f64]) -> DVector<f64> {
-        each!(self, m => m.to_virtual(u))
-    }
-
-    fn rhs_virtual_into(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
-        each!(self, m => m.rhs_virtual_into(x, v, out))
-    }
-}
+forward_dynamics!(PlantModel { Follower, SixDof });
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::Dynamics;
 
     fn six_dof(agent: usize) -> ModelSpec {
         let spec = ModelSpec::Quadrotor6Dof { mass: None, inertia: None, gravity: 9.81, arm: 0.30486, kappa: 0.02, thrust_bound: 28.8 };
