@@ -30,6 +30,12 @@ pub enum AgentError {
         /// Which model.
         source: NotStrictFeedback,
     },
+    /// The scenario has no `[observer]` table (validation refuses it first).
+    #[error("Chapter 6's law needs the [observer] table")]
+    NoObserver,
+    /// The scenario selects another law (`[chapter5]`), or its law's tables are inconsistent.
+    #[error("agent {0}: {1}")]
+    Law(usize, String),
     /// The agent's LMPC program could not be set up.
     #[error("agent {id}: cannot build its LMPC: {source}")]
     Solver {
@@ -163,7 +169,7 @@ impl AgentCore {
         let delta_ij = in_neighbours.iter().map(|&j| &di - DVector::from_column_slice(&scenario.agents[j - 1].displacement)).collect();
         let pinned = (graph.pinning[id - 1] > 0.0).then(|| (matrix_from_rows(&scenario.leader.s0), di.clone()));
         let nx = model.nx();
-        let obs = &scenario.observer;
+        let obs = scenario.observer.as_ref().ok_or(AgentError::NoObserver)?;
         let state = ObserverState {
             xi: obs.xi_hat0.as_ref().map_or(DVector::zeros(nx), |v| DVector::from_column_slice(v)),
             s: obs.s_hat0.as_ref().map_or(DMatrix::zeros(nx, nx), |r| matrix_from_rows(r)),

@@ -33,6 +33,18 @@ impl PlantModel {
     }
 }
 
+impl PlantModel {
+    /// Dimension of the leader state ξ₀ and of the displacement Δᵢ this vehicle tracks: its
+    /// state for a model of the form (6.1), the translational (ζ, v) for the 6-DOF quadrotor
+    /// (Chapter 5's leader (5.53) and formation are positions and velocities).
+    pub fn reference_dim(&self) -> usize {
+        match self {
+            PlantModel::Follower(m) => super::Dynamics::nx(m),
+            PlantModel::SixDof(_) => 6,
+        }
+    }
+}
+
 forward_dynamics!(PlantModel { Follower, SixDof });
 
 #[cfg(test)]

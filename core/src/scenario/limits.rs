@@ -115,7 +115,7 @@ impl Scenario {
                 ),
             ));
         }
-        let substeps = self.observer.substeps;
+        let substeps = self.observer.as_ref().map_or(0, |o| o.substeps);
         if substeps > MAX_OBSERVER_SUBSTEPS {
             return Err(ScenarioError::invalid(
                 "observer.substeps",

@@ -5,6 +5,7 @@
 //! Command-line overrides (`--set path=value`) are applied to the merged TOML tree before typing,
 //! so they are checked exactly like the file.
 
+mod chapter5_spec;
 mod extends;
 mod faults;
 mod finite;
@@ -15,7 +16,9 @@ mod merge;
 mod overrides;
 mod types;
 mod validate;
+mod validate_chapter5;
 mod validate_faults;
+pub use chapter5_spec::{AdaptationSpec, Chapter5Spec};
 pub use extends::{ScenarioSource, MAX_EXTENDS_DEPTH};
 pub use faults::*;
 pub use generate::{formation_offsets, topology_edges};
@@ -155,10 +158,10 @@ impl Scenario {
     }
 
     /// The second half of [`Scenario::from_toml_str`]: [`Scenario::resolve_world`], then the
-    /// checks of Chapter 6's law ([`Scenario::validate_chapter6`]).
+    /// checks of the law it selects ([`Scenario::validate_law`]).
     pub fn resolve(self) -> Result<Scenario, ScenarioError> {
         let s = self.resolve_world()?;
-        s.validate_chapter6()?;
+        s.validate_law()?;
         Ok(s)
     }
 
@@ -242,3 +245,6 @@ mod actuator_tests;
 mod extends_tests;
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod chapter5_tests;

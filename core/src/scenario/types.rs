@@ -32,8 +32,9 @@ pub struct Scenario {
     /// Time-varying link-fault signals (6.4) on edges of the graph.
     #[serde(default)]
     pub links: LinksSpec,
-    /// Adaptive distributed observer (6.6)-(6.13).
-    pub observer: ObserverSpec,
+    /// Adaptive distributed observer (6.6)-(6.13): Chapter 6's law needs it, Chapter 5's has none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub observer: Option<ObserverSpec>,
     /// Local controller: LMPC (6.14) or the feasible law (6.15).
     pub controller: ControllerSpec,
     /// Faults beyond the seed's edge weights (drops, corruption, delay, crashes, …). Default none.
@@ -42,6 +43,12 @@ pub struct Scenario {
     /// Degraded operation: staleness limit and the world's missing-input policy.
     #[serde(default)]
     pub degraded: super::DegradedSpec,
+    /// Chapter 5's distributed triple-layer FTMPC; its presence selects that law (spec §2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chapter5: Option<super::Chapter5Spec>,
+    /// Which estimators adapt. Default: all of them.
+    #[serde(default, skip_serializing_if = "super::AdaptationSpec::is_default")]
+    pub adaptation: super::AdaptationSpec,
 }
 
 fn default_seed() -> u64 {
@@ -334,9 +341,12 @@ pub struct ControllerSpec {
     pub kind: ControllerKind,
     /// Prediction horizon T, s, ≥ mpc_dt.
     pub horizon: f64,
-    /// λ_{i,0..r−2} of the sliding variable (6.14b), length r − 1, > 0.
+    /// λ_{i,0..r−2} of the sliding variable (6.14b), length r − 1, > 0 (Chapter 6; Chapter 5's
+    /// are `chapter5.lambda`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub lambda: Vec<f64>,
-    /// Decay rate c_i of (6.14h) and (6.15c), > 0.
+    /// Decay rate c_i of (6.14h) and (6.15c), > 0 (Chapter 6; Chapter 5's are `chapter5.c_zeta`).
+    #[serde(default)]
     pub c: f64,
     /// Switching gain k_s of (6.15d), ≥ 0. Default 0 (see docs: sgn chatters under sample-and-hold).
     #[serde(default)]

@@ -14,7 +14,7 @@ pub(super) fn positive(field: &str, v: f64) -> Check {
     }
 }
 
-fn non_negative(field: &str, v: f64) -> Check {
+pub(super) fn non_negative(field: &str, v: f64) -> Check {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
@@ -22,7 +22,7 @@ fn non_negative(field: &str, v: f64) -> Check {
     }
 }
 
-fn finite_vec(field: &str, v: &[f64], len: usize) -> Check {
+pub(super) fn finite_vec(field: &str, v: &[f64], len: usize) -> Check {
     if v.len() != len {
         return Err(ScenarioError::invalid(field, v, format!("must have length {len}, has {}", v.len())));
     }
@@ -59,17 +59,26 @@ fn validate_six_dof(p: &str, spec: ModelSpec) -> Check {
 }
 
 /// Whether `k` is (numerically) a positive integer multiple ratio a/b.
-fn multiple(a: f64, b: f64) -> bool {
+pub(super) fn multiple(a: f64, b: f64) -> bool {
     let r = a / b;
     r >= 1.0 - 1e-9 && (r - r.round()).abs() < 1e-6
 }
 
 impl Scenario {
-    /// Validates every table ([`Scenario::validate_world`], then
+    /// Validates every table ([`Scenario::validate_world`], then the law's:
+    /// [`Scenario::validate_chapter5`] when `[chapter5]` is present, else
     /// [`Scenario::validate_chapter6`]); the first problem found is returned.
     pub fn validate(&self) -> Check {
         self.validate_world()?;
-        self.validate_chapter6()
+        self.validate_law()
+    }
+
+    /// The checks of the law the scenario selects.
+    pub fn validate_law(&self) -> Check {
+        match self.chapter5 {
+            Some(_) => self.validate_chapter5(),
+            None => self.validate_chapter6(),
+        }
     }
 
     /// What the world needs: name, clocks, leader, agents and their models, graph, links and
@@ -106,7 +115,7 @@ impl Scenario {
                 return Err(ScenarioError::invalid(
                     format!("agents[{i}].model.kind"),
                     a.model.name(),
-                    "has no strict-feedback form (6.1), which Chapter 6's law needs; Chapter 5's law is not built yet",
+                    "has no strict-feedback form (6.1), which Chapter 6's law needs (add a [chapter5] table for Chapter 5's law)",
                 ));
             }
         }
@@ -146,14 +155,14 @@ impl Scenario {
         }
         validate_six_dof(&p, a.model)?;
         let m = PlantModel::new(a.model);
-        if m.nx() != nx {
+        if m.reference_dim() != nx {
             return Err(ScenarioError::invalid(
                 format!("{p}.model"),
                 a.model,
-                format!("has state dimension {} but the leader's xi0 has {nx}", m.nx()),
+                format!("tracks a leader of dimension {} but the leader's xi0 has {nx}", m.reference_dim()),
             ));
         }
-        finite_vec(&format!("{p}.x0"), &a.x0, nx)?;
+        finite_vec(&format!("{p}.x0"), &a.x0, m.nx())?;
         finite_vec(&format!("{p}.displacement"), &a.displacement, nx)?;
         finite_vec(&format!("{p}.u_min"), &a.u_min, m.nu())?;
         finite_vec(&format!("{p}.u_max"), &a.u_max, m.nu())?;
@@ -264,7 +273,9 @@ impl Scenario {
     }
 
     fn validate_observer(&self, nx: usize) -> Check {
-        let o = &self.observer;
+        let Some(o) = &self.observer else {
+            return Err(ScenarioError::invalid("observer", "missing", "Chapter 6's law needs the [observer] table (6.6)-(6.13)"));
+        };
         positive("observer.c_xi", o.c_xi)?;
         if !(o.c_s0 >= 1.0 && o.c_s0.is_finite()) {
             return Err(ScenarioError::invalid("observer.c_s0", o.c_s0, "must be ≥ 1 (6.8)"));

@@ -1,0 +1,86 @@
+//! The `[chapter5]` and `[adaptation]` tables: Chapter 5's distributed triple-layer FTMPC
+//! (spec §2). The presence of `[chapter5]` selects the law: the outer LMPC (5.19) in the agents,
+//! the angle (5.26) and adaptive rate (5.28)–(5.29) layers on board at `inner_period`.
+
+use serde::{Deserialize, Serialize};
+
+/// Chapter 5's gains and sets. Per-agent lists have one entry per agent (Table 5.3's columns).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Chapter5Spec {
+    /// λᵢ of the sliding variable (5.9), > 0, per agent.
+    pub lambda: Vec<f64>,
+    /// c_ζ,i of (5.14) and the Lyapunov row (5.19g), > 0, per agent.
+    pub c_zeta: Vec<f64>,
+    /// c_η,i of the angle layer (5.26), > 0, per agent.
+    pub c_eta: Vec<f64>,
+    /// c_ω,i of the rate layer (5.28), > 0, per agent.
+    pub c_omega: Vec<f64>,
+    /// k_ζ of the multiplicative outer law (5.22a), ≥ 0 (Table 5.2's k_{v^m}).
+    pub k_zeta: f64,
+    /// k⁰_ζ of the additive outer law (5.22b), ≥ 0 (Table 5.2's K_{v^a}).
+    pub k_zeta_add: [f64; 3],
+    /// kᵃ_ζ of the mismatch law (5.22c), ≥ 0 (Table 5.2's K_{v^r}).
+    pub k_zeta_mismatch: [f64; 3],
+    /// k_ω of the multiplicative rate law (5.29a), ≥ 0 (Table 5.2's K_{ω^m}).
+    pub k_omega: [f64; 3],
+    /// k⁰_ω of the additive rate law (5.29b, sign corrected), ≥ 0 (Table 5.2's K_{ω^e}).
+    pub k_omega_add: [f64; 3],
+    /// ϑ̄_F0,i of the tightened thrust set (5.4), N, ≥ 0, per agent: u_F ∈ [ϑ̄, F̄ − ϑ̄].
+    pub bias_bound: Vec<f64>,
+    /// Ω_η: |φᵈ|, |θᵈ| ≤ `tilt_max`, rad. Default 0.5 ((6.81), spec §2.10).
+    #[serde(default = "d_tilt")]
+    pub tilt_max: f64,
+    /// Ω_η: |ψᵈ| ≤ `yaw_max`, rad; ψᵈ = 0 is flown (spec §2.4). Default 0.1.
+    #[serde(default = "d_yaw")]
+    pub yaw_max: f64,
+    /// Sample period of the onboard angle and rate layers, s: a whole multiple of
+    /// `timing.world_dt` that divides `timing.comm_dt`, ≤ 0.005 advised (spec §0 item 3).
+    /// Default 0.002.
+    #[serde(default = "d_inner")]
+    pub inner_period: f64,
+    /// Projection of the rate layer's estimates ϑ̂_ω, ϑ̂⁰_ω onto a box (`RateProjection`).
+    /// Default true (spec §0 item 3: without it the estimates wind up at slow inner rates).
+    #[serde(default = "d_true")]
+    pub inner_projection: bool,
+}
+
+fn d_tilt() -> f64 {
+    0.5
+}
+fn d_yaw() -> f64 {
+    0.1
+}
+fn d_inner() -> f64 {
+    0.002
+}
+fn d_true() -> bool {
+    true
+}
+
+/// Which estimators run (the seed's comparison "without adaptive fault estimation", §2.10).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdaptationSpec {
+    /// false freezes the four fault-parameter estimators (ϑ̂_ζ, ϑ̂⁰_ζ, ϑ̂_ω, ϑ̂⁰_ω) at their
+    /// initial values. Default true.
+    #[serde(default = "d_true")]
+    pub enabled: bool,
+    /// With `enabled = false`, freeze the mismatch estimator ϑ̂ᵃ_ζ too (the variant that
+    /// freezes all five). Default false.
+    #[serde(default)]
+    pub freeze_mismatch: bool,
+}
+
+impl AdaptationSpec {
+    /// Whether every estimator adapts (the default, left out of the resolved scenario).
+    pub fn is_default(&self) -> bool {
+        *self == AdaptationSpec::default()
+    }
+}
+
+impl Default for AdaptationSpec {
+    fn default() -> Self {
+        AdaptationSpec { enabled: true, freeze_mismatch: false }
+    }
+}
