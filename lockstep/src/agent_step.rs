@@ -16,7 +16,7 @@ use swarm_core::leader::{LeaderModel, LinearLeader};
 use swarm_core::Scenario;
 use swarm_msgs::{EdgeHealth, Measurement, MAX_X};
 
-use crate::law::ControlLaw;
+use crate::law::{ControlLaw, NeighbourPayload};
 use crate::links::{Accepted, Frame, InLinks};
 use crate::messages::{command_message, plan_message, tick_stats, InEdges, TickInput, TickOutput};
 use crate::Clock;
@@ -80,17 +80,19 @@ impl<C: ControlLaw, L: LeaderModel> AgentStep<C, L> {
             tracing::info!(agent = law.id(), tick = k, seeded, "rejoined: estimates seeded from in-neighbours");
             self.seed_pending = false;
         }
+        // The leader state at t_k (brought forward from the last accepted sample): a law may use
+        // it to control (Chapter 5's pinned agent) and to observe (Chapter 6's).
+        let pin_xi = self.pin_at(k, law.is_pinned() && edges.pin.is_some());
+        let pin = pin_xi.as_ref().zip(edges.pin).map(|(xi0, e)| PinSample { weight: input.weights[e], xi0: xi0.as_slice() });
         let mpc = law.is_mpc_instant(k);
         let start = clock.now_ns();
-        let out = law.control(k, input.x);
+        let out = law.control(k, input.x, pin);
         let solve_ns = if mpc { clock.now_ns().saturating_sub(start) } else { 0 };
         let plan = out.plan.as_ref().map(|p| {
             let (nx, nu) = law.dims();
             plan_message(law.id(), nx, nu, p)
         });
         let weights: Vec<(usize, f64)> = edges.neighbours.iter().map(|&(j, e)| (j, input.weights[e])).collect();
-        let pin_xi = self.pin_at(k, law.is_pinned() && edges.pin.is_some());
-        let pin = pin_xi.as_ref().zip(edges.pin).map(|(xi0, e)| PinSample { weight: input.weights[e], xi0: xi0.as_slice() });
         let report = law.observe(&weights, pin);
         for j in &report.stale_used {
             self.links.note_use(*j, true, false);
@@ -110,7 +112,14 @@ impl<C: ControlLaw, L: LeaderModel> AgentStep<C, L> {
                 return Some(Frame::Pin(*input.header, payload.to_vec()));
             }
             let pos = edges.neighbours.iter().position(|&(j, _)| j == from)?;
-            input.neighbours.get(pos).and_then(Option::as_ref).map(|p| Frame::Neighbour(Box::new(p.clone())))
+            let p = input.neighbours.get(pos).and_then(Option::as_ref)?.clone();
+            // The sender's measurement, where the transport kept it (a law that assembles its
+            // message asks for every in-neighbour's entry).
+            let p = match payload.get(from - 1) {
+                Some(sender) => p.assembled(sender),
+                None => p,
+            };
+            Some(Frame::Neighbour(Box::new(p)))
         });
         for (from, a) in accepted {
             match a {

@@ -55,7 +55,7 @@ impl ControlLaw for AgentCore {
         self.seed_from_neighbours()
     }
 
-    fn control(&mut self, k: u64, x: &[f64]) -> ControlOutput {
+    fn control(&mut self, k: u64, x: &[f64], _pin: Option<PinSample<'_>>) -> ControlOutput {
         AgentCore::control(self, k, x)
     }
 

@@ -11,7 +11,7 @@ pub mod chapter6;
 
 use swarm_core::agent::{ControlOutput, ObserveReport, PinSample};
 use swarm_msgs::codec::CodecError;
-use swarm_msgs::Reject;
+use swarm_msgs::{Measurement, Reject};
 
 /// What a law sends its out-neighbours every tick, as the link layer handles it: queued,
 /// corrupted through the codec chokepoint, and checked by the integrity filter.
@@ -28,6 +28,16 @@ pub trait NeighbourPayload: Clone + std::fmt::Debug {
 
     /// A payload read back from a codec frame.
     fn decode(bytes: &[u8]) -> Result<Self, CodecError>;
+
+    /// The message as the receiver holds it at t_k, before the link layer: the sender's payload
+    /// with what the sender measured at t_k (`sender`, its entry of world tick k) where the law's
+    /// message carries it. Chapter 5's message Mⱼ\[k\] carries ζⱼ(t_k), vⱼ(t_k) (spec §2.5): the
+    /// sender publishes its plan part at the end of tick k − 1 and its state part is the world's
+    /// measurement of it at t_k, the same values it would send, so the exchange needs one round
+    /// per period and the link faults act on the whole message. Default: the payload as sent.
+    fn assembled(self, _sender: &Measurement) -> Self {
+        self
+    }
 }
 
 /// One follower's control law, tick by tick: [`receive`](ControlLaw::receive) what passed the
@@ -56,8 +66,9 @@ pub trait ControlLaw {
     /// A restarted agent seeds its state from what its in-neighbours sent; whether it did.
     fn rejoin(&mut self) -> bool;
 
-    /// The applied input over [t_k, t_{k+1}) for the measured state x_i(t_k).
-    fn control(&mut self, k: u64, x: &[f64]) -> ControlOutput;
+    /// The applied input over [t_k, t_{k+1}) for the measured state x_i(t_k), with the leader
+    /// sample at t_k when one reaches this agent.
+    fn control(&mut self, k: u64, x: &[f64], pin: Option<PinSample<'_>>) -> ControlOutput;
 
     /// Advances the law's own state to t_{k+1} with this tick's faulty in-edge weights (by
     /// sender) and the leader sample, if any; says which in-neighbours it used.

@@ -82,7 +82,7 @@ impl ControlLaw for Listener {
         true
     }
 
-    fn control(&mut self, _k: u64, _x: &[f64]) -> ControlOutput {
+    fn control(&mut self, _k: u64, _x: &[f64], _pin: Option<PinSample<'_>>) -> ControlOutput {
         ControlOutput { u: DVector::zeros(4), mpc: None, plan: None }
     }
 
