@@ -16,7 +16,9 @@ use std::time::Instant;
 use swarm_core::agent::{AgentCore, AgentError};
 use swarm_core::graph::Graph;
 use swarm_core::{Scenario, ScenarioError};
-use swarm_lockstep::{estimate_message, AgentStep, InEdges, WallClock};
+use swarm_lockstep::law::ControlLaw;
+use swarm_lockstep::{AgentStep, InEdges, WallClock};
+use swarm_transport::Wire;
 use swarm_msgs::RuntimeError;
 use thiserror::Error;
 
@@ -65,25 +67,34 @@ pub fn load_scenario(path: &std::path::Path) -> Result<Scenario, AgentProcessErr
     Ok(Scenario::from_file(path, &[])?)
 }
 
-/// Runs agent `args.id` until the world's shutdown header.
+/// Runs agent `args.id` until the world's shutdown header, with the law its scenario selects.
 pub fn run(args: &AgentArgs) -> Result<u64, AgentProcessError> {
     swarm_msgs::signals::install()?;
     let start = Instant::now();
     let scenario = load_scenario(&args.scenario)?;
+    run_law::<AgentCore>(args, &scenario, start)
+}
+
+/// [`run`] with the law `C`, once the scenario is read (`start`: when the process began).
+fn run_law<C>(args: &AgentArgs, scenario: &Scenario, start: Instant) -> Result<u64, AgentProcessError>
+where
+    C: ControlLaw,
+    C::Payload: Wire,
+{
     let parsed = start.elapsed();
-    let mut core = AgentCore::new(&scenario, args.id)?;
+    let mut law = C::build(scenario, args.id)?;
     let built = start.elapsed();
     let graph = Graph::from_spec(&scenario.graph);
     let edges = InEdges::new(&graph, args.id);
     let node = swarm_transport::Iox::<iceoryx2::prelude::ipc::Service>::open(&args.prefix, &args.root, &format!("agent-{}", args.id))?;
-    let mut transport = AgentPorts::open(node, &scenario, &graph, args)?;
+    let mut transport = AgentPorts::<_, C::Payload>::open(node, scenario, &graph, args)?;
     tracing::debug!(agent = args.id, ?parsed, ?built, connected = ?start.elapsed(), "start-up");
-    let mut step = AgentStep::new(&scenario, &graph, args.id, args.rejoin.is_some());
+    let mut step = AgentStep::<C>::new(scenario, &graph, args.id, args.rejoin.is_some());
     if args.rejoin.is_none() {
-        transport.publish_estimate(&estimate_message(&core, 0, 0.0))?;
+        transport.publish_estimate(&law.payload(0, 0.0, false))?;
     }
     transport.serve(args.rejoin.unwrap_or(0), |input, payload| {
-        let out = step.step(&mut core, &edges, input, payload, &WallClock);
+        let out = step.step(&mut law, &edges, input, payload, &WallClock);
         (out, step.health(), step.isolated_ticks)
     })
 }

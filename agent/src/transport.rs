@@ -19,13 +19,14 @@ use std::time::Duration;
 
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
+use swarm_lockstep::law::NeighbourPayload;
 use swarm_lockstep::protocol::AgentSchedule;
 use swarm_lockstep::{TickInput, TickOutput};
 use swarm_msgs::{
-    AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RosterHeader, RuntimeError, TickHeader, TickStats,
+    AssumedPlan, Command, EdgeHealth, HealthHeader, LinkHeader, Measurement, RosterHeader, RuntimeError, TickHeader, TickStats,
     VerdictHeader,
 };
-use swarm_transport::{lookahead_for, NoItems, Notify, Publish, Topology, Transport, Wait};
+use swarm_transport::{lookahead_for, NoItems, Notify, Publish, Topology, Transport, Wait, Wire};
 
 use crate::{AgentArgs, AgentProcessError};
 
@@ -38,7 +39,7 @@ const IDLE_CHECK: Duration = Duration::from_secs(1);
 const LINKS: usize = 1;
 
 /// What one served tick returns: outputs, in-edge counters, isolated ticks so far.
-pub type Served = (TickOutput, Vec<EdgeHealth>, u64);
+pub type Served<P> = (TickOutput<P>, Vec<EdgeHealth>, u64);
 
 /// What the serve loop does next.
 enum Next {
@@ -49,8 +50,8 @@ enum Next {
     NeedNeighbours,
 }
 
-/// All ports of one agent, over the transport `T`.
-pub struct AgentPorts<T: Transport> {
+/// All ports of one agent, over the transport `T`, for a law whose neighbour payload is `P`.
+pub struct AgentPorts<T: Transport, P: Wire + NeighbourPayload> {
     id: usize,
     nx: usize,
     topo: Topology,
@@ -58,14 +59,14 @@ pub struct AgentPorts<T: Transport> {
     /// `world/tick`, links, then the in-neighbours' estimate events; taken by `serve` (the
     /// waiter borrows them while `self` is mutated).
     listeners: Vec<T::Listener>,
-    estimate: T::Publisher<Estimate, NoItems>,
+    estimate: T::Publisher<P, NoItems>,
     estimate_notifier: T::Notifier,
     /// Estimates published since the last notification.
     unnotified: bool,
     /// In-neighbour ids, in the order of `neighbours`.
     in_ids: Vec<usize>,
-    neighbours: Vec<T::Subscriber<Estimate, NoItems>>,
-    neighbour_buf: Vec<VecDeque<Estimate>>,
+    neighbours: Vec<T::Subscriber<P, NoItems>>,
+    neighbour_buf: Vec<VecDeque<P>>,
     verdicts: T::Subscriber<VerdictHeader, u32>,
     last_verdict_seq: Option<u64>,
     /// Which in-neighbour estimates each tick needs (rosters, verdicts): the lockstep's agent
@@ -90,9 +91,10 @@ pub struct AgentPorts<T: Transport> {
     /// A whole weight vector for `TickInput` (zero but at the in-edges of the tick served).
     weights_scratch: Vec<f64>,
     /// World ticks: header, own state, and the whole slice when the agent is pinned (the
-    /// pinning edge's fault injection re-checks the tick's checksum).
+    /// pinning edge's fault injection re-checks the tick's checksum) or its law assembles its
+    /// in-neighbours' messages with their measurements (`NeighbourPayload::ASSEMBLED`).
     pending: VecDeque<(TickHeader, Vec<f64>, Vec<Measurement>)>,
-    pinned: bool,
+    keep_slice: bool,
     last_tick_seq: Option<u64>,
     last_links_seq: Option<u64>,
     /// World ticks and weight vectors rejected by the integrity check.
@@ -107,7 +109,7 @@ pub struct AgentPorts<T: Transport> {
 
 mod drain;
 
-impl<T: Transport> AgentPorts<T> {
+impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
     /// Opens every port except the world tick subscription (that one signals readiness) and waits
     /// until every out-neighbour (and the coordinator) subscribed to this agent's estimates.
     pub fn open(transport: T, scenario: &Scenario, graph: &Graph, args: &AgentArgs) -> Result<Self, RuntimeError> {
@@ -124,11 +126,11 @@ impl<T: Transport> AgentPorts<T> {
         let in_ids = graph.in_neighbours(id);
         let mut neighbours = Vec::with_capacity(in_ids.len());
         for &j in &in_ids {
-            neighbours.push(t.subscriber(&topo.estimate(j))?);
+            neighbours.push(t.subscriber(&topo.estimate::<P>(j))?);
             listeners.push(t.listener(&topo.estimate_event(j))?);
         }
         let verdicts = t.subscriber(&topo.world_verdict())?;
-        let estimate = t.publisher(&topo.estimate(id))?;
+        let estimate = t.publisher(&topo.estimate::<P>(id))?;
         let estimate_notifier = t.notifier(&topo.estimate_event(id))?;
         let plan = t.publisher(&topo.plan(id))?;
         let command = t.publisher(&topo.command(id))?;
@@ -168,7 +170,7 @@ impl<T: Transport> AgentPorts<T> {
             in_edge_index,
             weights_scratch: vec![0.0; graph.edges().len()],
             pending: VecDeque::new(),
-            pinned: graph.pinning[id - 1] > 0.0,
+            keep_slice: graph.pinning[id - 1] > 0.0 || P::ASSEMBLED,
             last_tick_seq: None,
             last_links_seq: None,
             rejected: 0,
@@ -179,7 +181,7 @@ impl<T: Transport> AgentPorts<T> {
         })
     }
 
-    pub fn publish_estimate(&mut self, est: &Estimate) -> Result<(), RuntimeError> {
+    pub fn publish_estimate(&mut self, est: &P) -> Result<(), RuntimeError> {
         self.estimate.publish(est, &[])?;
         self.sent += 1;
         self.unnotified = true;
@@ -201,7 +203,7 @@ impl<T: Transport> AgentPorts<T> {
     pub fn serve(
         &mut self,
         first_tick: u64,
-        mut on_tick: impl FnMut(&TickInput<'_>, &[Measurement]) -> Served,
+        mut on_tick: impl FnMut(&TickInput<'_, P>, &[Measurement]) -> Served<P>,
     ) -> Result<u64, AgentProcessError> {
         let listeners = std::mem::take(&mut self.listeners);
         if listeners.is_empty() {
@@ -259,7 +261,7 @@ impl<T: Transport> AgentPorts<T> {
         &mut self,
         tick_sub: &mut T::Subscriber<TickHeader, Measurement>,
         first_tick: u64,
-        on_tick: &mut impl FnMut(&TickInput<'_>, &[Measurement]) -> Served,
+        on_tick: &mut impl FnMut(&TickInput<'_, P>, &[Measurement]) -> Served<P>,
     ) -> Result<Next, RuntimeError> {
         self.drain_ticks(tick_sub)?;
         self.drain_weights()?;
@@ -276,7 +278,7 @@ impl<T: Transport> AgentPorts<T> {
     fn serve_pending(
         &mut self,
         first_tick: u64,
-        on_tick: &mut impl FnMut(&TickInput<'_>, &[Measurement]) -> Served,
+        on_tick: &mut impl FnMut(&TickInput<'_, P>, &[Measurement]) -> Served<P>,
     ) -> Result<Next, RuntimeError> {
         let Some((header, _, _)) = self.pending.front() else { return Ok(Next::NeedTick) };
         if header.shutdown != 0 {
@@ -321,7 +323,7 @@ impl<T: Transport> AgentPorts<T> {
         Ok(())
     }
 
-    fn publish_outputs(&mut self, out: TickOutput, notify_world: bool) -> Result<(), RuntimeError> {
+    fn publish_outputs(&mut self, out: TickOutput<P>, notify_world: bool) -> Result<(), RuntimeError> {
         if let Some(plan) = out.plan {
             self.plan.publish(&plan, &[])?;
             self.sent += 1;

@@ -30,7 +30,11 @@ use thiserror::Error;
 
 use children::{ChildEnv, Children};
 use cli::RunArgs;
+use iceoryx2::prelude::ipc;
 use session::Session;
+use swarm_lockstep::law::NeighbourPayload;
+use swarm_lockstep::rows::PayloadRow;
+use swarm_transport::{Iox, Wire};
 use setup::Prepared;
 use swarm_lockstep::rows::Collector;
 
@@ -116,10 +120,10 @@ fn write_atomic(path: &Path, text: &str) -> Result<(), CoordError> {
 }
 
 /// Runs the lockstep with the children started; stops them on any failure.
-fn supervise(
+fn supervise<P: Wire + PayloadRow + NeighbourPayload>(
     p: &Prepared,
     env: &ChildEnv,
-    session: &mut Session,
+    session: &mut Session<Iox<ipc::Service>, P>,
     collector: &mut Collector,
     quiet: bool,
 ) -> Result<(Children, f64), CoordError> {
@@ -188,9 +192,14 @@ pub(crate) fn ensure_summary(p: &Prepared, error: Option<&CoordError>) {
     }
 }
 
+/// The run with the law its scenario selects: the session reads that law's payload.
 fn run_prepared(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome, CoordError> {
+    run_prepared_with::<swarm_msgs::Estimate>(p, lock, quiet)
+}
+
+fn run_prepared_with<P: Wire + PayloadRow + NeighbourPayload>(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome, CoordError> {
     let mut collector = Collector::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?;
-    let mut session = Session::open(&p.scenario, &p.prefix, lock.root())?;
+    let mut session = Session::<Iox<ipc::Service>, P>::open(&p.scenario, &p.prefix, lock.root())?;
     let restricted = lock.restrict_modes();
     tracing::debug!(restricted, "segments made private");
     let env = ChildEnv {

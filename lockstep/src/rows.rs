@@ -12,7 +12,7 @@ use std::path::Path;
 use nalgebra::{DMatrix, DVector};
 use swarm_core::leader::matrix_from_rows;
 use swarm_core::metrics::{dist, form_err, frobenius_dist, stage_cost, u_violation, ClosedLoopCost};
-use swarm_core::model::{Dynamics, FollowerModel};
+use swarm_core::model::{Dynamics, FollowerModel, PlantModel};
 use swarm_core::mpc::MpcStatus;
 use swarm_core::observer::matrix_from_row_major;
 use swarm_core::sliding::SlidingSurface;
@@ -121,7 +121,11 @@ struct AgentTruth {
     u_min: Vec<f64>,
     u_max: Vec<f64>,
     displacement: DVector<f64>,
-    surface: SlidingSurface,
+    /// Entries of x compared with ξ₀ + Δ_i (the whole state, or (ζ, v) of a 6-DOF vehicle).
+    reference_dim: usize,
+    /// Chapter 6's sliding surface, for the closed-loop cost J; None for a model without the
+    /// form (6.1) (Chapter 5's 6-DOF vehicles: J is Chapter 6's metric).
+    surface: Option<SlidingSurface>,
 }
 
 /// Row assembly and the output files.
@@ -152,14 +156,33 @@ pub struct Collector {
     time: TimeText,
 }
 
-/// One tick's inputs to the metrics.
-pub struct TickRow<'a> {
+/// What the rows read from a law's neighbour payload (the estimate columns of
+/// `timeseries.csv`).
+pub trait PayloadRow {
+    /// (‖ξ̂_i − ξ₀‖, ‖Ŝ_i − S₀‖_F, ‖Δ̂_i − Δ_i‖) of Chapter 6's observer estimate, for the leader
+    /// state `xi0`, its matrix `s0` and the agent's displacement; None for a law without an
+    /// observer (the cells stay empty, the aggregates 0).
+    fn observer_errors(&self, xi0: &DVector<f64>, s0: &DMatrix<f64>, displacement: &DVector<f64>) -> Option<[f64; 3]>;
+}
+
+impl PayloadRow for Estimate {
+    fn observer_errors(&self, xi0: &DVector<f64>, s0: &DMatrix<f64>, displacement: &DVector<f64>) -> Option<[f64; 3]> {
+        Some([
+            dist(&DVector::from_column_slice(self.xi()), xi0),
+            frobenius_dist(&matrix_from_row_major(self.nx as usize, self.s()), s0),
+            dist(&DVector::from_column_slice(self.delta()), displacement),
+        ])
+    }
+}
+
+/// One tick's inputs to the metrics; `P` is the law's neighbour payload.
+pub struct TickRow<'a, P = Estimate> {
     /// The world tick (t_k, ξ₀(t_k)).
     pub header: &'a TickHeader,
     /// Every x_i(t_k).
     pub measurements: &'a [Measurement],
-    /// Every agent's estimate valid at t_k (None: missing).
-    pub estimates: &'a [Option<&'a Estimate>],
+    /// Every agent's payload valid at t_k (None: missing).
+    pub estimates: &'a [Option<&'a P>],
     /// Every agent's command of tick k (None: missing).
     pub commands: &'a [Option<Command>],
     /// Every agent's statistics of tick k (None: missing; then no `mpc.csv` row).
@@ -173,16 +196,16 @@ impl Collector {
             .agents
             .iter()
             .map(|a| {
-                // The rows' sliding surface is Chapter 6's, of the form (6.1): a validated
-                // scenario has no other model (`Scenario::validate_chapter6`).
-                let model = FollowerModel::new(a.model).map_err(std::io::Error::other)?;
+                let plant = PlantModel::new(a.model);
+                let surface = FollowerModel::new(a.model).ok().map(|m| SlidingSurface::new(&m, &scenario.controller.lambda));
                 Ok(AgentTruth {
-                    nx: model.nx(),
-                    nu: model.nu(),
+                    nx: plant.nx(),
+                    nu: plant.nu(),
                     u_min: a.u_min.clone(),
                     u_max: a.u_max.clone(),
                     displacement: DVector::from_column_slice(&a.displacement),
-                    surface: SlidingSurface::new(&model, &scenario.controller.lambda),
+                    reference_dim: plant.reference_dim(),
+                    surface,
                 })
             })
             .collect::<std::io::Result<_>>()?;
@@ -214,7 +237,7 @@ impl Collector {
     }
 
     /// Writes the rows of tick k (one per agent) and updates the aggregates.
-    pub fn add(&mut self, row: &TickRow<'_>) -> std::io::Result<()> {
+    pub fn add<P: PayloadRow>(&mut self, row: &TickRow<'_, P>) -> std::io::Result<()> {
         let h = row.header;
         let xi0 = DVector::from_column_slice(&h.xi0[..h.nx as usize]);
         for i in 0..self.agents.len() {
@@ -226,7 +249,7 @@ impl Collector {
                 self.lost += 1;
                 continue;
             };
-            self.agent_row(i, h, &xi0, m, est, cmd)?;
+            self.agent_row(i, h, &xi0, m, *est, cmd)?;
             if let Some(Some(stats)) = row.stats.get(i) {
                 self.stats_row(i, h.t, stats)?;
             }
@@ -240,24 +263,23 @@ impl Collector {
         h: &TickHeader,
         xi0: &DVector<f64>,
         m: &Measurement,
-        est: &Estimate,
+        est: &impl PayloadRow,
         cmd: &Command,
     ) -> std::io::Result<()> {
         let a = &self.agents[i];
         let x = DVector::from_column_slice(&m.x[..a.nx]);
         let u = &cmd.u[..a.nu];
-        let err = Errors {
-            form_err: form_err(&x, xi0, &a.displacement),
-            xi_err: dist(&DVector::from_column_slice(est.xi()), xi0),
-            s_err: frobenius_dist(&matrix_from_row_major(est.nx as usize, est.s()), &self.s0),
-            delta_err: dist(&DVector::from_column_slice(est.delta()), &a.displacement),
-        };
+        let observer = est.observer_errors(xi0, &self.s0, &a.displacement);
+        let [xi_err, s_err, delta_err] = observer.unwrap_or([0.0; 3]);
+        let err = Errors { form_err: form_err(&x.rows(0, a.reference_dim).into_owned(), xi0, &a.displacement), xi_err, s_err, delta_err };
         let viol = u_violation(u, &a.u_min, &a.u_max);
         self.ts.write_all(self.time.get(h.t))?;
         put_int(&mut self.ts, i + 1)?;
-        for v in [err.form_err, err.xi_err, err.s_err, err.delta_err, viol] {
-            put(&mut self.ts, Some(v))?;
+        put(&mut self.ts, Some(err.form_err))?;
+        for v in [xi_err, s_err, delta_err] {
+            put(&mut self.ts, observer.map(|_| v))?;
         }
+        put(&mut self.ts, Some(viol))?;
         for j in 0..self.max_nx {
             put(&mut self.ts, m.x.get(j).filter(|_| j < a.nx).copied())?;
         }
@@ -265,8 +287,8 @@ impl Collector {
             put(&mut self.ts, u.get(j).copied())?;
         }
         self.ts.write_all(b"\n")?;
-        if h.tick.checked_rem(self.ticks_per_mpc) == Some(0) {
-            let s = a.surface.s(&x, xi0, &a.displacement);
+        if let Some(surface) = a.surface.as_ref().filter(|_| h.tick.checked_rem(self.ticks_per_mpc) == Some(0)) {
+            let s = surface.s(&x, xi0, &a.displacement);
             self.cost.add(h.t, stage_cost(&s, &self.q, u, &self.r), self.mpc_dt);
         }
         let st = &mut self.stats[i];

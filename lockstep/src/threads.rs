@@ -12,15 +12,17 @@ use std::time::Instant;
 use swarm_core::agent::AgentError;
 use swarm_core::links::LinkSchedule;
 use swarm_core::Scenario;
-use swarm_msgs::{Estimate, Measurement, RuntimeError, TickHeader};
+use swarm_core::agent::AgentCore;
+use swarm_msgs::{Measurement, RuntimeError, TickHeader};
 use swarm_record::columns::{links, timeseries};
 use thiserror::Error;
 
 use crate::actuator::{RotorActuators, RotorStageError};
 use crate::fates::Fates;
 use crate::health::HealthLog;
+use crate::law::ControlLaw;
 use crate::protocol::WorldSchedule;
-use crate::rows::{Collector, TickRow};
+use crate::rows::{Collector, PayloadRow, TickRow};
 use crate::worker::{AgentTick, Worker};
 use crate::world_step::{WireCounters, WorldStep};
 
@@ -66,15 +68,15 @@ pub struct InProcessRun {
     pub non_finite_states: u64,
 }
 
-/// What every worker reads at tick k.
-pub(crate) struct TickShared {
+/// What every worker reads at tick k; `P` is the law's neighbour payload.
+pub(crate) struct TickShared<P> {
     pub k: u64,
     pub header: TickHeader,
     pub measurements: Vec<Measurement>,
     pub weights: Vec<f64>,
     /// Every agent's estimate valid at t_k (published at the end of tick k − 1), None where it
     /// published none.
-    pub current: Vec<Option<Estimate>>,
+    pub current: Vec<Option<P>>,
     /// The roster of tick k (incarnations, 0 = absent).
     pub roster: Vec<u32>,
     /// Whether each agent serves tick k.
@@ -105,16 +107,31 @@ pub fn default_threads() -> usize {
 }
 
 /// Runs every tick of a validated `scenario` with the agents on `threads` worker threads,
-/// feeding `collector` and `health` exactly as the coordinator's session does for the processes.
+/// feeding `collector` and `health` exactly as the coordinator's session does for the processes;
+/// the law is the one the scenario selects.
 pub fn run_lockstep(
     scenario: &Scenario,
     collector: &mut Collector,
     health: &mut HealthLog,
     threads: usize,
 ) -> Result<InProcessRun, LockstepError> {
-    let workers = Worker::deal(scenario, threads)?;
+    run_lockstep_with::<AgentCore>(scenario, collector, health, threads)
+}
+
+/// [`run_lockstep`] with the law `C`.
+pub fn run_lockstep_with<C>(
+    scenario: &Scenario,
+    collector: &mut Collector,
+    health: &mut HealthLog,
+    threads: usize,
+) -> Result<InProcessRun, LockstepError>
+where
+    C: ControlLaw + Send,
+    C::Payload: PayloadRow + Send + Sync,
+{
+    let workers = Worker::<C>::deal(scenario, threads)?;
     let mut current = vec![None; scenario.n_agents()];
-    workers.iter().for_each(|w| w.initial_estimates(&mut current));
+    workers.iter().for_each(|w| w.initial_payloads(&mut current));
     let mut workers = workers.into_iter();
     // The first share runs on this thread (with one thread, no hand-off at all).
     let Some(mut own) = workers.next() else { return Ok(InProcessRun::default()) };
@@ -123,8 +140,8 @@ pub fn run_lockstep(
         // share ends in an error instead of blocking for ever.
         let mut links = Vec::new();
         for mut w in workers {
-            let (tx, rx) = crossbeam::channel::bounded::<Arc<TickShared>>(1);
-            let (done, done_rx) = crossbeam::channel::bounded::<Result<Vec<AgentTick>, AgentError>>(1);
+            let (tx, rx) = crossbeam::channel::bounded::<Arc<TickShared<C::Payload>>>(1);
+            let (done, done_rx) = crossbeam::channel::bounded::<Result<Vec<AgentTick<C::Payload>>, AgentError>>(1);
             links.push((tx, done_rx));
             scope.spawn(move || {
                 while let Ok(shared) = recv_soon(&rx) {
@@ -158,8 +175,8 @@ pub fn run_lockstep(
     })
 }
 
-/// The scheduler's state between ticks: the world, the fates, the estimates in flight.
-struct Loop<'a> {
+/// The scheduler's state between ticks: the world, the fates, the payloads in flight.
+struct Loop<'a, P> {
     scenario: &'a Scenario,
     collector: &'a mut Collector,
     health: &'a mut HealthLog,
@@ -168,16 +185,16 @@ struct Loop<'a> {
     /// Whom the world waits for and gives up, as in the world process.
     world_schedule: WorldSchedule,
     schedule: LinkSchedule,
-    current: Vec<Option<Estimate>>,
+    current: Vec<Option<P>>,
     out: InProcessRun,
 }
 
-impl<'a> Loop<'a> {
+impl<'a, P: PayloadRow + Clone> Loop<'a, P> {
     fn new(
         scenario: &'a Scenario,
         collector: &'a mut Collector,
         health: &'a mut HealthLog,
-        current: Vec<Option<Estimate>>,
+        current: Vec<Option<P>>,
     ) -> Result<Self, RotorStageError> {
         Ok(Loop {
             world: WorldStep::from_scenario(scenario)?,
@@ -193,7 +210,7 @@ impl<'a> Loop<'a> {
     }
 
     /// Tick k's inputs: the faults of tick k, the world tick, the weights, the roster.
-    fn begin(&mut self, k: u64) -> TickShared {
+    fn begin(&mut self, k: u64) -> TickShared<P> {
         let fresh = self.fates.begin_tick(k);
         for &i in &fresh {
             self.health.restarted(i);
@@ -214,8 +231,9 @@ impl<'a> Loop<'a> {
 
     /// Tick k's outputs, in agent order: the world advances, the rows and links rows are
     /// written, the estimates valid at t_{k+1} go in flight.
-    fn end(&mut self, shared: &TickShared, mut outs: Vec<AgentTick>) -> Result<(), LockstepError> {
+    fn end(&mut self, shared: &TickShared<P>, outs: Vec<AgentTick<P>>) -> Result<(), LockstepError> {
         let (k, m) = (shared.k, self.scenario.n_agents());
+        let mut outs = outs;
         outs.sort_by_key(|t| t.agent);
         let (mut commands, mut stats) = (vec![None; m], vec![None; m]);
         let mut next = vec![None; m];
@@ -223,7 +241,7 @@ impl<'a> Loop<'a> {
         for t in &outs {
             commands[t.agent - 1] = Some(t.output.command);
             stats[t.agent - 1] = Some(t.output.stats);
-            next[t.agent - 1] = Some(t.output.estimate);
+            next[t.agent - 1] = Some(t.output.estimate.clone());
             compute += t.us;
             slowest = slowest.max(t.us);
         }
@@ -234,7 +252,7 @@ impl<'a> Loop<'a> {
             // A rejoined agent's first tick has its command but no estimate yet: no row.
             self.collector.absent[i] = gone || shared.current[i].is_none();
         }
-        let estimates: Vec<Option<&Estimate>> = shared.current.iter().map(Option::as_ref).collect();
+        let estimates: Vec<Option<&P>> = shared.current.iter().map(Option::as_ref).collect();
         let row = TickRow {
             header: &shared.header,
             measurements: &shared.measurements,

@@ -29,7 +29,7 @@
 use std::marker::PhantomData;
 
 use swarm_msgs::{
-    AssumedPlan, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RosterHeader, TickHeader, VerdictHeader,
+    AssumedPlan, Command, EdgeHealth, HealthHeader, LinkHeader, Measurement, RosterHeader, TickHeader, VerdictHeader,
 };
 
 use crate::NoItems;
@@ -168,8 +168,9 @@ impl Topology {
         self.sliced("world/verdict", self.m, self.m + 1)
     }
 
-    /// `agent/{i}/estimate`.
-    pub fn estimate(&self, agent: usize) -> Channel<Estimate> {
+    /// `agent/{i}/estimate`: the law's neighbour payload `P` (Chapter 6: [`swarm_msgs::Estimate`]; a run
+    /// has one law, so the channel has one type).
+    pub fn estimate<P>(&self, agent: usize) -> Channel<P> {
         self.fixed(format!("agent/{agent}/estimate"), self.out_degree_of(agent) + 1)
     }
 

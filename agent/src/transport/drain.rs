@@ -1,8 +1,9 @@
 //! What the agent reads: world ticks, link weights, verdicts and the neighbours' estimates,
 //! each checked (bounds, integrity, sequence) before it is kept.
 
-use swarm_msgs::{checked, Estimate, Measurement, Reject, RosterHeader, RuntimeError, TickHeader};
-use swarm_transport::{Drain, Transport};
+use swarm_lockstep::law::NeighbourPayload;
+use swarm_msgs::{checked, Measurement, Reject, RosterHeader, RuntimeError, TickHeader};
+use swarm_transport::{Drain, Transport, Wire};
 use tracing::warn;
 
 use swarm_lockstep::protocol::{AgentSchedule, Expect};
@@ -21,9 +22,9 @@ fn accept<'a, T>(rejected: &mut u64, what: &str, tick: u64, checked: Result<&'a 
     }
 }
 
-impl<T: Transport> AgentPorts<T> {
+impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
     pub(super) fn drain_ticks(&mut self, sub: &mut T::Subscriber<TickHeader, Measurement>) -> Result<(), RuntimeError> {
-        let (id, nx, pinned, n_agents) = (self.id, self.nx, self.pinned, self.schedule.n_agents());
+        let (id, nx, keep_slice, n_agents) = (self.id, self.nx, self.keep_slice, self.schedule.n_agents());
         sub.drain(|header, payload| {
             self.received += 1;
             let last = self.last_tick_seq;
@@ -31,7 +32,7 @@ impl<T: Transport> AgentPorts<T> {
             let Some(payload) = accept(&mut self.rejected, "world tick", header.tick, checked) else { return };
             self.last_tick_seq = Some(header.seq);
             let x = payload.get(id - 1).map(|m| m.x[..nx].to_vec());
-            let payload = if pinned { payload.to_vec() } else { Vec::new() };
+            let payload = if keep_slice { payload.to_vec() } else { Vec::new() };
             match x {
                 Some(x) => self.pending.push_back((*header, x, payload)),
                 None if header.shutdown != 0 => self.pending.push_back((*header, Vec::new(), Vec::new())),
@@ -96,15 +97,15 @@ impl<T: Transport> AgentPorts<T> {
 
     /// Each in-neighbour's estimate valid at t_k (None where not expected or not in), or None
     /// while an expected one is still on its way.
-    pub(super) fn neighbour_estimates(&mut self, k: u64, expected: &[Expect]) -> Result<Option<Vec<Option<Estimate>>>, RuntimeError> {
+    pub(super) fn neighbour_estimates(&mut self, k: u64, expected: &[Expect]) -> Result<Option<Vec<Option<P>>>, RuntimeError> {
         let mut got = Vec::with_capacity(self.neighbours.len());
         for (sub, buf) in self.neighbours.iter_mut().zip(self.neighbour_buf.iter_mut()) {
             self.received += sub.drain(|e, _| buf.push_back(*e))? as u64;
-            while buf.front().is_some_and(|e| e.tick < k) {
+            while buf.front().is_some_and(|e| e.tick() < k) {
                 buf.pop_front();
             }
             // Integrity is checked downstream (links), after fault injection.
-            got.push(buf.front().filter(|e| e.tick == k).copied());
+            got.push(buf.front().filter(|e| e.tick() == k).copied());
         }
         Ok(AgentSchedule::inputs(expected, &got))
     }

@@ -3,7 +3,7 @@
 
 use super::*;
 
-impl<T: Transport> Session<T> {
+impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
     /// Executes every process fault whose tick has come (see `process_faults` for the order).
     pub(super) fn apply_process_faults(&mut self, children: &mut Children) -> Result<bool, CoordError> {
         let mut any = false;

@@ -22,13 +22,14 @@ use swarm_core::Scenario;
 use swarm_msgs::{
     signals, Command, EdgeHealth, Estimate, HealthHeader, LinkHeader, Measurement, RosterHeader, RuntimeError, TickHeader, VerdictHeader,
 };
-use swarm_transport::{lookahead_for, Drain, Iox, NoItems, Notify, Publish, Topology, Transport, Wait};
+use swarm_transport::{lookahead_for, Drain, Iox, NoItems, Notify, Publish, Topology, Transport, Wait, Wire};
 
 use crate::children::{describe, Children, Role};
 use crate::process_faults::ProcessFaults;
 use crate::CoordError;
 use swarm_lockstep::health::HealthLog;
-use swarm_lockstep::rows::{Collector, TickRow};
+use swarm_lockstep::law::NeighbourPayload;
+use swarm_lockstep::rows::{Collector, PayloadRow, TickRow};
 
 mod faults;
 mod rows;
@@ -58,7 +59,8 @@ pub struct Counters {
 }
 
 /// The coordinator's ports and run state, over the transport `T` (iceoryx2 between processes).
-pub struct Session<T: Transport = Iox<ipc::Service>> {
+/// `P` is the law's neighbour payload, which the rows read (Chapter 6's [`Estimate`]).
+pub struct Session<T: Transport = Iox<ipc::Service>, P: Wire + PayloadRow + NeighbourPayload = Estimate> {
     m: usize,
     last: u64,
     lookahead: u64,
@@ -70,7 +72,7 @@ pub struct Session<T: Transport = Iox<ipc::Service>> {
     tick_sub: Option<T::Subscriber<TickHeader, Measurement>>,
     /// `world/progress`, taken by `run` (the waiter borrows it).
     progress_listener: Vec<T::Listener>,
-    estimates: Vec<T::Subscriber<Estimate, NoItems>>,
+    estimates: Vec<T::Subscriber<P, NoItems>>,
     commands: Vec<T::Subscriber<Command, NoItems>>,
     links: T::Publisher<LinkHeader, f64>,
     links_notifier: T::Notifier,
@@ -83,21 +85,21 @@ pub struct Session<T: Transport = Iox<ipc::Service>> {
     /// Link health log (`links.csv`), when the caller attached one.
     pub health: Option<HealthLog>,
     /// The samples until their row is final, and when it is (`rows.rs`).
-    rows: rows::Rows,
+    rows: rows::Rows<P>,
     next_weights: u64,
     pub counters: Counters,
     // Last: ports must be dropped before their node.
     transport: T,
 }
 
-impl Session {
+impl<P: Wire + PayloadRow + NeighbourPayload> Session<Iox<ipc::Service>, P> {
     /// Creates every service of the run and the coordinator's ports, before any child exists.
     pub fn open(scenario: &Scenario, prefix: &str, root: &std::path::Path) -> Result<Self, RuntimeError> {
         Session::open_with(Iox::open(prefix, root, "coordinator")?, scenario)
     }
 }
 
-impl<T: Transport> Session<T> {
+impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
     /// The coordinator's ports over `transport`.
     pub fn open_with(transport: T, scenario: &Scenario) -> Result<Self, RuntimeError> {
         let m = scenario.n_agents();
@@ -108,7 +110,7 @@ impl<T: Transport> Session<T> {
         let tick_sub = t.subscriber(&topo.world_tick())?;
         let progress_listener = vec![t.listener(&topo.world_progress_event())?];
         let verdicts = t.subscriber(&topo.world_verdict())?;
-        let estimates = (1..=m).map(|i| t.subscriber(&topo.estimate(i))).collect::<Result<_, _>>()?;
+        let estimates = (1..=m).map(|i| t.subscriber(&topo.estimate::<P>(i))).collect::<Result<_, _>>()?;
         let commands = (1..=m).map(|i| t.subscriber(&topo.command(i))).collect::<Result<_, _>>()?;
         let links = t.publisher(&topo.links())?;
         let links_notifier = t.notifier(&topo.links_event())?;
@@ -221,7 +223,7 @@ impl<T: Transport> Session<T> {
             })?;
         }
         for (i, sub) in self.estimates.iter_mut().enumerate() {
-            counters.received += sub.drain(|s, _| rows.estimate_in(i, s.tick, Box::new(*s)))? as u64;
+            counters.received += sub.drain(|s, _| rows.estimate_in(i, s.tick(), Box::new(*s)))? as u64;
         }
         for (i, sub) in self.commands.iter_mut().enumerate() {
             counters.received += sub.drain(|s, _| {

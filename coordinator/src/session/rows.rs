@@ -8,12 +8,12 @@ use swarm_msgs::TickStats;
 use swarm_record::columns::{links, timeseries};
 
 /// The samples as the coordinator receives them.
-pub(super) struct Samples;
+pub(super) struct Samples<P>(std::marker::PhantomData<P>);
 
-impl Payloads for Samples {
+impl<P> Payloads for Samples<P> {
     type Tick = (TickHeader, Vec<Measurement>);
     /// Boxed: an estimate is 1.4 kB, and a B-tree moves its values when nodes split.
-    type Estimate = Box<Estimate>;
+    type Estimate = Box<P>;
     type Command = Command;
     /// (the tick's statistics, isolated ticks, per-edge counters)
     type Health = (TickStats, u64, Vec<EdgeHealth>);
@@ -21,9 +21,9 @@ impl Payloads for Samples {
 }
 
 /// The coordinator's row state: the samples until their row is final, and its decisions.
-pub(super) type Rows = RowFinaliser<Samples>;
+pub(super) type Rows<P> = RowFinaliser<Samples<P>>;
 
-impl<T: Transport> Session<T> {
+impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
     /// Writes every row that is final; publishes the weights it unlocks.
     pub(super) fn finalize(
         &mut self,
@@ -53,7 +53,7 @@ impl<T: Transport> Session<T> {
     }
 
     /// Closes an open row, giving up every agent the finaliser names.
-    fn close(&mut self, children: &mut Children, mut open: OpenRow<Samples>) -> Result<Row<Samples>, CoordError> {
+    fn close(&mut self, children: &mut Children, mut open: OpenRow<Samples<P>>) -> Result<Row<Samples<P>>, CoordError> {
         loop {
             match self.rows.close(open) {
                 Close::Done(row) => return Ok(row),
@@ -65,9 +65,9 @@ impl<T: Transport> Session<T> {
         }
     }
 
-    fn write_row(&mut self, collector: &mut Collector, row: Row<Samples>) -> Result<(), CoordError> {
+    fn write_row(&mut self, collector: &mut Collector, row: Row<Samples<P>>) -> Result<(), CoordError> {
         let (header, measurements) = &row.tick;
-        let estimates: Vec<Option<&Estimate>> = row.estimates.iter().map(|e| e.as_deref()).collect();
+        let estimates: Vec<Option<&P>> = row.estimates.iter().map(|e| e.as_deref()).collect();
         collector.absent = row.absent;
         let stats: Vec<Option<TickStats>> = row.health.iter().map(|h| h.as_ref().map(|(s, _, _)| *s)).collect();
         let tick_row = TickRow { header, measurements, estimates: &estimates, commands: &row.commands, stats: &stats };

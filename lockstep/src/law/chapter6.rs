@@ -2,7 +2,8 @@
 //! `swarm_core::agent::AgentCore`. Its neighbour payload is the observer state (ξ̂, Ŝ, Δ̂) as the
 //! wire [`Estimate`].
 
-use swarm_core::agent::{AgentCore, ControlOutput, NeighbourSample, ObserveReport, PinSample};
+use swarm_core::Scenario;
+use swarm_core::agent::{AgentCore, AgentError, ControlOutput, NeighbourSample, ObserveReport, PinSample};
 use swarm_core::model::Dynamics;
 use swarm_msgs::codec::{self, CodecError};
 use swarm_msgs::{pack, Estimate, Reject, FLAG_ISOLATED, MAX_X};
@@ -10,6 +11,10 @@ use swarm_msgs::{pack, Estimate, Reject, FLAG_ISOLATED, MAX_X};
 use super::{ControlLaw, NeighbourPayload};
 
 impl NeighbourPayload for Estimate {
+    fn tick(&self) -> u64 {
+        self.tick
+    }
+
     fn seq(&self) -> u64 {
         self.seq
     }
@@ -29,6 +34,10 @@ impl NeighbourPayload for Estimate {
 
 impl ControlLaw for AgentCore {
     type Payload = Estimate;
+
+    fn build(scenario: &Scenario, id: usize) -> Result<Self, AgentError> {
+        AgentCore::new(scenario, id)
+    }
 
     fn id(&self) -> usize {
         self.id

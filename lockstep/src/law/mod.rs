@@ -9,13 +9,17 @@
 
 pub mod chapter6;
 
-use swarm_core::agent::{ControlOutput, ObserveReport, PinSample};
+use swarm_core::agent::{AgentError, ControlOutput, ObserveReport, PinSample};
+use swarm_core::Scenario;
 use swarm_msgs::codec::CodecError;
 use swarm_msgs::{Measurement, Reject};
 
 /// What a law sends its out-neighbours every tick, as the link layer handles it: queued,
 /// corrupted through the codec chokepoint, and checked by the integrity filter.
 pub trait NeighbourPayload: Clone + std::fmt::Debug {
+    /// The tick t_tick at which the payload is valid.
+    fn tick(&self) -> u64;
+
     /// Sequence number: the filter rejects a repeated or older one.
     fn seq(&self) -> u64;
 
@@ -28,6 +32,10 @@ pub trait NeighbourPayload: Clone + std::fmt::Debug {
 
     /// A payload read back from a codec frame.
     fn decode(bytes: &[u8]) -> Result<Self, CodecError>;
+
+    /// Whether [`assembled`](NeighbourPayload::assembled) reads the sender's measurement (a
+    /// transport then keeps every entry of the world tick, not just the agent's own).
+    const ASSEMBLED: bool = false;
 
     /// The message as the receiver holds it at t_k, before the link layer: the sender's payload
     /// with what the sender measured at t_k (`sender`, its entry of world tick k) where the law's
@@ -43,9 +51,12 @@ pub trait NeighbourPayload: Clone + std::fmt::Debug {
 /// One follower's control law, tick by tick: [`receive`](ControlLaw::receive) what passed the
 /// in-edges, [`control`](ControlLaw::control) at x_i(t_k), [`observe`](ControlLaw::observe) to
 /// t_{k+1}, then [`payload`](ControlLaw::payload) for the out-neighbours.
-pub trait ControlLaw {
+pub trait ControlLaw: Sized {
     /// What the law sends its out-neighbours and reads from its in-neighbours.
     type Payload: NeighbourPayload;
+
+    /// Agent `id` (from 1) of a validated scenario that selects this law.
+    fn build(scenario: &Scenario, id: usize) -> Result<Self, AgentError>;
 
     /// The agent, from 1.
     fn id(&self) -> usize;

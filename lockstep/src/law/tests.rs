@@ -3,7 +3,7 @@
 //! comes out.
 
 use nalgebra::DVector;
-use swarm_core::agent::{ControlOutput, ObserveReport, PinSample};
+use swarm_core::agent::{AgentError, ControlOutput, ObserveReport, PinSample};
 use swarm_core::graph::Graph;
 use swarm_core::Scenario;
 use swarm_msgs::codec::CodecError;
@@ -21,6 +21,10 @@ struct Beacon {
 }
 
 impl NeighbourPayload for Beacon {
+    fn tick(&self) -> u64 {
+        self.tick
+    }
+
     fn seq(&self) -> u64 {
         self.tick
     }
@@ -55,6 +59,10 @@ struct Listener {
 
 impl ControlLaw for Listener {
     type Payload = Beacon;
+
+    fn build(_scenario: &Scenario, id: usize) -> Result<Self, AgentError> {
+        Ok(Listener { id, ..Listener::default() })
+    }
 
     fn id(&self) -> usize {
         self.id

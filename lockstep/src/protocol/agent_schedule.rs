@@ -64,14 +64,14 @@ impl AgentSchedule {
 
     /// The inputs of tick k: each in-neighbour's estimate where it is read (None elsewhere), or
     /// None while one it waits for is missing.
-    pub fn inputs<T: Copy>(expected: &[Expect], got: &[Option<T>]) -> Option<Vec<Option<T>>> {
+    pub fn inputs<T: Clone>(expected: &[Expect], got: &[Option<T>]) -> Option<Vec<Option<T>>> {
         expected
             .iter()
             .zip(got)
             .map(|(e, g)| match (e, g) {
                 (Expect::Wait, None) => None,
                 (Expect::Ignore, _) => Some(None),
-                (_, g) => Some(*g),
+                (_, g) => Some(g.clone()),
             })
             .collect()
     }
