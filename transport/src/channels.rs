@@ -234,8 +234,8 @@ mod tests {
         assert_eq!(t.out_degree, vec![2, 1, 2, 1, 0]);
         assert_eq!(t.in_degree, vec![1, 1, 1, 2, 2]);
         assert_eq!(t.buffer(), LOOKAHEAD + 4);
-        assert_eq!(t.estimate(5).max_readers, 1);
-        assert_eq!(t.estimate(1).max_readers, 3);
+        assert_eq!(t.estimate::<swarm_msgs::Estimate>(5).max_readers, 1);
+        assert_eq!(t.estimate::<swarm_msgs::Estimate>(1).max_readers, 3);
         assert_eq!(t.world_tick().max_readers, 6);
         assert_eq!(t.links().max_items, 7);
         assert_eq!(t.roster().max_items, 5);

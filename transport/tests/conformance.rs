@@ -69,7 +69,7 @@ where
             peer.listener(&ev).expect(&ev.name);
         }
         for i in 1..=t.m {
-            peer.subscriber(&t.estimate(i)).expect("estimate");
+            peer.subscriber(&t.estimate::<Estimate>(i)).expect("estimate");
             peer.subscriber(&t.plan(i)).expect("plan");
             peer.subscriber(&t.command(i)).expect("command");
             peer.subscriber(&t.health(i)).expect("health");
@@ -98,7 +98,7 @@ where
     Iox<S>: Transport,
 {
     let run = Run::<S>::new();
-    let ch = topo().estimate(1);
+    let ch = topo().estimate::<Estimate>(1);
     let mut sub = run.b.subscriber(&ch).expect("sub");
     let mut publisher = run.a.publisher(&ch).expect("pub");
     for k in 0..3 {
@@ -153,7 +153,7 @@ where
     Iox<S>: Transport,
 {
     let run = Run::<S>::new();
-    let ch = topo().estimate(3);
+    let ch = topo().estimate::<Estimate>(3);
     let mut publisher = run.a.publisher(&ch).expect("pub");
     publisher.publish(&estimate(1), &[]).expect("publish");
     let mut sub = run.b.subscriber(&ch).expect("late sub");
