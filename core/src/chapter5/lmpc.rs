@@ -220,6 +220,15 @@ pub fn solve(layer: &OuterLayer, settings: &LmpcSettings, x: &LmpcInput<'_>) -> 
     LmpcOutcome { status, thrust_vector: plan[0], cost: program.cost_of(&plan), iterations, assumed: shift_plan(&plan), plan }
 }
 
+/// The saturated feasible law (5.14) alone (the `fallback` controller): held over the horizon as
+/// the plan, with its predicted cost (5.19a); status `Baseline`, no solve.
+pub fn fallback(layer: &OuterLayer, settings: &LmpcSettings, x: &LmpcInput<'_>) -> LmpcOutcome {
+    let u_sat = saturate(layer, &feasible_law(layer, x));
+    let plan = vec![u_sat; settings.horizon.max(1)];
+    let cost = qp::Condensed::build(layer, settings, x).cost_of(&plan);
+    LmpcOutcome { status: MpcStatus::Baseline, thrust_vector: u_sat, cost, iterations: 0, assumed: shift_plan(&plan), plan }
+}
+
 #[cfg(test)]
 #[path = "lmpc_tests.rs"]
 mod tests;

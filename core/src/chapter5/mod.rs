@@ -1,6 +1,9 @@
 //! Chapter 5's onboard layers (spec §2.4–§2.7) as pure functions over explicit state: the
-//! distributed triple-layer FTMPC of four 6-DOF quadrotors (lines 2026–2633). Not wired into an agent yet.
+//! distributed triple-layer FTMPC of four 6-DOF quadrotors (lines 2026–2633).
 //!
+//! - [`agent`]: one follower's outer layer tick by tick (`Chapter5Agent`): its in-neighbours'
+//!   messages brought to t_k, the leader over the horizon, (5.19) or (5.14), the setpoint, (5.22)
+//!   and the assumed inputs (5.21) of its next message.
 //! - [`lmpc`]: the outer layer's LMPC (5.19) over the in-neighbours' assumed trajectories, with
 //!   the feasible law (5.14) as fallback and the shifted assumed trajectory (5.21) to publish.
 //! - [`outer`]: the outer translation layer's errors (5.8)–(5.9), the auxiliary/feasible law
@@ -12,6 +15,7 @@
 //! h_in ([`rate::DEFAULT_INNER_PERIOD`]). Nothing here integrates the plant or reads a clock:
 //! the caller holds each command over its period (closed loops are in the tests).
 
+pub mod agent;
 pub mod angle;
 pub mod lmpc;
 pub mod outer;
@@ -20,6 +24,7 @@ pub mod rate;
 #[cfg(test)]
 mod loop_tests;
 
+pub use agent::{Chapter5Agent, ReceivedPlan};
 pub use angle::AngleLayer;
 pub use outer::{OuterEstimate, OuterGains, OuterLayer};
 pub use rate::{RateEstimate, RateGains, RateLayer, RateProjection};
