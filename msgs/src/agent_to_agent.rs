@@ -104,3 +104,87 @@ pub struct AssumedPlan {
     /// Applied inputs, first horizon rows, first nu entries of each.
     pub u: [[f64; MAX_U]; MAX_H],
 }
+
+/// Chapter 5's message Mⱼ\[k\] (spec §2.5), in its smaller equivalent form: the sender's state
+/// ζⱼ(t_k), vⱼ(t_k) and the N_p constant accelerations aⱼᵃ\[n\] = −g e₃ + u_ζjᵃ\[n\]/ϑ̂_ζj + ϑ̂⁰_ζj of
+/// its assumed inputs (5.21), from which the receiver rebuilds ζⱼᵃ, vⱼᵃ exactly (5.19c). The
+/// sender publishes it with `position`/`velocity` zero; the receiver fills them from the
+/// sender's measurement at t_k before the link layer. The estimates ride along as telemetry for
+/// the record only: the receiver's law does not read them.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
+#[repr(C)]
+#[type_name("swarm.SharedPlan.v1")]
+pub struct SharedPlan {
+    /// The message is valid at t_tick.
+    pub tick: u64,
+    /// t_tick, s.
+    pub t: f64,
+    /// Sequence number: the tick (one message per period per sender).
+    pub seq: u64,
+    /// FNV-1a over every other field (`integrity`).
+    pub checksum: u64,
+    /// ϑ̂_ζj(t_k), kg (telemetry).
+    pub mult: f64,
+    /// `integrity::PROTOCOL_VERSION`.
+    pub version: u32,
+    /// Sender, from 1.
+    pub agent: u32,
+    /// N_p, the number of accelerations (1..=[`MAX_H`]).
+    pub horizon: u32,
+    /// Bit 0 ([`FLAG_ISOLATED`]): the sender had no fresh path to the leader at its last step.
+    pub flags: u32,
+    /// ζⱼ(t_k), m.
+    pub position: [f64; 3],
+    /// vⱼ(t_k), m/s.
+    pub velocity: [f64; 3],
+    /// aⱼᵃ\[n\] row-major (n, axis), first 3·horizon entries, m/s².
+    pub accel: [f64; 3 * MAX_H],
+    /// ϑ̂⁰_ζj(t_k), m/s² (telemetry).
+    pub add: [f64; 3],
+    /// ϑ̂ᵃ_ζj(t_k), m/s² (telemetry).
+    pub mismatch: [f64; 3],
+}
+
+impl Default for SharedPlan {
+    fn default() -> Self {
+        SharedPlan {
+            tick: 0,
+            t: 0.0,
+            seq: 0,
+            checksum: 0,
+            mult: 0.0,
+            version: 0,
+            agent: 0,
+            horizon: 0,
+            flags: 0,
+            position: [0.0; 3],
+            velocity: [0.0; 3],
+            accel: [0.0; 3 * MAX_H],
+            add: [0.0; 3],
+            mismatch: [0.0; 3],
+        }
+    }
+}
+
+impl SharedPlan {
+    /// Whether [`FLAG_ISOLATED`] is set.
+    pub fn is_isolated(&self) -> bool {
+        self.flags & FLAG_ISOLATED != 0
+    }
+
+    /// aⱼᵃ\[n\], n = 0..horizon (at most [`MAX_H`]).
+    pub fn accels(&self) -> Vec<[f64; 3]> {
+        let h = (self.horizon as usize).min(MAX_H);
+        (0..h).map(|n| [self.accel[3 * n], self.accel[3 * n + 1], self.accel[3 * n + 2]]).collect()
+    }
+
+    /// Stores `accels` row-major (at most [`MAX_H`] of them) and sets `horizon`.
+    pub fn set_accels(&mut self, accels: &[[f64; 3]]) {
+        let h = accels.len().min(MAX_H);
+        self.accel = [0.0; 3 * MAX_H];
+        for (n, a) in accels.iter().take(h).enumerate() {
+            self.accel[3 * n..3 * n + 3].copy_from_slice(a);
+        }
+        self.horizon = h as u32;
+    }
+}

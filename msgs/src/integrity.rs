@@ -353,5 +353,7 @@ impl LinkHeader {
     }
 }
 
+mod shared_plan;
+
 #[cfg(test)]
 mod tests;

@@ -23,7 +23,7 @@ pub mod runtime;
 pub mod signals;
 pub mod world_to_agent;
 
-pub use agent_to_agent::{AssumedPlan, Estimate, FLAG_ISOLATED};
+pub use agent_to_agent::{AssumedPlan, Estimate, SharedPlan, FLAG_ISOLATED};
 pub use agent_to_coordinator::{EdgeHealth, HealthHeader, TickStats};
 pub use agent_to_world::Command;
 pub use coordinator_to_agent::{LinkHeader, RosterHeader};
@@ -109,6 +109,7 @@ mod tests {
         assert_eq!(size_of::<Measurement>(), 136);
         assert_eq!(size_of::<Estimate>(), 1408);
         assert_eq!(size_of::<AssumedPlan>(), 24 + 8 * MAX_H * (MAX_X + MAX_U));
+        assert_eq!(size_of::<SharedPlan>(), 56 + 8 * (12 + 3 * MAX_H));
         assert_eq!(size_of::<Command>(), 72);
         assert_eq!(size_of::<TickStats>(), 48);
         assert_eq!(size_of::<HealthHeader>(), 96);
@@ -120,6 +121,7 @@ mod tests {
             align_of::<Measurement>(),
             align_of::<Estimate>(),
             align_of::<AssumedPlan>(),
+            align_of::<SharedPlan>(),
             align_of::<Command>(),
             align_of::<LinkHeader>(),
             align_of::<RosterHeader>(),
