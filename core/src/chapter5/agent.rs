@@ -250,7 +250,8 @@ impl Chapter5Agent {
         let (neighbours, connected) = self.neighbour_plans(k, &mut report);
         let leader = pin.and_then(|(w, xi0)| self.leader_plan(w, xi0));
         report.isolated = leader.is_none() && !connected;
-        let input = LmpcInput { position, velocity, estimate: self.estimate, mass: self.mass, neighbours: &neighbours, leader: leader.as_ref() };
+        let input =
+            LmpcInput { position, velocity, estimate: self.estimate, mass: self.mass, neighbours: &neighbours, leader: leader.as_ref() };
         let states: Vec<NeighbourState> = neighbours.iter().map(|n| n.state).collect();
         let err = SlidingErrors::new(self.layer.gains.lambda, &position, &velocity, &states, leader.as_ref().map(|l| &l.pin));
         let out = if err.w <= 0.0 {

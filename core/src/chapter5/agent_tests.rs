@@ -20,7 +20,11 @@ fn within_bounds(s: &Scenario, id: usize, u: &DVector<f64>) -> bool {
 /// UAV 1's message at tick 0 as UAV 2 receives it: UAV 1's initial state, some accelerations.
 fn plan_of_uav1(s: &Scenario) -> ReceivedPlan {
     let x = &s.agents[0].x0;
-    ReceivedPlan { position: first3(x, 0), velocity: first3(x, 3), accel: vec![[0.1, -0.2, 0.3], [0.0, 0.2, -0.1], [-0.3, 0.0, 0.1], [0.2, 0.1, 0.0]] }
+    ReceivedPlan {
+        position: first3(x, 0),
+        velocity: first3(x, 3),
+        accel: vec![[0.1, -0.2, 0.3], [0.0, 0.2, -0.1], [-0.3, 0.0, 0.1], [0.2, 0.1, 0.0]],
+    }
 }
 
 #[test]
@@ -50,7 +54,11 @@ fn uav_1_from_its_initial_state_solves_to_a_finite_setpoint_in_bounds() {
     assert!(within_bounds(&s, 1, &out.u), "{:?}", out.u);
     // ζ̃₁(0) = (2, 2, 1) with v = v₀ + (0, −0.094, 0): s(0) = λζ̃ + ṽ.
     let sl = a.last_sliding();
-    assert!((sl[0] - 0.4).abs() < 1e-12 && (sl[2] - 0.2).abs() < 1e-12 && (sl[1] - (0.4 + 2.0 - 2.0 * std::f64::consts::PI / 3.0)).abs() < 1e-12);
+    assert!(
+        (sl[0] - 0.4).abs() < 1e-12
+            && (sl[2] - 0.2).abs() < 1e-12
+            && (sl[1] - (0.4 + 2.0 - 2.0 * std::f64::consts::PI / 3.0)).abs() < 1e-12
+    );
     assert!(!a.last_report().isolated && out.plan.is_none());
     // s_z > 0 (above its slot): the vertical thrust is below hover.
     assert!(out.u[0] * thrust_axis(&[out.u[1], out.u[2], out.u[3]])[2] < a.mass * a.layer.gravity, "{:?}", out.u);
@@ -74,7 +82,14 @@ fn a_fresh_plan_is_used_as_sent_and_a_stale_one_is_propagated_exactly() {
     let expected = |plan: &ReceivedPlan, a: &Chapter5Agent| {
         let state = NeighbourState { weight: 1.0, position: plan.position, velocity: plan.velocity, offset: [2.0, 2.0, 0.0] };
         let nbs = [NeighbourPlan { state, accel: plan.accel.clone() }];
-        let input = LmpcInput { position: first3(&x2, 0), velocity: first3(&x2, 3), estimate: *a.estimate(), mass: a.mass, neighbours: &nbs, leader: None };
+        let input = LmpcInput {
+            position: first3(&x2, 0),
+            velocity: first3(&x2, 3),
+            estimate: *a.estimate(),
+            mass: a.mass,
+            neighbours: &nbs,
+            leader: None,
+        };
         lmpc::solve(&a.layer, &a.settings, &input)
     };
     let want = expected(&sent, &a);
@@ -132,7 +147,14 @@ fn the_fallback_kind_applies_the_saturated_feasible_law() {
     x[0] -= 10.0;
     x[5] = -2.0;
     let lead = a.leader_plan(1.0, &s.leader.xi0).expect("pinned");
-    let input = LmpcInput { position: first3(&x, 0), velocity: first3(&x, 3), estimate: *a.estimate(), mass: a.mass, neighbours: &[], leader: Some(&lead) };
+    let input = LmpcInput {
+        position: first3(&x, 0),
+        velocity: first3(&x, 3),
+        estimate: *a.estimate(),
+        mass: a.mass,
+        neighbours: &[],
+        leader: Some(&lead),
+    };
     let raw = feasible_law(&a.layer, &input);
     let u_sat = saturate(&a.layer, &raw);
     assert_ne!(raw, u_sat, "saturated here");

@@ -1,12 +1,15 @@
 //! The agent's control law as the agent step drives it, and the payload it exchanges with its
-//! neighbours. One file per law; today's is Chapter 6's adaptive observer + LMPC
-//! ([`chapter6`], `swarm_core::agent::AgentCore`, whose payload is the wire `Estimate`).
+//! neighbours. One file per law: Chapter 6's adaptive observer + LMPC ([`chapter6`],
+//! `swarm_core::agent::AgentCore`, whose payload is the wire `Estimate`) and Chapter 5's outer
+//! translation layer ([`chapter5`], `swarm_core::chapter5::Chapter5Agent`, whose payload is the
+//! wire `SharedPlan`, assembled with its sender's measurement at t_k).
 //!
 //! The agent step owns what every law shares: the in-edges' link faults and integrity filter,
 //! the leader sample over the pinning edge (brought forward with the leader model), the timing
 //! of the solve, and the wire messages of the command and the assumed plan. The law owns what
 //! it knows and computes.
 
+pub mod chapter5;
 pub mod chapter6;
 
 use swarm_core::agent::{ControlOutput, ObserveReport, PinSample};
