@@ -16,63 +16,22 @@
 //! the sample's. With no reference at all (wᵢ = 0: no pin, every in-neighbour left out) the agent
 //! flies its own assumed input (5.21), status `Baseline`, and its estimates do not move.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
+
+#[path = "agent_inputs.rs"]
+mod inputs;
+
+pub use inputs::ReceivedPlan;
+use inputs::{first3, InEdge, Pinning};
 
 use super::lmpc::{self, LeaderPlan, LmpcInput, LmpcOutcome, LmpcSettings, MpcStatus, NeighbourPlan};
-use super::outer::{NeighbourState, OuterEstimate, OuterGains, OuterLayer, OuterProjection, PinState, SlidingErrors, ThrustCommand};
+use super::outer::{NeighbourState, OuterEstimate, OuterGains, OuterLayer, OuterProjection, SlidingErrors, ThrustCommand};
 use crate::agent::{AgentError, ControlOutput, MpcReport, ObserveReport};
 use crate::graph::Graph;
 use crate::leader::matrix_from_rows;
 use crate::model::sixdof::thrust_axis;
 use crate::observer::expm_scaled;
 use crate::scenario::{AdaptationSpec, ControllerKind, ModelSpec, Scenario};
-
-/// In-neighbour j's message Mⱼ\[k\] as the receiver holds it (the smaller payload of §2.5).
-#[derive(Debug, Clone, PartialEq)]
-pub struct ReceivedPlan {
-    /// ζⱼ(t_k), m.
-    pub position: [f64; 3],
-    /// vⱼ(t_k), m/s.
-    pub velocity: [f64; 3],
-    /// aⱼᵃ\[n\], n = 0..N_p−1, m/s², each constant over one period δ (5.19c).
-    pub accel: Vec<[f64; 3]>,
-}
-
-impl ReceivedPlan {
-    /// The same assumed trajectory seen `periods` periods δ later: the state propagated exactly
-    /// (constant acceleration per period, last held) and the accelerations shifted (5.21).
-    pub fn propagated(&self, periods: u64, delta: f64) -> ReceivedPlan {
-        let at = |n: usize| self.accel.get(n).or(self.accel.last()).copied().unwrap_or([0.0; 3]);
-        let (mut z, mut v) = (self.position, self.velocity);
-        for n in 0..periods as usize {
-            let a = at(n);
-            z = std::array::from_fn(|c| z[c] + delta * v[c] + 0.5 * delta * delta * a[c]);
-            v = std::array::from_fn(|c| v[c] + delta * a[c]);
-        }
-        let accel = (0..self.accel.len()).map(|n| at(n + periods as usize)).collect();
-        ReceivedPlan { position: z, velocity: v, accel }
-    }
-
-    fn is_finite(&self) -> bool {
-        self.position.iter().chain(&self.velocity).chain(self.accel.iter().flatten()).all(|v| v.is_finite())
-    }
-}
-
-/// An in-edge j → i: sender, nominal a_ij and Δ_ij = Δᵢ₀ − Δⱼ₀.
-#[derive(Debug, Clone, Copy)]
-struct InEdge {
-    from: usize,
-    weight: f64,
-    offset: [f64; 3],
-}
-
-/// What a pinned UAV knows of the leader: Δᵢ₀, S₀ and exp(S₀nδ) for n = 0..N_p.
-#[derive(Debug, Clone)]
-struct Pinning {
-    offset: [f64; 3],
-    s0: DMatrix<f64>,
-    propagators: Vec<DMatrix<f64>>,
-}
 
 /// One follower's outer layer under Chapter 5's law.
 #[derive(Debug, Clone)]
@@ -103,10 +62,6 @@ pub struct Chapter5Agent {
     last_status: Option<MpcStatus>,
     last_sliding: [f64; 3],
     last_report: ObserveReport,
-}
-
-fn first3(v: &[f64], from: usize) -> [f64; 3] {
-    std::array::from_fn(|c| v.get(from + c).copied().unwrap_or(f64::NAN))
 }
 
 fn four(v: &[f64]) -> [f64; 4] {
@@ -305,19 +260,9 @@ impl Chapter5Agent {
         (plans, connected)
     }
 
-    /// The leader over the horizon from ξ₀(t_k): (ζ₀, v₀)(t_k + nδ) = exp(S₀nδ)ξ₀, f₀ = (S₀ξ₀)₃..₆.
+    /// The leader over the horizon from the sample (bᵢ, ξ₀(t_k)), if pinned.
     fn leader_plan(&self, weight: f64, xi0: &[f64]) -> Option<LeaderPlan> {
-        let p = self.pinning.as_ref()?;
-        if weight <= 0.0 || xi0.len() != p.s0.nrows() || xi0.len() != 6 {
-            return None;
-        }
-        let xi = DVector::from_column_slice(xi0);
-        let nodes: Vec<DVector<f64>> = p.propagators.iter().map(|e| e * &xi).collect();
-        let position: Vec<[f64; 3]> = nodes.iter().map(|n| first3(n.as_slice(), 0)).collect();
-        let velocity: Vec<[f64; 3]> = nodes.iter().map(|n| first3(n.as_slice(), 3)).collect();
-        let accel = first3((&p.s0 * &xi).as_slice(), 3);
-        let pin = PinState { weight, position: position[0], velocity: velocity[0], offset: p.offset };
-        Some(LeaderPlan { pin, position, velocity, accel })
+        self.pinning.as_ref()?.plan(weight, xi0)
     }
 
     /// No reference at all: the agent's own assumed input (5.21), no solve.
