@@ -191,7 +191,7 @@ impl Chapter5Agent {
         if plan.accel.is_empty() || !plan.is_finite() {
             return false;
         }
-        if !self.cache[pos].as_ref().is_some_and(|(t, _, _)| *t >= tick) {
+        if self.cache[pos].as_ref().is_none_or(|(t, _, _)| *t < tick) {
             self.cache[pos] = Some((tick, plan, isolated));
         }
         true
