@@ -35,11 +35,17 @@ impl Plant {
 
     /// Integrates agent `i` (0-based) over one communication tick with applied input `u` held.
     pub fn advance_agent(&mut self, i: usize, u: &[f64]) {
+        self.advance_agent_steps(i, self.steps_per_tick, u);
+    }
+
+    /// Integrates agent `i` over `steps` world steps with applied input `u` held (an onboard
+    /// loop samples several times within a tick); a non-finite result is counted and dropped.
+    pub fn advance_agent_steps(&mut self, i: usize, steps: u64, u: &[f64]) {
         let model = self.models[i];
-        // The applied input is held over the tick, so its virtual input is computed once.
+        // The applied input is held over the steps, so its virtual input is computed once.
         let v = model.to_virtual(u);
         let mut x = self.states[i].clone();
-        for _ in 0..self.steps_per_tick {
+        for _ in 0..steps {
             rk4_in_place(x.as_mut_slice(), self.world_dt, &mut self.work, |_, z, out| model.rhs_virtual_into(z, v.as_slice(), out));
         }
         if x.iter().all(|v| v.is_finite()) {

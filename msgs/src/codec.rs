@@ -12,7 +12,7 @@ use thiserror::Error;
 /// First bytes of every frame.
 pub const MAGIC: [u8; 4] = *b"SWRM";
 /// Version of the frame layout; bump when a serialized type changes.
-pub const CODEC_VERSION: u16 = 4;
+pub const CODEC_VERSION: u16 = 5;
 /// Bytes before the bincode body.
 pub const HEADER_LEN: usize = 6;
 /// Upper bound of a body, so a corrupted length field cannot ask for a huge allocation.
@@ -86,12 +86,12 @@ mod tests {
         m.x[0] = 1.0;
         m.u_prev[3] = -2.0;
         let bytes = encode(&m).expect("encode");
-        assert_eq!(&bytes[..HEADER_LEN], b"SWRM\x04\x00");
-        assert_eq!(bytes.len(), HEADER_LEN + 8 * 17);
+        assert_eq!(&bytes[..HEADER_LEN], b"SWRM\x05\x00");
+        assert_eq!(bytes.len(), HEADER_LEN + 8 * (17 + crate::MAX_ONBOARD));
         assert_eq!(&bytes[HEADER_LEN..HEADER_LEN + 8], &1.0f64.to_le_bytes());
         assert_eq!(&bytes[HEADER_LEN + 8 * 15..HEADER_LEN + 8 * 16], &(-2.0f64).to_le_bytes());
         let fnv = bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x100_0000_01b3));
-        assert_eq!(fnv, 0x4468_d401_cc02_5013, "golden frame changed");
+        assert_eq!(fnv, 0x262b_18bd_b969_fc8a, "golden frame changed");
     }
 
     #[test]

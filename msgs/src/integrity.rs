@@ -9,7 +9,7 @@
 use crate::{Command, Estimate, LinkHeader, Measurement, RosterHeader, TickHeader, VerdictHeader, MAX_X};
 
 /// Protocol version carried by every message; a receiver rejects any other.
-pub const PROTOCOL_VERSION: u32 = 5;
+pub const PROTOCOL_VERSION: u32 = 6;
 
 /// A 64-bit word hash in the FNV-1a pattern: xor a whole word in, multiply by the FNV prime,
 /// rotate so high bits reach the low ones (a byte-wise FNV-1a cost 8 multiplies a word, and
@@ -212,7 +212,7 @@ per_agent_header!(RosterHeader);
 impl Measurement {
     /// Checksum of entry `index` of the world tick with sequence number `seq`.
     pub fn digest(&self, seq: u64, index: usize) -> u64 {
-        Fnv64::default().u64(seq).u64(index as u64).f64s(&self.x).f64s(&self.u_prev).finish()
+        Fnv64::default().u64(seq).u64(index as u64).f64s(&self.x).f64s(&self.u_prev).f64s(&self.onboard).finish()
     }
 }
 

@@ -8,7 +8,8 @@
 //!
 //! * [`MAX_X`] = 12: state dimension nx of a follower (and of the leader ξ₀),
 //! * [`MAX_U`] = 4: input dimension nu,
-//! * [`MAX_H`] = 16: states of an assumed plan, i.e. horizon steps N = T/δ plus one.
+//! * [`MAX_H`] = 16: states of an assumed plan, i.e. horizon steps N = T/δ plus one,
+//! * [`MAX_ONBOARD`] = 16: telemetry of a vehicle's onboard loop in a [`Measurement`].
 //!
 //! Only the first `nx` / `nu` / `horizon` entries of an array are meaningful; the rest are zero.
 
@@ -30,7 +31,9 @@ pub use coordinator_to_agent::{LinkHeader, RosterHeader};
 pub use integrity::{bounded, checked, Reject, PROTOCOL_VERSION};
 pub use ownership::{leftovers, RunLock};
 pub use runtime::{create_node, create_waitset, run_config, RuntimeError};
-pub use world_to_agent::{Measurement, TickHeader, VerdictHeader};
+pub use world_to_agent::{
+    Measurement, TickHeader, VerdictHeader, ONBOARD_RATE_ADD, ONBOARD_RATE_MULT, ONBOARD_ROTORS, ONBOARD_THRUST, ONBOARD_TORQUE,
+};
 
 use thiserror::Error;
 
@@ -40,6 +43,8 @@ pub const MAX_X: usize = 12;
 pub const MAX_U: usize = 4;
 /// Largest number of states in an assumed plan (horizon steps + 1).
 pub const MAX_H: usize = 16;
+/// Entries of a vehicle's onboard telemetry on the wire (`Measurement::onboard`; 14 used).
+pub const MAX_ONBOARD: usize = 16;
 
 /// A scenario that does not fit the fixed wire capacities.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -106,7 +111,7 @@ mod tests {
     fn wire_sizes_and_alignment_are_stable() {
         use std::mem::{align_of, size_of};
         assert_eq!(size_of::<TickHeader>(), 184);
-        assert_eq!(size_of::<Measurement>(), 136);
+        assert_eq!(size_of::<Measurement>(), 136 + 8 * MAX_ONBOARD);
         assert_eq!(size_of::<Estimate>(), 1408);
         assert_eq!(size_of::<AssumedPlan>(), 24 + 8 * MAX_H * (MAX_X + MAX_U));
         assert_eq!(size_of::<Command>(), 72);

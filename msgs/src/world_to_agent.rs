@@ -5,7 +5,9 @@
 
 use iceoryx2::prelude::*;
 
-use crate::{MAX_U, MAX_X};
+use std::ops::Range;
+
+use crate::{MAX_ONBOARD, MAX_U, MAX_X};
 
 /// Header of world tick `tick`: simulated time, leader state and the world's own bookkeeping.
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
@@ -43,17 +45,33 @@ pub struct TickHeader {
     pub xi0: [f64; MAX_X],
 }
 
+/// Rotor thrusts F₁..F₄ the rotors delivered (after fault and clip), N: entries of
+/// [`Measurement::onboard`].
+pub const ONBOARD_ROTORS: Range<usize> = 0..4;
+/// Total applied thrust F, N.
+pub const ONBOARD_THRUST: usize = 4;
+/// Applied torques (τ_φ, τ_θ, τ_ψ), N·m.
+pub const ONBOARD_TORQUE: Range<usize> = 5..8;
+/// The rate layer's multiplicative estimate ϑ̂_ω (5.29a), kg·m².
+pub const ONBOARD_RATE_MULT: Range<usize> = 8..11;
+/// The rate layer's additive estimate ϑ̂⁰_ω (5.29b), rad/s².
+pub const ONBOARD_RATE_ADD: Range<usize> = 11..14;
+
 /// True state of one agent at t_k.
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]
-#[type_name("swarm.Measurement.v4")]
+#[type_name("swarm.Measurement.v5")]
 pub struct Measurement {
     /// x_i(t_k), first nx entries.
     pub x: [f64; MAX_X],
     /// Input held over [t_{k−1}, t_k) (zero at k = 0).
     pub u_prev: [f64; MAX_U],
-    /// Checksum of this entry (tick's seq, index, x, u_prev): an agent checks the header and its
-    /// own entry only, O(1) instead of O(N) per tick (`integrity`).
+    /// The vehicle's onboard loop at its last inner sample before t_k (index constants
+    /// `ONBOARD_*`): what the rotors delivered and the rate layer's estimates, for the record
+    /// only (an agent never sees its true actuators). All zero for a vehicle without one.
+    pub onboard: [f64; MAX_ONBOARD],
+    /// Checksum of this entry (tick's seq, index, x, u_prev, onboard): an agent checks the
+    /// header and its own entry only, O(1) instead of O(N) per tick (`integrity`).
     pub checksum: u64,
 }
 

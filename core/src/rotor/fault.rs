@@ -136,10 +136,22 @@ impl RotorFault {
 /// commands f^c = M_nom⁻¹ u, the fault (2.9) if any, the physical clip, then the mixer (2.6).
 /// Returns the delivered wrench (F, τ_φ, τ_θ, τ_ψ) and what the clip cut.
 pub fn deliver(mixer: &Mixer, clip: &RotorClip, fault: Option<&RotorFault>, commanded: &[f64; 4]) -> ([f64; 4], Saturation) {
-    let fc = mixer.rotor_thrusts(commanded);
+    let (delivered, saturation) = deliver_thrusts(mixer, clip, fault, commanded);
+    (wrench_of_delivered(mixer, fault, &delivered), saturation)
+}
+
+/// The first half of [`deliver`]: the rotor thrusts F_j (N) the rotors deliver for the commanded
+/// wrench (after the fault and the clip), and what the clip cut.
+pub fn deliver_thrusts(mixer: &Mixer, clip: &RotorClip, fault: Option<&RotorFault>, commanded: &[f64; 4]) -> ([f64; 4], Saturation) {
     let fault = fault.unwrap_or(&RotorFault::HEALTHY);
-    let (delivered, saturation) = clip.clip(&fault.rotor_thrusts(&fc));
-    (mixer.wrench_of(&delivered, &fault.rotor_moments(mixer, &delivered)), saturation)
+    clip.clip(&fault.rotor_thrusts(&mixer.rotor_thrusts(commanded)))
+}
+
+/// The second half of [`deliver`]: the wrench (2.6) of the delivered rotor thrusts, with the
+/// fault's drag moments.
+pub fn wrench_of_delivered(mixer: &Mixer, fault: Option<&RotorFault>, delivered: &[f64; 4]) -> [f64; 4] {
+    let fault = fault.unwrap_or(&RotorFault::HEALTHY);
+    mixer.wrench_of(delivered, &fault.rotor_moments(mixer, delivered))
 }
 
 #[cfg(test)]

@@ -23,7 +23,7 @@ pub mod fault;
 
 use thiserror::Error;
 
-pub use fault::{deliver, RotorFault, RotorFaultError, VehicleFault};
+pub use fault::{deliver, deliver_thrusts, wrench_of_delivered, RotorFault, RotorFaultError, VehicleFault};
 
 /// The arm length l of Table 4.1 (line 1912), m; Chapter 5 adopts it (D5.34).
 pub const ARM_LENGTH: f64 = 0.30486;
