@@ -6,7 +6,9 @@
 //! each agent is integrated over [t_k, t_{k+1}) with its command ([`WorldStep::apply`]), its last
 //! input held where the lockstep does not wait for it ([`WorldStep::keep`], (6.16): the input is
 //! held over δ), or `[degraded].missing_input` where its command is missing
-//! ([`WorldStep::hold`], counted).
+//! ([`WorldStep::hold`], counted). A vehicle with an onboard loop (Chapter 5) takes its command as
+//! the loop's setpoint: the loop and the actuator stage are sampled every h_in within the tick,
+//! each sample's delivered wrench held over its h_in/world_dt world steps.
 
 use swarm_core::leader::{LeaderModel, LinearLeader};
 use swarm_core::model::Dynamics;
@@ -15,7 +17,7 @@ use swarm_core::scenario::MissingInput;
 use swarm_core::Scenario;
 use swarm_msgs::{pack, Measurement, TickHeader, MAX_U};
 
-use crate::actuator::{ActuatorStage, Ideal, RotorActuators, RotorStageError};
+use crate::actuator::{ActuatorStage, Ideal, OnboardLoops, RotorActuators, RotorStageError, SaturationTotal};
 
 /// The world's message counters that ride in each tick header (the process run's; zero in
 /// process).
@@ -33,6 +35,8 @@ pub struct WireCounters {
 /// leader model `L`.
 pub struct WorldStep<A: ActuatorStage = Ideal, L: LeaderModel = LinearLeader> {
     plant: Plant,
+    /// The onboard loops ahead of the actuator stage (none outside Chapter 5).
+    onboard: OnboardLoops,
     actuators: A,
     /// The tick being integrated (the actuator stage may depend on it).
     tick: u64,
@@ -56,10 +60,20 @@ impl WorldStep {
 impl WorldStep<RotorActuators> {
     /// The world of a validated scenario with the actuator stage its models and `[[faults]]`
     /// ask for ([`RotorActuators::from_scenario`]: 6-DOF quadrotors fly through their rotors and
-    /// actuator faults, every other vehicle receives its command). Every scheduler builds its
-    /// world with this one function, so they fly the same inputs.
+    /// actuator faults, every other vehicle receives its command) and, with `[chapter5]`, each
+    /// 6-DOF quadrotor's onboard loop ([`OnboardLoops::from_scenario`]). Every scheduler builds
+    /// its world with this one function, so they fly the same inputs.
     pub fn from_scenario(s: &Scenario) -> Result<Self, RotorStageError> {
-        Ok(WorldStep::with_actuators(s, RotorActuators::from_scenario(s)?))
+        let mut world = WorldStep::with_actuators(s, RotorActuators::from_scenario(s)?);
+        world.onboard = OnboardLoops::from_scenario(s)?;
+        Ok(world)
+    }
+
+    /// Vehicle `i`'s rotor clipping so far: time with some rotor clipped (s) and the deepest cut
+    /// (N); `None` before its first actuation or without rotors.
+    pub fn saturation(&self, i: usize) -> Option<SaturationTotal> {
+        let period = self.onboard.vehicle(i).map_or(self.comm_dt, |l| l.period);
+        self.actuators.saturation(i).map(|log| log.total(period))
     }
 }
 
@@ -79,6 +93,7 @@ impl<A: ActuatorStage, L: LeaderModel> WorldStep<A, L> {
         };
         WorldStep {
             plant: Plant::new(s),
+            onboard: OnboardLoops::none(),
             actuators,
             tick: 0,
             leader,
@@ -93,6 +108,11 @@ impl<A: ActuatorStage, L: LeaderModel> WorldStep<A, L> {
     /// The actuator stage (its logs, its faults).
     pub fn actuators(&self) -> &A {
         &self.actuators
+    }
+
+    /// The onboard loops (their estimates, their schedule).
+    pub fn onboard(&self) -> &OnboardLoops {
+        &self.onboard
     }
 
     /// Number of followers.
@@ -125,7 +145,8 @@ impl<A: ActuatorStage, L: LeaderModel> WorldStep<A, L> {
             .states
             .iter()
             .zip(&self.u_prev)
-            .map(|(x, u)| Measurement { x: pack(x.as_slice()), u_prev: *u, checksum: 0 })
+            .enumerate()
+            .map(|(i, (x, u))| Measurement { x: pack(x.as_slice()), u_prev: *u, onboard: self.onboard.telemetry(i), checksum: 0 })
             .collect();
         header.seal(&mut payload);
         (header, payload)
@@ -134,11 +155,30 @@ impl<A: ActuatorStage, L: LeaderModel> WorldStep<A, L> {
     /// Integrates agent `i` (0-based) over one tick with its command `u`, as the actuator stage
     /// delivers it.
     pub fn apply(&mut self, i: usize, u: &[f64; MAX_U]) {
-        let nu = self.plant.models[i].nu();
-        let mut applied = [0.0; MAX_U];
-        self.actuators.actuate(i, self.tick, &u[..nu], &mut applied[..nu]);
-        self.plant.advance_agent(i, &applied[..nu]);
+        if self.onboard.vehicle(i).is_some() {
+            self.fly_onboard(i, u);
+        } else {
+            let nu = self.plant.models[i].nu();
+            let mut applied = [0.0; MAX_U];
+            self.actuators.actuate(i, self.tick, &u[..nu], &mut applied[..nu]);
+            self.plant.advance_agent(i, &applied[..nu]);
+        }
         self.u_prev[i] = *u;
+    }
+
+    /// Vehicle `i` over one tick with its onboard loop: the setpoint `u` held, every inner
+    /// sample the loop's wrench command from the true state, through the actuator stage, held
+    /// over the sample's world steps.
+    fn fly_onboard(&mut self, i: usize, u: &[f64; MAX_U]) {
+        let Some(inner) = self.onboard.vehicle_mut(i) else { return };
+        let setpoint = [u[0], u[1], u[2], u[3]];
+        for _ in 0..inner.samples_per_tick {
+            let command = inner.sample(&setpoint, self.plant.states[i].as_slice());
+            let mut applied = [0.0; 4];
+            self.actuators.actuate(i, self.tick, &command, &mut applied);
+            inner.record(&applied, self.actuators.rotor_thrusts(i));
+            self.plant.advance_agent_steps(i, inner.steps_per_sample, &applied);
+        }
     }
 
     /// Integrates agent `i` with its last input: between sync ticks the lockstep does not wait

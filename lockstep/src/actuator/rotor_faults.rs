@@ -6,8 +6,9 @@
 //! the same rotors, so the physical clip holds for all of them (spec §0 item 4); outside any clip
 //! their wrench is the command to rounding (M_nom·M_nom⁻¹).
 //!
-//! The world applies the stage once per tick with the command held over [t_k, t_{k+1}), so the
-//! fault is active over tick k iff t_k = k·δ lies in [start, end): it starts at the first tick
+//! The world applies the stage once per tick with the command held over [t_k, t_{k+1}) (or once
+//! per inner sample of a vehicle's onboard loop, [`super::onboard`]), so the fault is active over
+//! tick k iff t_k = k·δ lies in [start, end): it starts at the first tick
 //! boundary at or after `start` (the seed's 15 s is tick 150 at δ = 0.1 s).
 //!
 //! A scenario's stage ([`RotorActuators::from_scenario`], what every scheduler's world flies
@@ -15,7 +16,7 @@
 //! each `[[faults]] kind = "actuator"` to its vehicle; a vehicle without rotors (every model of
 //! Chapter 6) receives its command unchanged, so a run without 6-DOF agents is the ideal one.
 
-use swarm_core::rotor::{deliver, Mixer, MixerError, RotorClip, RotorFault, RotorFaultError, Saturation};
+use swarm_core::rotor::{deliver_thrusts, wrench_of_delivered, Mixer, MixerError, RotorClip, RotorFault, RotorFaultError, Saturation};
 use swarm_core::scenario::ModelSpec;
 use swarm_core::Scenario;
 use thiserror::Error;
@@ -51,6 +52,16 @@ pub enum RotorStageError {
         /// Why.
         source: MixerError,
     },
+    /// A vehicle's onboard loop (`[chapter5]`) lacks a gain or has a bad one.
+    #[error("onboard loop of vehicle {vehicle}: {field} = {value} (missing or invalid)")]
+    OnboardGain {
+        /// The vehicle, 0-based.
+        vehicle: usize,
+        /// The scenario field.
+        field: &'static str,
+        /// Its value (NaN: missing).
+        value: f64,
+    },
 }
 
 /// A rotor fault of one vehicle from `start` until `end` (simulated time, s).
@@ -74,22 +85,37 @@ impl RotorFaultEvent {
     }
 }
 
-/// How long and how far one vehicle's rotors were clipped.
+/// How long and how far one vehicle's rotors were clipped. One actuation is a tick, or an
+/// inner sample for a vehicle with an onboard loop (`onboard`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SaturationLog {
-    /// Ticks actuated.
+    /// Actuations.
     pub ticks: u64,
-    /// Ticks on which each rotor was clipped.
+    /// Actuations on which each rotor was clipped.
     pub saturated_ticks: [u64; 4],
+    /// Actuations on which any rotor was clipped.
+    pub any_saturated: u64,
     /// The largest cut of each rotor over the run, |asked − delivered|, N.
     pub worst: [f64; 4],
-    /// The last tick's cuts.
+    /// The last actuation's cuts.
     pub last: Saturation,
+    /// The rotor thrusts the last actuation delivered, N.
+    pub delivered: [f64; 4],
+}
+
+/// A vehicle's clipping over the run in physical units.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SaturationTotal {
+    /// Time during which some rotor was clipped, s.
+    pub seconds: f64,
+    /// The deepest cut of any rotor, N.
+    pub peak: f64,
 }
 
 impl SaturationLog {
-    fn record(&mut self, s: &Saturation) {
+    fn record(&mut self, s: &Saturation, delivered: &[f64; 4]) {
         self.ticks += 1;
+        self.any_saturated += u64::from(s.any());
         for j in 0..4 {
             if s.excess[j] != 0.0 {
                 self.saturated_ticks[j] += 1;
@@ -97,6 +123,12 @@ impl SaturationLog {
             }
         }
         self.last = *s;
+        self.delivered = *delivered;
+    }
+
+    /// The totals for actuations that each last `period` s.
+    pub fn total(&self, period: f64) -> SaturationTotal {
+        SaturationTotal { seconds: self.any_saturated as f64 * period, peak: self.worst.iter().fold(0.0, |m, w| m.max(*w)) }
     }
 }
 
@@ -207,12 +239,17 @@ impl ActuatorStage for RotorActuators {
             applied.copy_from_slice(commanded);
             return;
         };
-        let (delivered, saturation) = deliver(&mixer, &clip, self.fault_at(i, k), wrench);
-        applied.copy_from_slice(&delivered);
+        let fault = self.fault_at(i, k).copied();
+        let (thrusts, saturation) = deliver_thrusts(&mixer, &clip, fault.as_ref(), wrench);
+        applied.copy_from_slice(&wrench_of_delivered(&mixer, fault.as_ref(), &thrusts));
         if self.logs.len() <= i {
             self.logs.resize(i + 1, SaturationLog::default());
         }
-        self.logs[i].record(&saturation);
+        self.logs[i].record(&saturation, &thrusts);
+    }
+
+    fn rotor_thrusts(&self, i: usize) -> Option<[f64; 4]> {
+        self.saturation(i).map(|l| l.delivered)
     }
 }
 
