@@ -57,6 +57,15 @@ pub const ONBOARD_RATE_MULT: Range<usize> = 8..11;
 /// The rate layer's additive estimate ϑ̂⁰_ω (5.29b), rad/s².
 pub const ONBOARD_RATE_ADD: Range<usize> = 11..14;
 
+// The entries follow one another and fit the array.
+const _: () = assert!(
+    ONBOARD_ROTORS.end == ONBOARD_THRUST
+        && ONBOARD_THRUST + 1 == ONBOARD_TORQUE.start
+        && ONBOARD_TORQUE.end == ONBOARD_RATE_MULT.start
+        && ONBOARD_RATE_MULT.end == ONBOARD_RATE_ADD.start
+        && ONBOARD_RATE_ADD.end <= MAX_ONBOARD
+);
+
 /// True state of one agent at t_k.
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]

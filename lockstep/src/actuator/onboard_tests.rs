@@ -29,7 +29,12 @@ fn mass(s: &Scenario, i: usize) -> f64 {
 
 /// Flies ticks `ticks` with UAV 1's setpoint `setpoint(k)` (the others hover); returns UAV 1's
 /// measurement at the end of each tick.
-fn fly(w: &mut WorldStep<RotorActuators>, s: &Scenario, ticks: std::ops::Range<u64>, setpoint: impl Fn(u64) -> [f64; 4]) -> Vec<Measurement> {
+fn fly(
+    w: &mut WorldStep<RotorActuators>,
+    s: &Scenario,
+    ticks: std::ops::Range<u64>,
+    setpoint: impl Fn(u64) -> [f64; 4],
+) -> Vec<Measurement> {
     let mut out = Vec::new();
     for k in ticks {
         w.tick(k, false, WireCounters::default());

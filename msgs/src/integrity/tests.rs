@@ -100,8 +100,4 @@ fn the_onboard_telemetry_is_covered_by_the_entry_checksum() {
     let mut tampered = payload.clone();
     tampered[0].onboard[crate::ONBOARD_RATE_ADD.start] = -1e-12;
     assert_eq!(h.check_entry(&tampered, 0, None), Err(Reject::Checksum));
-    // The index ranges are disjoint, in order, and fit the array.
-    let ends = [crate::ONBOARD_ROTORS.end, crate::ONBOARD_THRUST, crate::ONBOARD_TORQUE.start, crate::ONBOARD_TORQUE.end];
-    assert_eq!(ends, [4, 4, 5, 8]);
-    assert!(crate::ONBOARD_RATE_MULT.start == 8 && crate::ONBOARD_RATE_ADD.start == 11 && crate::ONBOARD_RATE_ADD.end <= crate::MAX_ONBOARD);
 }
