@@ -6,8 +6,9 @@
 //! the same rotors, so the physical clip holds for all of them (spec §0 item 4); outside any clip
 //! their wrench is the command to rounding (M_nom·M_nom⁻¹).
 //!
-//! The world applies the stage once per tick with the command held over [t_k, t_{k+1}), so the
-//! fault is active over tick k iff t_k = k·δ lies in [start, end): it starts at the first tick
+//! The world applies the stage once per tick with the command held over [t_k, t_{k+1}) (or once
+//! per inner sample of a vehicle's onboard loop, [`super::onboard`]), so the fault is active over
+//! tick k iff t_k = k·δ lies in [start, end): it starts at the first tick
 //! boundary at or after `start` (the seed's 15 s is tick 150 at δ = 0.1 s).
 //!
 //! A scenario's stage ([`RotorActuators::from_scenario`], what every scheduler's world flies
@@ -15,7 +16,7 @@
 //! each `[[faults]] kind = "actuator"` to its vehicle; a vehicle without rotors (every model of
 //! Chapter 6) receives its command unchanged, so a run without 6-DOF agents is the ideal one.
 
-use swarm_core::rotor::{deliver, Mixer, MixerError, RotorClip, RotorFault, RotorFaultError, Saturation};
+use swarm_core::rotor::{deliver_thrusts, wrench_of_delivered, Mixer, MixerError, RotorClip, RotorFault, RotorFaultError, Saturation};
 use swarm_core::scenario::ModelSpec;
 use swarm_core::Scenario;
 use thiserror::Error;
@@ -51,6 +52,16 @@ pub enum RotorStageError {
         /// Why.
         source: MixerError,
     },
+    /// A vehicle's onboard loop (`[chapter5]`) lacks a gain or has a bad one.
+    #[error("onboard loop of vehicle {vehicle}: {field} = {value} (missing or invalid)")]
+    OnboardGain {
+        /// The vehicle, 0-based.
+        vehicle: usize,
+        /// The scenario field.
+        field: &'static str,
+        /// Its value (NaN: missing).
+        value: f64,
+    },
 }
 
 /// A rotor fault of one vehicle from `start` until `end` (simulated time, s).
@@ -74,22 +85,37 @@ impl RotorFaultEvent {
     }
 }
 
-/// How long and how far one vehicle's rotors were clipped.
+/// How long and how far one vehicle's rotors were clipped. One actuation is a tick, or an
+/// inner sample for a vehicle with an onboard loop (`onboard`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SaturationLog {
-    /// Ticks actuated.
+    /// Actuations.
     pub ticks: u64,
-    /// Ticks on which each rotor was clipped.
+    /// Actuations on which each rotor was clipped.
     pub saturated_ticks: [u64; 4],
+    /// Actuations on which any rotor was clipped.
+    pub any_saturated: u64,
     /// The largest cut of each rotor over the run, |asked − delivered|, N.
     pub worst: [f64; 4],
-    /// The last tick's cuts.
+    /// The last actuation's cuts.
     pub last: Saturation,
+    /// The rotor thrusts the last actuation delivered, N.
+    pub delivered: [f64; 4],
+}
+
+/// A vehicle's clipping over the run in physical units.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SaturationTotal {
+    /// Time during which some rotor was clipped, s.
+    pub seconds: f64,
+    /// The deepest cut of any rotor, N.
+    pub peak: f64,
 }
 
 impl SaturationLog {
-    fn record(&mut self, s: &Saturation) {
+    fn record(&mut self, s: &Saturation, delivered: &[f64; 4]) {
         self.ticks += 1;
+        self.any_saturated += u64::from(s.any());
         for j in 0..4 {
             if s.excess[j] != 0.0 {
                 self.saturated_ticks[j] += 1;
@@ -97,6 +123,12 @@ impl SaturationLog {
             }
         }
         self.last = *s;
+        self.delivered = *delivered;
+    }
+
+    /// The totals for actuations that each last `period` s.
+    pub fn total(&self, period: f64) -> SaturationTotal {
+        SaturationTotal { seconds: self.any_saturated as f64 * period, peak: self.worst.iter().fold(0.0, |m, w| m.max(*w)) }
     }
 }
 
@@ -207,128 +239,20 @@ impl ActuatorStage for RotorActuators {
             applied.copy_from_slice(commanded);
             return;
         };
-        let (delivered, saturation) = deliver(&mixer, &clip, self.fault_at(i, k), wrench);
-        applied.copy_from_slice(&delivered);
+        let fault = self.fault_at(i, k).copied();
+        let (thrusts, saturation) = deliver_thrusts(&mixer, &clip, fault.as_ref(), wrench);
+        applied.copy_from_slice(&wrench_of_delivered(&mixer, fault.as_ref(), &thrusts));
         if self.logs.len() <= i {
             self.logs.resize(i + 1, SaturationLog::default());
         }
-        self.logs[i].record(&saturation);
+        self.logs[i].record(&saturation, &thrusts);
+    }
+
+    fn rotor_thrusts(&self, i: usize) -> Option<[f64; 4]> {
+        self.saturation(i).map(|l| l.delivered)
     }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use swarm_core::model::{Dynamics, SixDof};
-    use swarm_core::rotor::{ARM_LENGTH, THRUST_BOUND};
-
-    const DT: f64 = 0.1;
-
-    fn parts() -> (Mixer, RotorClip) {
-        (Mixer::new(ARM_LENGTH, 0.02).expect("valid mixer"), RotorClip::from_thrust_bound(THRUST_BOUND).expect("valid clip"))
-    }
-
-    fn seed_stage(end: Option<f64>) -> RotorActuators {
-        let (mixer, clip) = parts();
-        let event = RotorFaultEvent { end, ..RotorFaultEvent::seed_chapter5() };
-        RotorActuators::with_fault(mixer, clip, event, DT).expect("valid stage")
-    }
-
-    fn actuate(stage: &mut RotorActuators, i: usize, k: u64, u: &[f64; 4]) -> [f64; 4] {
-        let mut applied = [f64::NAN; 4];
-        stage.actuate(i, k, u, &mut applied);
-        applied
-    }
-
-    fn close(a: &[f64; 4], b: &[f64; 4]) -> bool {
-        a.iter().zip(b).all(|(a, b)| (a - b).abs() <= 1e-12)
-    }
-
-    const HOVER_1: [f64; 4] = [2.62 * 9.81, 0.0, 0.0, 0.0];
-    const FAULTY_HOVER_1: [f64; 4] = [25.13198, -0.60972, 0.0, 0.0];
-
-    #[test]
-    fn the_seed_fault_starts_at_tick_150_on_uav_1_only() {
-        let mut stage = seed_stage(None);
-        assert!(close(&actuate(&mut stage, 0, 149, &HOVER_1), &HOVER_1));
-        // 0.9·25.7022 + 2 N and −2l N·m (spec §1.3), from t = 15 s on.
-        assert!(close(&actuate(&mut stage, 0, 150, &HOVER_1), &FAULTY_HOVER_1));
-        assert!(close(&actuate(&mut stage, 0, 300, &HOVER_1), &FAULTY_HOVER_1));
-        assert!(close(&actuate(&mut stage, 1, 150, &HOVER_1), &HOVER_1));
-        assert!(stage.fault_at(0, 150).is_some() && stage.fault_at(1, 150).is_none());
-    }
-
-    #[test]
-    fn a_window_with_an_end_heals_at_its_end() {
-        let mut stage = seed_stage(Some(20.0));
-        assert!(close(&actuate(&mut stage, 0, 199, &HOVER_1), &FAULTY_HOVER_1));
-        assert!(close(&actuate(&mut stage, 0, 200, &HOVER_1), &HOVER_1));
-        // A window edge off the tick grid starts at the next tick boundary.
-        let (mixer, clip) = parts();
-        let event = RotorFaultEvent { start: 15.05, ..RotorFaultEvent::seed_chapter5() };
-        let stage = RotorActuators::with_fault(mixer, clip, event, DT).expect("valid stage");
-        assert!(stage.fault_at(0, 150).is_none() && stage.fault_at(0, 151).is_some());
-    }
-
-    #[test]
-    fn the_faulty_wrench_gives_the_plant_the_spec_s_accelerations() {
-        let mut stage = seed_stage(None);
-        let uav1 = SixDof::table_5_1(1).expect("UAV 1");
-        let mut dx = [0.0; 12];
-        uav1.rhs_virtual_into(&[0.0; 12], &actuate(&mut stage, 0, 150, &HOVER_1), &mut dx);
-        // ṗ = ϑ_τφ0/Jxx = −0.60972/0.043 = −14.18 rad/s² (spec §1.3); v̇_z = 25.13198/2.62 − 9.81.
-        assert!((dx[9] + 0.60972 / 0.043).abs() < 1e-9 && (dx[9] + 14.18).abs() < 5e-3);
-        assert!((dx[5] - (25.13198 / 2.62 - 9.81)).abs() < 1e-12);
-    }
-
-    #[test]
-    fn the_log_says_how_long_and_how_far_each_rotor_was_clipped() {
-        let mut stage = seed_stage(None);
-        assert!(stage.saturation(0).is_none());
-        let full = [THRUST_BOUND, 0.0, 0.0, 0.0];
-        for k in 148..152 {
-            actuate(&mut stage, 0, k, &full);
-        }
-        let log = stage.saturation(0).expect("actuated");
-        // Healthy at F̄/4 each: no cut. Faulty: rotors 1 and 4 asked 0.9·7.2 + 1 = 7.48, cut 0.28.
-        assert_eq!((log.ticks, log.saturated_ticks), (4, [2, 0, 0, 2]));
-        assert!((log.worst[0] - 0.28).abs() < 1e-12 && log.worst[1] == 0.0 && (log.worst[3] - 0.28).abs() < 1e-12);
-        assert_eq!(log.last.saturated(), [true, false, false, true]);
-        // A negative rotor command is clipped at 0 on a healthy vehicle too.
-        let applied = actuate(&mut stage, 2, 0, &[1.0, 2.0, 0.0, 0.0]);
-        assert_eq!(stage.saturation(2).map(|l| l.saturated_ticks), Some([1, 0, 0, 1]));
-        assert!(applied[0] > 1.0);
-    }
-
-    #[test]
-    fn a_command_that_is_not_a_wrench_passes_through_and_is_counted() {
-        let mut stage = seed_stage(None);
-        let mut applied = [0.0; 3];
-        stage.actuate(0, 200, &[1.0, 2.0, 3.0], &mut applied);
-        assert_eq!((applied, stage.mismatched_inputs()), ([1.0, 2.0, 3.0], 1));
-    }
-
-    #[test]
-    fn a_scenario_without_rotors_passes_every_command_unchanged() {
-        let ch6 = Scenario::from_toml_str(include_str!("../../../configs/ch6.toml"), &[]).expect("ch6");
-        let mut stage = RotorActuators::from_scenario(&ch6).expect("no rotors");
-        // A UAV (6.80) command (u_F, φ, θ, ψ) is no wrench: it must not be mixed.
-        let u = [1.3, 0.2, -0.3, 0.0];
-        assert_eq!((actuate(&mut stage, 0, 0, &u), stage.mismatched_inputs()), (u, 0));
-        assert!(stage.saturation(0).is_none() && stage.fault_at(0, 0).is_none());
-    }
-
-    #[test]
-    fn a_bad_stage_is_an_error_naming_the_value() {
-        let (mixer, clip) = parts();
-        let ev = RotorFaultEvent::seed_chapter5();
-        let bad = |e: RotorFaultEvent, dt: f64| RotorActuators::with_fault(mixer, clip, e, dt).err();
-        assert_eq!(bad(ev, 0.0), Some(RotorStageError::TickPeriod(0.0)));
-        assert_eq!(bad(RotorFaultEvent { end: Some(15.0), ..ev }, DT), Some(RotorStageError::Window { start: 15.0, end: Some(15.0) }));
-        assert!(matches!(bad(RotorFaultEvent { start: -1.0, ..ev }, DT), Some(RotorStageError::Window { .. })));
-        let mut fault = RotorFault::seed_15s();
-        fault.thrust_effectiveness[1] = 0.0;
-        let err = bad(RotorFaultEvent { fault, ..ev }, DT).map(|e| e.to_string());
-        assert_eq!(err.as_deref(), Some("rotor fault: rotor 2 thrust effectiveness = 0: must be in (0, 1]"));
-    }
-}
+#[path = "rotor_faults_tests.rs"]
+mod tests;
