@@ -14,12 +14,13 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use swarm_core::agent::{AgentCore, AgentError};
+use swarm_core::chapter5::Chapter5Agent;
 use swarm_core::graph::Graph;
 use swarm_core::{Scenario, ScenarioError};
 use swarm_lockstep::law::ControlLaw;
 use swarm_lockstep::{AgentStep, InEdges, WallClock};
-use swarm_transport::Wire;
 use swarm_msgs::RuntimeError;
+use swarm_transport::Wire;
 use thiserror::Error;
 
 pub use transport::AgentPorts;
@@ -72,7 +73,10 @@ pub fn run(args: &AgentArgs) -> Result<u64, AgentProcessError> {
     swarm_msgs::signals::install()?;
     let start = Instant::now();
     let scenario = load_scenario(&args.scenario)?;
-    run_law::<AgentCore>(args, &scenario, start)
+    match scenario.chapter5 {
+        Some(_) => run_law::<Chapter5Agent>(args, &scenario, start),
+        None => run_law::<AgentCore>(args, &scenario, start),
+    }
 }
 
 /// [`run`] with the law `C`, once the scenario is read (`start`: when the process began).

@@ -32,11 +32,11 @@ use children::{ChildEnv, Children};
 use cli::RunArgs;
 use iceoryx2::prelude::ipc;
 use session::Session;
+use setup::Prepared;
 use swarm_lockstep::law::NeighbourPayload;
+use swarm_lockstep::rows::Collector;
 use swarm_lockstep::rows::PayloadRow;
 use swarm_transport::{Iox, Wire};
-use setup::Prepared;
-use swarm_lockstep::rows::Collector;
 
 /// Why a run did not complete.
 #[derive(Debug, Error)]
@@ -194,7 +194,10 @@ pub(crate) fn ensure_summary(p: &Prepared, error: Option<&CoordError>) {
 
 /// The run with the law its scenario selects: the session reads that law's payload.
 fn run_prepared(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome, CoordError> {
-    run_prepared_with::<swarm_msgs::Estimate>(p, lock, quiet)
+    match p.scenario.chapter5 {
+        Some(_) => run_prepared_with::<swarm_msgs::SharedPlan>(p, lock, quiet),
+        None => run_prepared_with::<swarm_msgs::Estimate>(p, lock, quiet),
+    }
 }
 
 fn run_prepared_with<P: Wire + PayloadRow + NeighbourPayload>(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome, CoordError> {

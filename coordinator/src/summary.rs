@@ -2,11 +2,13 @@
 
 use swarm_core::metrics::percentile;
 use swarm_core::Scenario;
-use swarm_record::summary::{AgentSummary, Cost, Fate, FaultOutcome, Faults, Lockstep, Messages, MpcTotals, Results, RunEnd, Spread};
+use swarm_record::summary::{
+    AgentSummary, Cost, Fate, FaultOutcome, FaultResponse, Faults, Lockstep, Messages, MpcTotals, Results, RunEnd, SixDofSummary, Spread,
+};
 use swarm_record::{Outcome, Summary, SCHEMA_VERSION};
 
 use swarm_lockstep::health::HealthLog;
-use swarm_lockstep::rows::{AgentStats, Collector};
+use swarm_lockstep::rows::{AgentStats, Collector, SixDofStats};
 
 use crate::process_faults::ProcessFaults;
 use crate::session::Counters;
@@ -24,7 +26,21 @@ fn spread(v: &[f64]) -> Spread {
     Spread { p50: percentile(v, 50.0), p99: percentile(v, 99.0), max: v.iter().copied().fold(f64::NAN, f64::max) }
 }
 
-fn agent(i: usize, s: &AgentStats) -> AgentSummary {
+fn six_dof(s: &SixDofStats) -> SixDofSummary {
+    SixDofSummary {
+        rotor_saturation_s: s.rotor_saturation_s,
+        rotor_saturation_after_2s: s.rotor_saturation_after_2s,
+        thrust_min: s.thrust_min,
+        thrust_max: s.thrust_max,
+        actuator_faults: s
+            .faults
+            .iter()
+            .map(|f| FaultResponse { t_fault: f.t_fault, peak_pos_err: f.peak_pos_err, returned_within_0_1m_at: f.returned_at })
+            .collect(),
+    }
+}
+
+fn agent(i: usize, s: &AgentStats, six: Option<&SixDofStats>) -> AgentSummary {
     AgentSummary {
         agent: i + 1,
         last: s.last.into(),
@@ -36,6 +52,7 @@ fn agent(i: usize, s: &AgentStats) -> AgentSummary {
         solve_us: spread(&s.solve_us),
         msgs_sent: s.msgs_sent,
         msgs_received: s.msgs_received,
+        six_dof: six.map(six_dof),
     }
 }
 
@@ -70,7 +87,7 @@ pub fn summary(scenario: &Scenario, prefix: &str, c: &Collector, counters: &Coun
             tick_wall_us_max: walls.iter().copied().fold(f64::NAN, f64::max),
             ticks_measured: walls.len(),
         },
-        per_agent: c.stats.iter().enumerate().map(|(i, s)| agent(i, s)).collect(),
+        per_agent: c.stats.iter().enumerate().map(|(i, s)| agent(i, s, c.six_dof_stats(i))).collect(),
         max_u_violation: c.stats.iter().map(|s| s.max_u_violation).fold(0.0, f64::max),
         mpc: MpcTotals {
             solves: c.stats.iter().map(|s| s.solves).sum(),

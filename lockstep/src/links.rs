@@ -57,6 +57,8 @@ struct InEdge<P> {
 pub struct InLinks<P = Estimate> {
     id: usize,
     nx: usize,
+    /// The leader's state dimension (the pinning edge's ξ₀): nx, or (ζ, v) for a 6-DOF vehicle.
+    leader_nx: usize,
     plan: LinkFaultPlan,
     edges: Vec<InEdge<P>>,
     arrivals: u64,
@@ -84,7 +86,7 @@ impl<P: NeighbourPayload> InLinks<P> {
         // Neighbours in the graph's order, the pinning edge last.
         let order = graph.in_neighbours(id);
         edges.sort_by_key(|e| if e.from == 0 { usize::MAX } else { order.iter().position(|&j| j == e.from).unwrap_or(usize::MAX - 1) });
-        InLinks { id, nx: scenario.agents[id - 1].x0.len(), plan, edges, arrivals: 0 }
+        InLinks { id, nx: scenario.agents[id - 1].x0.len(), leader_nx: scenario.leader.xi0.len(), plan, edges, arrivals: 0 }
     }
 
     /// The counters of every in-edge.
@@ -144,7 +146,7 @@ impl<P: NeighbourPayload> InLinks<P> {
     }
 
     fn deliver(&mut self, n: usize, k: u64) -> Vec<Accepted<P>> {
-        let (id, nx) = (self.id, self.nx);
+        let (id, nx) = (self.id, (self.nx, self.leader_nx));
         let e = &mut self.edges[n];
         e.queue.sort_by_key(|(at, order, _)| (*at, *order));
         let due = e.queue.iter().take_while(|(at, _, _)| *at <= k).count();
@@ -179,7 +181,7 @@ fn check<P: NeighbourPayload>(
     frame: &Frame<P>,
     from: usize,
     id: usize,
-    nx: usize,
+    (nx, leader_nx): (usize, usize),
     last: Option<u64>,
 ) -> Result<(u64, Accepted<P>), Reject> {
     match frame {
@@ -190,10 +192,10 @@ fn check<P: NeighbourPayload>(
         }
         Frame::Pin(h, payload) => {
             h.check(payload, last)?;
-            if payload.len() < id || h.nx as usize != nx {
+            if payload.len() < id || h.nx as usize != leader_nx {
                 return Err(Reject::Dimension);
             }
-            Ok((h.seq, Accepted::Pin { tick: h.tick, xi0: h.xi0[..nx].to_vec() }))
+            Ok((h.seq, Accepted::Pin { tick: h.tick, xi0: h.xi0[..leader_nx].to_vec() }))
         }
     }
 }

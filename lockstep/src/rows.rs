@@ -20,6 +20,10 @@ use swarm_core::Scenario;
 use swarm_msgs::{Command, Estimate, Measurement, TickHeader, TickStats};
 use swarm_record::columns;
 
+mod six_dof;
+use six_dof::SixDofTruth;
+pub use six_dof::{FaultResponse, SixDofStats, RETURN_BAND};
+
 /// Writes `,v` (shortest round-trip text; `,` alone for a missing entry).
 pub fn put(w: &mut impl Write, v: Option<f64>) -> std::io::Result<()> {
     w.write_all(b",")?;
@@ -126,6 +130,8 @@ struct AgentTruth {
     /// Chapter 6's sliding surface, for the closed-loop cost J; None for a model without the
     /// form (6.1) (Chapter 5's 6-DOF vehicles: J is Chapter 6's metric).
     surface: Option<SlidingSurface>,
+    /// A 6-DOF vehicle's parameters, faults and aggregates (its `SIX_DOF` columns).
+    six_dof: Option<SixDofTruth>,
 }
 
 /// Row assembly and the output files.
@@ -138,6 +144,8 @@ pub struct Collector {
     ticks_per_mpc: u64,
     max_nx: usize,
     max_nu: usize,
+    /// Whether the rows carry the `SIX_DOF` columns (a swarm with 6-DOF vehicles).
+    six_dof: bool,
     ts: BufWriter<File>,
     mpc: BufWriter<File>,
     /// Per agent, its aggregates.
@@ -163,6 +171,11 @@ pub trait PayloadRow {
     /// state `xi0`, its matrix `s0` and the agent's displacement; None for a law without an
     /// observer (the cells stay empty, the aggregates 0).
     fn observer_errors(&self, xi0: &DVector<f64>, s0: &DMatrix<f64>, displacement: &DVector<f64>) -> Option<[f64; 3]>;
+
+    /// Chapter 5's outer estimates (ϑ̂_ζ, ϑ̂⁰_ζ, ϑ̂ᵃ_ζ) where the payload carries them.
+    fn outer_estimates(&self) -> Option<[f64; 7]> {
+        None
+    }
 }
 
 impl PayloadRow for Estimate {
@@ -195,7 +208,8 @@ impl Collector {
         let agents: Vec<AgentTruth> = scenario
             .agents
             .iter()
-            .map(|a| {
+            .enumerate()
+            .map(|(i, a)| {
                 let plant = PlantModel::new(a.model);
                 let surface = FollowerModel::new(a.model).ok().map(|m| SlidingSurface::new(&m, &scenario.controller.lambda));
                 Ok(AgentTruth {
@@ -206,6 +220,7 @@ impl Collector {
                     displacement: DVector::from_column_slice(&a.displacement),
                     reference_dim: plant.reference_dim(),
                     surface,
+                    six_dof: SixDofTruth::new(scenario, i),
                 })
             })
             .collect::<std::io::Result<_>>()?;
@@ -213,7 +228,12 @@ impl Collector {
         let max_nu = agents.iter().map(|a| a.nu).max().unwrap_or(0);
         let mut ts = BufWriter::new(File::create(out_dir.join(columns::timeseries::FILE))?);
         let mut mpc = BufWriter::new(File::create(out_dir.join(columns::mpc::FILE))?);
-        writeln!(ts, "{}", columns::timeseries::header(max_nx, max_nu))?;
+        let six_dof = agents.iter().any(|a| a.six_dof.is_some());
+        if six_dof {
+            writeln!(ts, "{}", columns::timeseries::header_six_dof(max_nx, max_nu))?;
+        } else {
+            writeln!(ts, "{}", columns::timeseries::header(max_nx, max_nu))?;
+        }
         writeln!(mpc, "{}", columns::mpc::header())?;
         Ok(Collector {
             stats: vec![AgentStats::default(); agents.len()],
@@ -225,6 +245,7 @@ impl Collector {
             ticks_per_mpc: scenario.ticks_per_mpc().max(1),
             max_nx,
             max_nu,
+            six_dof,
             ts,
             mpc,
             cost: ClosedLoopCost::new(5.0),
@@ -266,8 +287,13 @@ impl Collector {
         est: &impl PayloadRow,
         cmd: &Command,
     ) -> std::io::Result<()> {
+        let x = DVector::from_column_slice(&m.x[..self.agents[i].nx]);
+        let agent = &mut self.agents[i];
+        let six_dof_cells = self.six_dof.then(|| match agent.six_dof.as_mut() {
+            Some(t) => t.cells(h.t, x.as_slice(), xi0.as_slice(), agent.displacement.as_slice(), m, est.outer_estimates()),
+            None => vec![None; columns::timeseries::SIX_DOF.len()],
+        });
         let a = &self.agents[i];
-        let x = DVector::from_column_slice(&m.x[..a.nx]);
         let u = &cmd.u[..a.nu];
         let observer = est.observer_errors(xi0, &self.s0, &a.displacement);
         let [xi_err, s_err, delta_err] = observer.unwrap_or([0.0; 3]);
@@ -285,6 +311,9 @@ impl Collector {
         }
         for j in 0..self.max_nu {
             put(&mut self.ts, u.get(j).copied())?;
+        }
+        for c in six_dof_cells.into_iter().flatten() {
+            put(&mut self.ts, c)?;
         }
         self.ts.write_all(b"\n")?;
         if let Some(surface) = a.surface.as_ref().filter(|_| h.tick.checked_rem(self.ticks_per_mpc) == Some(0)) {
@@ -328,6 +357,11 @@ impl Collector {
             st.max_time += 1;
         }
         Ok(())
+    }
+
+    /// Agent i's (0-based) 6-DOF aggregates, if it is a 6-DOF vehicle.
+    pub fn six_dof_stats(&self, i: usize) -> Option<&SixDofStats> {
+        self.agents.get(i)?.six_dof.as_ref().map(|t| &t.stats)
     }
 
     /// Writes out what is buffered.

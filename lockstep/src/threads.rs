@@ -9,10 +9,11 @@
 use std::sync::Arc;
 use std::time::Instant;
 
+use swarm_core::agent::AgentCore;
 use swarm_core::agent::AgentError;
+use swarm_core::chapter5::Chapter5Agent;
 use swarm_core::links::LinkSchedule;
 use swarm_core::Scenario;
-use swarm_core::agent::AgentCore;
 use swarm_msgs::{Measurement, RuntimeError, TickHeader};
 use swarm_record::columns::{links, timeseries};
 use thiserror::Error;
@@ -115,7 +116,10 @@ pub fn run_lockstep(
     health: &mut HealthLog,
     threads: usize,
 ) -> Result<InProcessRun, LockstepError> {
-    run_lockstep_with::<AgentCore>(scenario, collector, health, threads)
+    match scenario.chapter5 {
+        Some(_) => run_lockstep_with::<Chapter5Agent>(scenario, collector, health, threads),
+        None => run_lockstep_with::<AgentCore>(scenario, collector, health, threads),
+    }
 }
 
 /// [`run_lockstep`] with the law `C`.

@@ -110,6 +110,17 @@ impl<A: ActuatorStage, L: LeaderModel> WorldStep<A, L> {
         &self.actuators
     }
 
+    /// Vehicle i's onboard telemetry at t_k: its loop's, with the rotors' saturation so far.
+    fn telemetry(&self, i: usize) -> [f64; swarm_msgs::MAX_ONBOARD] {
+        let mut t = self.onboard.telemetry(i);
+        let sat = self.onboard.vehicle(i).and_then(|l| self.actuators.saturation_total(i, l.period));
+        if let Some(sat) = sat {
+            t[swarm_msgs::ONBOARD_SAT_TIME] = sat.seconds;
+            t[swarm_msgs::ONBOARD_SAT_PEAK] = sat.peak;
+        }
+        t
+    }
+
     /// The onboard loops (their estimates, their schedule).
     pub fn onboard(&self) -> &OnboardLoops {
         &self.onboard
@@ -146,7 +157,7 @@ impl<A: ActuatorStage, L: LeaderModel> WorldStep<A, L> {
             .iter()
             .zip(&self.u_prev)
             .enumerate()
-            .map(|(i, (x, u))| Measurement { x: pack(x.as_slice()), u_prev: *u, onboard: self.onboard.telemetry(i), checksum: 0 })
+            .map(|(i, (x, u))| Measurement { x: pack(x.as_slice()), u_prev: *u, onboard: self.telemetry(i), checksum: 0 })
             .collect();
         header.seal(&mut payload);
         (header, payload)

@@ -56,6 +56,10 @@ pub const ONBOARD_TORQUE: Range<usize> = 5..8;
 pub const ONBOARD_RATE_MULT: Range<usize> = 8..11;
 /// The rate layer's additive estimate ϑ̂⁰_ω (5.29b), rad/s².
 pub const ONBOARD_RATE_ADD: Range<usize> = 11..14;
+/// Time any rotor has spent at its clip since t = 0, s (cumulative).
+pub const ONBOARD_SAT_TIME: usize = 14;
+/// The largest cut of any rotor since t = 0, |asked − delivered|, N.
+pub const ONBOARD_SAT_PEAK: usize = 15;
 
 // The entries follow one another and fit the array.
 const _: () = assert!(
@@ -63,7 +67,8 @@ const _: () = assert!(
         && ONBOARD_THRUST + 1 == ONBOARD_TORQUE.start
         && ONBOARD_TORQUE.end == ONBOARD_RATE_MULT.start
         && ONBOARD_RATE_MULT.end == ONBOARD_RATE_ADD.start
-        && ONBOARD_RATE_ADD.end <= MAX_ONBOARD
+        && ONBOARD_RATE_ADD.end == ONBOARD_SAT_TIME
+        && ONBOARD_SAT_PEAK < MAX_ONBOARD
 );
 
 /// True state of one agent at t_k.

@@ -54,6 +54,47 @@ pub mod timeseries {
     pub fn header(nx: usize, nu: usize) -> String {
         super::join(names(nx, nu).iter().map(String::as_str))
     }
+
+    /// The columns a swarm of 6-DOF quadrotors (Chapter 5) adds after the inputs, in file
+    /// order. The attitude and rates are x6..x11, the desired angles (φᵈ, θᵈ, ψᵈ) u1..u3.
+    /// `_true`: the parameter's true value under the actuator fault in force (spec §2.4, §2.7).
+    pub const SIX_DOF: [&str; 30] = [
+        "pos_err", // ‖ζᵢ − ζ₀ − Δᵢ₀‖, m
+        "thrust",  // total thrust the rotors delivered, N
+        "rotor1",  // rotor thrusts after fault and clip, N
+        "rotor2",
+        "rotor3",
+        "rotor4",
+        "rotor_sat_s", // time any rotor has spent at its clip since t = 0, s
+        "theta_zeta",  // ϑ̂_ζ (5.22a) and ϑ_ζ = m/ϑ_cl
+        "theta_zeta_true",
+        "theta0_zeta_x", // ϑ̂⁰_ζ (5.22b), m/s²
+        "theta0_zeta_y",
+        "theta0_zeta_z",
+        "theta0_zeta_true_x", // ϑ⁰_ζ = m⁻¹ r(η) ϑ_F0
+        "theta0_zeta_true_y",
+        "theta0_zeta_true_z",
+        "thetaa_zeta_x", // ϑ̂ᵃ_ζ (5.22c): no true value (a neighbour mismatch)
+        "thetaa_zeta_y",
+        "thetaa_zeta_z",
+        "theta_omega_x", // ϑ̂_ω (5.29a) and ϑ_ω = J/ϑ_cl, kg·m²
+        "theta_omega_y",
+        "theta_omega_z",
+        "theta_omega_true_x",
+        "theta_omega_true_y",
+        "theta_omega_true_z",
+        "theta0_omega_x", // ϑ̂⁰_ω (5.29b) and ϑ⁰_ω = J⁻¹ϑ_τ0, rad/s²
+        "theta0_omega_y",
+        "theta0_omega_z",
+        "theta0_omega_true_x",
+        "theta0_omega_true_y",
+        "theta0_omega_true_z",
+    ];
+
+    /// The header line of a 6-DOF swarm.
+    pub fn header_six_dof(nx: usize, nu: usize) -> String {
+        super::join(names(nx, nu).iter().map(String::as_str).chain(SIX_DOF))
+    }
 }
 
 /// `mpc.csv`: one row per agent per MPC instant.

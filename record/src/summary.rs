@@ -185,6 +185,41 @@ pub struct AgentSummary {
     pub msgs_sent: u64,
     /// Messages received.
     pub msgs_received: u64,
+    /// A 6-DOF quadrotor's rotors, thrust and fault responses (Chapter 5).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub six_dof: Option<SixDofSummary>,
+}
+
+/// `per_agent[i].six_dof`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SixDofSummary {
+    /// Time any rotor spent at its clip [0, F̄/4], s.
+    #[serde(deserialize_with = "real")]
+    pub rotor_saturation_s: f64,
+    /// The same from t = 2 s on.
+    #[serde(deserialize_with = "real")]
+    pub rotor_saturation_after_2s: f64,
+    /// Smallest total thrust delivered after t = 0, N.
+    #[serde(deserialize_with = "real")]
+    pub thrust_min: f64,
+    /// Largest total thrust delivered, N.
+    #[serde(deserialize_with = "real")]
+    pub thrust_max: f64,
+    /// One per actuator fault on this agent.
+    pub actuator_faults: Vec<FaultResponse>,
+}
+
+/// `per_agent[i].six_dof.actuator_faults[f]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FaultResponse {
+    /// Start of the fault, s.
+    #[serde(deserialize_with = "real")]
+    pub t_fault: f64,
+    /// Largest pos_err from then on, m.
+    #[serde(deserialize_with = "real")]
+    pub peak_pos_err: f64,
+    /// When pos_err entered 0.1 m for good after the fault, s (null: it did not).
+    pub returned_within_0_1m_at: Option<f64>,
 }
 
 /// `mpc`: totals over every agent.

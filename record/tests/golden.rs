@@ -31,6 +31,7 @@ fn results() -> Results {
         solve_us: spread,
         msgs_sent: 200,
         msgs_received: 400,
+        six_dof: None,
     };
     let fate = AgentFate {
         agent: 1,

@@ -28,9 +28,7 @@
 
 use std::marker::PhantomData;
 
-use swarm_msgs::{
-    AssumedPlan, Command, EdgeHealth, HealthHeader, LinkHeader, Measurement, RosterHeader, TickHeader, VerdictHeader,
-};
+use swarm_msgs::{AssumedPlan, Command, EdgeHealth, HealthHeader, LinkHeader, Measurement, RosterHeader, TickHeader, VerdictHeader};
 
 use crate::NoItems;
 

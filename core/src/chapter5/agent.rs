@@ -31,7 +31,7 @@ use crate::graph::Graph;
 use crate::leader::matrix_from_rows;
 use crate::model::sixdof::thrust_axis;
 use crate::observer::expm_scaled;
-use crate::scenario::{AdaptationSpec, ControllerKind, ModelSpec, Scenario};
+use crate::scenario::{AdaptationSpec, AssumedInputs, ControllerKind, ModelSpec, Scenario};
 
 /// One follower's outer layer under Chapter 5's law.
 #[derive(Debug, Clone)]
@@ -48,6 +48,10 @@ pub struct Chapter5Agent {
     pub non_finite_inputs: u64,
     kind: ControllerKind,
     adaptation: AdaptationSpec,
+    /// `chapter5.anti_windup`: hold the fault estimates over a saturated period.
+    anti_windup: bool,
+    /// `chapter5.assumed_inputs`: what its message says it will do.
+    assumed_inputs: AssumedInputs,
     edges: Vec<InEdge>,
     pinning: Option<Pinning>,
     /// Last accepted message of each in-neighbour (same order as `edges`): tick, plan, isolated.
@@ -84,7 +88,10 @@ impl Chapter5Agent {
         let a = scenario.adaptation;
         let layer = OuterLayer {
             gains,
-            projection: OuterProjection::for_mass(mass),
+            projection: OuterProjection {
+                mult: (c5.outer_mult_box[0] * mass, c5.outer_mult_box[1] * mass),
+                ..OuterProjection::for_mass(mass)
+            },
             thrust_set: (bias, thrust_bound - bias),
             tilt_max: c5.tilt_max,
             yaw_max: c5.yaw_max,
@@ -128,6 +135,8 @@ impl Chapter5Agent {
             non_finite_inputs: 0,
             kind: c.kind,
             adaptation: a,
+            anti_windup: c5.anti_windup,
+            assumed_inputs: c5.assumed_inputs,
             cache: vec![None; edges.len()],
             edges,
             pinning,
@@ -224,9 +233,14 @@ impl Chapter5Agent {
         });
         if u.iter().all(|v| v.is_finite()) {
             self.held = u;
-            let applied = ThrustCommand { thrust: u[0], attitude: [u[1], u[2], u[3]], saturated: cmd.saturated };
+            // At the thrust bound to the solver's accuracy.
+            let saturated = cmd.saturated || u[0] >= self.layer.thrust_set.1 * (1.0 - 1e-6);
+            let applied = ThrustCommand { thrust: u[0], attitude: [u[1], u[2], u[3]], saturated };
             self.advance_estimates(&err, &applied);
-            self.assumed = out.assumed.clone();
+            self.assumed = match self.assumed_inputs {
+                AssumedInputs::Shifted => out.assumed.clone(),
+                AssumedInputs::Held => vec![thrust_axis(&applied.attitude).map(|r| r * applied.thrust); self.settings.horizon],
+            };
         } else {
             // Nothing non-finite leaves the agent: the held setpoint, and its thrust vector as the plan.
             self.non_finite_inputs += 1;
@@ -276,7 +290,7 @@ impl Chapter5Agent {
     fn advance_estimates(&mut self, err: &SlidingErrors, applied: &ThrustCommand) {
         let rates = self.layer.estimate_rates(&self.estimate, err, applied);
         let mut next = self.layer.advance(&self.estimate, &rates, self.settings.delta);
-        if !self.adaptation.enabled {
+        if !self.adaptation.enabled || (self.anti_windup && applied.saturated) {
             next.mult = self.estimate.mult;
             next.add = self.estimate.add;
         }

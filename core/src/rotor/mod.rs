@@ -19,10 +19,12 @@
 //! (§6, D5.4), and reports which rotors it cut and by how much. The rotor faults (2.8)–(2.10)
 //! and the whole command → fault → clip → mixer chain are in [`fault`].
 
+pub mod allocation;
 pub mod fault;
 
 use thiserror::Error;
 
+pub use allocation::allocate;
 pub use fault::{deliver, deliver_thrusts, wrench_of_delivered, RotorFault, RotorFaultError, VehicleFault};
 
 /// The arm length l of Table 4.1 (line 1912), m; Chapter 5 adopts it (D5.34).

@@ -39,6 +39,25 @@ pub struct Chapter5Spec {
     /// Default 0.002.
     #[serde(default = "d_inner")]
     pub inner_period: f64,
+    /// What an agent tells its out-neighbours it will do (the assumed inputs of its message).
+    /// Default `shifted` ((5.21)).
+    #[serde(default)]
+    pub assumed_inputs: AssumedInputs,
+    /// The box of the outer multiplicative estimate ϑ̂_ζ, as multiples of the vehicle's mass
+    /// (ϑ_ζ = m/ϑ_cl, so [1, 1/ϑ̲_cl] holds every loss down to ϑ̲_cl) \[D\]. Default [0.5, 2].
+    #[serde(default = "d_mult_box")]
+    pub outer_mult_box: [f64; 2],
+    /// Anti-windup \[D\]: the outer fault estimates ϑ̂_ζ, ϑ̂⁰_ζ hold over a period whose command
+    /// saturates (thrust at the bound of (5.4), or the inversion clipped a tilt): (5.22) is
+    /// derived for the unsaturated law, and a saturated input's shortfall is not a fault.
+    /// Default true.
+    #[serde(default = "d_true")]
+    pub anti_windup: bool,
+    /// Onboard torque allocation \[D\] (`swarm_core::rotor::allocation`): the torques are scaled
+    /// into the rotors' nominal range [0, F̄/4], yaw first, keeping the collective thrust; false
+    /// sends the unsaturated (5.28) to the rotors and lets the physical clip cut it. Default true.
+    #[serde(default = "d_true")]
+    pub torque_allocation: bool,
     /// Projection of the rate layer's estimates ϑ̂_ω, ϑ̂⁰_ω onto a box (`RateProjection`).
     /// Default true (spec §0 item 3: without it the estimates wind up at slow inner rates).
     #[serde(default = "d_true")]
@@ -51,11 +70,25 @@ fn d_tilt() -> f64 {
 fn d_yaw() -> f64 {
     0.1
 }
+fn d_mult_box() -> [f64; 2] {
+    [0.5, 2.0]
+}
 fn d_inner() -> f64 {
     0.002
 }
 fn d_true() -> bool {
     true
+}
+
+/// The assumed inputs an agent publishes for t_{k+1}.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AssumedInputs {
+    /// (5.21): its optimum from t_k shifted one period, the last input held.
+    #[default]
+    Shifted,
+    /// The input it applies over [t_k, t_{k+1}) held over the horizon (spec §0 item 6).
+    Held,
 }
 
 /// Which estimators run (the seed's comparison "without adaptive fault estimation", §2.10).

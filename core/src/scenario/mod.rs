@@ -18,7 +18,7 @@ mod types;
 mod validate;
 mod validate_chapter5;
 mod validate_faults;
-pub use chapter5_spec::{AdaptationSpec, Chapter5Spec};
+pub use chapter5_spec::{AdaptationSpec, AssumedInputs, Chapter5Spec};
 pub use extends::{ScenarioSource, MAX_EXTENDS_DEPTH};
 pub use faults::*;
 pub use generate::{formation_offsets, topology_edges};

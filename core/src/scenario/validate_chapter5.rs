@@ -66,6 +66,15 @@ impl Scenario {
                 return Err(ScenarioError::invalid(format!("chapter5.{name}"), v, "must stay below π/2"));
             }
         }
+        let [lo, hi] = c5.outer_mult_box;
+        positive("chapter5.outer_mult_box[0]", lo)?;
+        if !(hi.is_finite() && hi > lo) {
+            return Err(ScenarioError::invalid(
+                "chapter5.outer_mult_box[1]",
+                hi,
+                format!("must be finite and above outer_mult_box[0] = {lo}"),
+            ));
+        }
         positive("chapter5.inner_period", c5.inner_period)?;
         if !multiple(c5.inner_period, t.world_dt) || !multiple(t.comm_dt, c5.inner_period) {
             return Err(ScenarioError::invalid(

@@ -25,6 +25,12 @@ pub trait ActuatorStage: Send {
     fn rotor_thrusts(&self, _i: usize) -> Option<[f64; 4]> {
         None
     }
+
+    /// Vehicle `i`'s rotor clipping so far, each actuation lasting `period` s; `None` for a
+    /// stage or vehicle without rotors.
+    fn saturation_total(&self, _i: usize, _period: f64) -> Option<SaturationTotal> {
+        None
+    }
 }
 
 /// Healthy actuators: every vehicle receives its command.

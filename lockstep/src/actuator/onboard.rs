@@ -8,6 +8,8 @@
 
 use swarm_core::chapter5::{AngleLayer, RateEstimate, RateGains, RateLayer, RateProjection};
 use swarm_core::model::PlantModel;
+use swarm_core::rotor::{allocate, Mixer};
+use swarm_core::scenario::ModelSpec;
 use swarm_core::Scenario;
 use swarm_msgs::{MAX_ONBOARD, ONBOARD_RATE_ADD, ONBOARD_RATE_MULT, ONBOARD_ROTORS, ONBOARD_THRUST, ONBOARD_TORQUE};
 
@@ -32,6 +34,8 @@ pub struct OnboardLoop {
     pub applied: [f64; 4],
     /// The rotor thrusts delivered at the last sample, N.
     pub rotor_thrusts: [f64; 4],
+    /// The nominal mixer and rotor bound of the torque allocation (None: (5.28) unsaturated).
+    pub allocation: Option<(Mixer, f64)>,
 }
 
 impl OnboardLoop {
@@ -45,9 +49,15 @@ impl OnboardLoop {
         let omega_d = self.angle.desired_rates(&eta, &eta_d, &[0.0; 3]);
         let omega_d_dot = self.angle.desired_rates_derivative(&eta, &eta_d, &omega);
         let u_tau = self.rate.torque(&self.est, &omega, &omega_d, &omega_d_dot);
+        let command = [setpoint[0], u_tau[0], u_tau[1], u_tau[2]];
+        let allocated = self.allocation.map_or(command, |(mixer, top)| allocate(&mixer, top, &command));
         let e_omega: [f64; 3] = std::array::from_fn(|k| omega[k] - omega_d[k]);
-        self.est = self.rate.update(&self.est, &e_omega, &u_tau, self.period);
-        [setpoint[0], u_tau[0], u_tau[1], u_tau[2]]
+        // Anti-windup [D]: (5.29) is derived for the unsaturated torque; over a sample whose
+        // torque the allocation scaled, the rate error is the rotors' limit, not a fault.
+        if allocated == command {
+            self.est = self.rate.update(&self.est, &e_omega, &u_tau, self.period);
+        }
+        allocated
     }
 
     /// What the actuator stage delivered for the last sample's command.
@@ -108,7 +118,13 @@ impl OnboardLoops {
             let rate = RateLayer { inertia, gains, projection, adapt: s.adaptation.enabled };
             let est = RateEstimate::nominal(inertia);
             let (applied, rotor_thrusts) = ([0.0; 4], [0.0; 4]);
-            Ok(Some(OnboardLoop { angle, rate, est, period, steps_per_sample, samples_per_tick, applied, rotor_thrusts }))
+            let allocation = match a.model {
+                ModelSpec::Quadrotor6Dof { arm, kappa, thrust_bound, .. } if c5.torque_allocation => {
+                    Mixer::new(arm, kappa).ok().map(|m| (m, thrust_bound / 4.0))
+                }
+                _ => None,
+            };
+            Ok(Some(OnboardLoop { angle, rate, est, period, steps_per_sample, samples_per_tick, applied, rotor_thrusts, allocation }))
         };
         Ok(OnboardLoops { vehicles: s.agents.iter().enumerate().map(one).collect::<Result<_, _>>()? })
     }

@@ -251,6 +251,10 @@ impl ActuatorStage for RotorActuators {
     fn rotor_thrusts(&self, i: usize) -> Option<[f64; 4]> {
         self.saturation(i).map(|l| l.delivered)
     }
+
+    fn saturation_total(&self, i: usize, period: f64) -> Option<SaturationTotal> {
+        self.saturation(i).map(|log| log.total(period))
+    }
 }
 
 #[cfg(test)]

@@ -4,14 +4,22 @@
 //! [`SharedPlan`], Chapter 5's message Mⱼ\[k\] (spec §2.5); its command the setpoint
 //! (u_F, φᵈ, θᵈ, ψᵈ) of the onboard inner layers.
 
-use swarm_core::agent::{ControlOutput, ObserveReport, PinSample};
+use swarm_core::agent::{AgentError, ControlOutput, ObserveReport, PinSample};
 use swarm_core::chapter5::{Chapter5Agent, ReceivedPlan};
+use swarm_core::Scenario;
 use swarm_msgs::codec::{self, CodecError};
 use swarm_msgs::{Measurement, Reject, SharedPlan, FLAG_ISOLATED};
 
 use super::{ControlLaw, NeighbourPayload};
 
 impl NeighbourPayload for SharedPlan {
+    /// The receiver fills in the sender's state at t_k (`assembled`).
+    const ASSEMBLED: bool = true;
+
+    fn tick(&self) -> u64 {
+        self.tick
+    }
+
     fn seq(&self) -> u64 {
         self.seq
     }
@@ -40,6 +48,10 @@ impl NeighbourPayload for SharedPlan {
 
 impl ControlLaw for Chapter5Agent {
     type Payload = SharedPlan;
+
+    fn build(scenario: &Scenario, id: usize) -> Result<Self, AgentError> {
+        Chapter5Agent::new(scenario, id)
+    }
 
     fn id(&self) -> usize {
         self.id
@@ -102,3 +114,21 @@ impl ControlLaw for Chapter5Agent {
 #[cfg(test)]
 #[path = "chapter5_tests.rs"]
 mod tests;
+
+impl crate::rows::PayloadRow for SharedPlan {
+    /// Chapter 5 has no observer.
+    fn observer_errors(
+        &self,
+        _xi0: &nalgebra::DVector<f64>,
+        _s0: &nalgebra::DMatrix<f64>,
+        _displacement: &nalgebra::DVector<f64>,
+    ) -> Option<[f64; 3]> {
+        None
+    }
+
+    /// The sender's (ϑ̂_ζ, ϑ̂⁰_ζ, ϑ̂ᵃ_ζ) at t_k, the message's telemetry.
+    fn outer_estimates(&self) -> Option<[f64; 7]> {
+        let (a, m) = (self.add, self.mismatch);
+        Some([self.mult, a[0], a[1], a[2], m[0], m[1], m[2]])
+    }
+}

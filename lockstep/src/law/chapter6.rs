@@ -2,9 +2,9 @@
 //! `swarm_core::agent::AgentCore`. Its neighbour payload is the observer state (ξ̂, Ŝ, Δ̂) as the
 //! wire [`Estimate`].
 
-use swarm_core::Scenario;
 use swarm_core::agent::{AgentCore, AgentError, ControlOutput, NeighbourSample, ObserveReport, PinSample};
 use swarm_core::model::Dynamics;
+use swarm_core::Scenario;
 use swarm_msgs::codec::{self, CodecError};
 use swarm_msgs::{pack, Estimate, Reject, FLAG_ISOLATED, MAX_X};
 
