@@ -62,6 +62,8 @@ const CASES: &[(&str, &str, &str, usize)] = &[
     ("configs/ch6.toml", "5", "2", 201),
     // Section 6.5.1: 3 third-order followers.
     ("configs/ch6-numerical.toml", "3", "3", 301),
+    // Section 5.5: 4 six-DOF quadrotors, ticks 0..=300 at comm_dt 0.1, the rotor fault at 15 s.
+    ("configs/ch5.toml", "4", "30", 301),
     // A generated graph takes any agent count.
     ("configs/swarm.toml", "10", "3", 301),
     ("configs/faults/corrupt10.toml", "5", "30", 3001),
@@ -70,6 +72,7 @@ const CASES: &[(&str, &str, &str, usize)] = &[
     ("configs/faults/crash3.toml", "5", "30", 3001),
     ("configs/faults/hang2.toml", "5", "30", 3001),
     ("configs/faults/restart3.toml", "5", "30", 3001),
+    ("configs/faults/ch5-stress.toml", "4", "30", 301),
 ];
 
 /// The rows a case writes: every agent at every tick, less the ticks its process faults take.
@@ -82,6 +85,8 @@ fn rows(graph: &str, agents: &str, ticks: usize) -> usize {
         "configs/faults/hang2.toml" => ticks * m - 2501,
         // Agent 3 gone over [10, 15] s, and its first tick back has no estimate yet.
         "configs/faults/restart3.toml" => ticks * m - 502,
+        // UAV 3 gone over [10, 20] s at comm_dt 0.1, the same way.
+        "configs/faults/ch5-stress.toml" => ticks * m - 102,
         _ => ticks * m,
     }
 }
@@ -117,6 +122,16 @@ fn ch6_with_the_feasible_law_in_process_equals_multi_process() {
 #[test]
 fn ch6_numerical_in_process_equals_multi_process() {
     case("configs/ch6-numerical.toml");
+}
+
+#[test]
+fn ch5_in_process_equals_multi_process() {
+    case("configs/ch5.toml");
+}
+
+#[test]
+fn ch5_under_link_and_process_faults_in_process_equals_multi_process() {
+    case("configs/faults/ch5-stress.toml");
 }
 
 #[test]
