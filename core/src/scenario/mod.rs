@@ -14,6 +14,7 @@ mod generate_spec;
 mod limits;
 mod merge;
 mod overrides;
+mod solver_spec;
 mod types;
 mod validate;
 mod validate_chapter5;
@@ -25,6 +26,7 @@ pub use generate::{formation_offsets, topology_edges};
 pub use generate_spec::*;
 pub use limits::*;
 pub use overrides::apply_override;
+pub use solver_spec::SolverSpec;
 pub use types::*;
 
 use std::path::{Path, PathBuf};
