@@ -11,8 +11,11 @@ use std::time::Duration;
 
 use support::*;
 
+/// `timeseries.csv` as (agent, column → value) rows.
+type Rows = Vec<(usize, HashMap<String, f64>)>;
+
 /// A 30 s run of `configs/ch5.toml` with `extra` arguments; (rows, summary, out dir).
-fn ch5(tag: &str, extra: &[&str]) -> (Vec<(usize, HashMap<String, f64>)>, serde_json::Value, PathBuf) {
+fn ch5(tag: &str, extra: &[&str]) -> (Rows, serde_json::Value, PathBuf) {
     let (out, prefix) = unique(tag);
     let out_s = out.to_string_lossy().into_owned();
     let mut args = vec!["--agents", "4", "--graph", "configs/ch5.toml", "--quiet", "--out", &out_s, "--prefix", &prefix];
@@ -26,7 +29,7 @@ fn ch5(tag: &str, extra: &[&str]) -> (Vec<(usize, HashMap<String, f64>)>, serde_
 }
 
 /// UAV `agent`'s column `col` by time (ms, to key exactly).
-fn series(rows: &[(usize, HashMap<String, f64>)], agent: usize, col: &str) -> Vec<(u64, f64)> {
+fn series(rows: &Rows, agent: usize, col: &str) -> Vec<(u64, f64)> {
     rows.iter().filter(|(a, _)| *a == agent).map(|(_, r)| ((r["t"] * 1000.0).round() as u64, r[col])).collect()
 }
 

@@ -9,7 +9,7 @@
 //! | `world/tick` | event | world → M agents |
 //! | `world/progress` | event | world → coordinator, at every sync tick, before it waits for a roster, at shutdown |
 //! | `world/verdict` | `[u32]` + [`VerdictHeader`] | world → M agents + coordinator (agents given up) |
-//! | `agent/{i}/estimate` | [`Estimate`] | agent i → out-neighbours + coordinator |
+//! | `agent/{i}/estimate` | the law's payload ([`swarm_msgs::Estimate`], [`swarm_msgs::SharedPlan`]) | agent i → out-neighbours + coordinator |
 //! | `agent/{i}/estimate` | event | agent i → out-neighbours |
 //! | `agent/{i}/plan` | [`AssumedPlan`] | agent i → out-neighbours + coordinator |
 //! | `agent/{i}/command` | [`Command`] | agent i → world + coordinator |
