@@ -116,6 +116,21 @@ fn all_finite<'a>(v: impl IntoIterator<Item = &'a f64>) -> bool {
 }
 
 /// Sequence rule shared by every channel: strictly increasing.
+/// The stamp of an agent's message, in the order every receiver checks it: checksum (`intact`),
+/// protocol version, then sender.
+fn check_stamp(intact: bool, version: u32, agent: u32, sender: usize) -> Result<(), Reject> {
+    if !intact {
+        return Err(Reject::Checksum);
+    }
+    if version != PROTOCOL_VERSION {
+        return Err(Reject::Version);
+    }
+    if agent as usize != sender {
+        return Err(Reject::Sender);
+    }
+    Ok(())
+}
+
 fn check_seq(seq: u64, last: Option<u64>) -> Result<(), Reject> {
     match last {
         Some(l) if seq == l => Err(Reject::Duplicate),
@@ -152,15 +167,7 @@ impl Estimate {
 
     /// Receiver check: from `sender`, `nx` states, newer than `last_seq`.
     pub fn check(&self, sender: usize, nx: usize, last_seq: Option<u64>) -> Result<(), Reject> {
-        if self.checksum != self.digest() {
-            return Err(Reject::Checksum);
-        }
-        if self.version != PROTOCOL_VERSION {
-            return Err(Reject::Version);
-        }
-        if self.agent as usize != sender {
-            return Err(Reject::Sender);
-        }
+        check_stamp(self.checksum == self.digest(), self.version, self.agent, sender)?;
         if self.nx as usize != nx || nx > MAX_X {
             return Err(Reject::Dimension);
         }
@@ -295,15 +302,7 @@ impl Command {
 
     /// Receiver check of a command from `sender` (the world never applies a rejected input).
     pub fn check(&self, sender: usize, last_seq: Option<u64>) -> Result<(), Reject> {
-        if self.checksum != self.digest() {
-            return Err(Reject::Checksum);
-        }
-        if self.version != PROTOCOL_VERSION {
-            return Err(Reject::Version);
-        }
-        if self.agent as usize != sender {
-            return Err(Reject::Sender);
-        }
+        check_stamp(self.checksum == self.digest(), self.version, self.agent, sender)?;
         if self.nu as usize > crate::MAX_U {
             return Err(Reject::Dimension);
         }

@@ -1,6 +1,6 @@
 //! Integrity of Chapter 5's message [`SharedPlan`]: the same rules as `Estimate`'s.
 
-use super::{all_finite, check_seq, Fnv64, Reject, PROTOCOL_VERSION};
+use super::{all_finite, check_seq, check_stamp, Fnv64, Reject, PROTOCOL_VERSION};
 use crate::{SharedPlan, MAX_H};
 
 impl SharedPlan {
@@ -32,15 +32,7 @@ impl SharedPlan {
 
     /// Receiver check: from `sender`, 1..=[`MAX_H`] accelerations, finite, newer than `last_seq`.
     pub fn check(&self, sender: usize, last_seq: Option<u64>) -> Result<(), Reject> {
-        if self.checksum != self.digest() {
-            return Err(Reject::Checksum);
-        }
-        if self.version != PROTOCOL_VERSION {
-            return Err(Reject::Version);
-        }
-        if self.agent as usize != sender {
-            return Err(Reject::Sender);
-        }
+        check_stamp(self.checksum == self.digest(), self.version, self.agent, sender)?;
         let h = self.horizon as usize;
         if h == 0 || h > MAX_H {
             return Err(Reject::Dimension);
