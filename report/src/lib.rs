@@ -6,6 +6,7 @@
 //! ```no_run
 //! use std::path::Path;
 //! // RUN_DIR/report/{links,outputs,paths,form_err,estimation,inputs,mpc}.{svg,png} and report.html
+//! // (a 6-DOF run adds six_dof_paths, pos_err, attitude, thrust, estimates_6dof)
 //! let paths = report::render(Path::new("runs/ch6"), &report::Options::default())?;
 //! println!("{}", paths.html.display());
 //! // The same figures with both runs overlaid, plus a table of differences, in out/.

@@ -24,6 +24,17 @@ pub struct AgentTrace {
     pub x: Vec<Vec<f64>>,
     /// Applied input components, `u[c][k]`.
     pub u: Vec<Vec<f64>>,
+    /// The 6-DOF columns, `six_dof[c][k]` for column `timeseries::SIX_DOF[c]`; empty when the
+    /// run's `timeseries.csv` has none (a Chapter 6 run).
+    pub six_dof: Vec<Vec<f64>>,
+}
+
+impl AgentTrace {
+    /// The 6-DOF column `name` (one of `timeseries::SIX_DOF`), None without the 6-DOF columns.
+    pub fn six(&self, name: &str) -> Option<&[f64]> {
+        let c = timeseries::SIX_DOF.iter().position(|n| *n == name)?;
+        self.six_dof.get(c).map(Vec::as_slice)
+    }
 }
 
 /// One agent's rows of `mpc.csv`.
@@ -73,6 +84,11 @@ impl Run {
 
     pub fn n_agents(&self) -> usize {
         self.agents.len()
+    }
+
+    /// Whether `timeseries.csv` has the 6-DOF columns (a Chapter 5 run).
+    pub fn has_six_dof(&self) -> bool {
+        self.agents.iter().all(|a| !a.six_dof.is_empty())
     }
 
     /// Why the run is partial, or None when it completed: a run without `summary.json`, or
@@ -147,8 +163,15 @@ fn read_timeseries(path: &Path, s: &Scenario) -> Result<Vec<AgentTrace>, ReportE
     let nu = count_columns(&table, timeseries::u);
     let xs = (0..nx).map(|c| column(&timeseries::x(c))).collect::<Result<Vec<_>, _>>()?;
     let us = (0..nu).map(|c| column(&timeseries::u(c))).collect::<Result<Vec<_>, _>>()?;
+    let six = if table.has(timeseries::SIX_DOF[0]) {
+        timeseries::SIX_DOF.iter().map(|name| column(name)).collect::<Result<Vec<_>, _>>()?
+    } else {
+        Vec::new()
+    };
     let m = s.n_agents();
-    let mut traces = vec![AgentTrace { x: vec![Vec::new(); nx], u: vec![Vec::new(); nu], ..AgentTrace::default() }; m];
+    let empty =
+        AgentTrace { x: vec![Vec::new(); nx], u: vec![Vec::new(); nu], six_dof: vec![Vec::new(); six.len()], ..AgentTrace::default() };
+    let mut traces = vec![empty; m];
     for (row, &i) in agent.iter().enumerate() {
         let Some(tr) = (i >= 1).then(|| traces.get_mut(i - 1)).flatten() else {
             return Err(ReportError::Inconsistent {
@@ -164,6 +187,7 @@ fn read_timeseries(path: &Path, s: &Scenario) -> Result<Vec<AgentTrace>, ReportE
         tr.u_violation.push(uv[row]);
         xs.iter().zip(tr.x.iter_mut()).for_each(|(col, dst)| dst.push(col[row]));
         us.iter().zip(tr.u.iter_mut()).for_each(|(col, dst)| dst.push(col[row]));
+        six.iter().zip(tr.six_dof.iter_mut()).for_each(|(col, dst)| dst.push(col[row]));
     }
     if let Some(i) = traces.iter().position(|tr| tr.t.is_empty()) {
         return Err(ReportError::Inconsistent { path: path.to_path_buf(), reason: format!("no rows for agent {}", i + 1) });

@@ -3,6 +3,7 @@
 
 mod errors;
 mod links;
+mod six_dof;
 mod solver;
 mod state;
 
@@ -18,11 +19,13 @@ pub const ROW_HEIGHT: u32 = 300;
 pub const TIME: &str = "t [s]";
 
 /// Every figure of the report, in reading order: link weights, outputs, paths (3-D outputs),
-/// formation error, estimation errors, inputs, MPC.
+/// formation error, estimation errors, inputs, MPC; then, for a 6-DOF run, Chapter 5's paths,
+/// position errors, attitude, thrust and estimates.
 pub fn all(runs: &[Analysed]) -> Vec<Figure> {
     let mut out = vec![links::weights(runs), state::outputs(runs)];
     out.extend(state::paths(runs));
     out.extend([errors::formation(runs), errors::estimation(runs), state::inputs(runs), solver::mpc(runs)]);
+    out.extend(six_dof::all(runs));
     out
 }
 
