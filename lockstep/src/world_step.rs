@@ -87,8 +87,16 @@ impl<A: ActuatorStage> WorldStep<A> {
 impl<A: ActuatorStage, L: LeaderModel> WorldStep<A, L> {
     /// [`WorldStep::with_actuators`] with the leader model `leader` (ticks of `timing.comm_dt`).
     pub fn with_leader(s: &Scenario, actuators: A, leader: L) -> Self {
+        // Zero is hover for every model of the form (6.1) (the UAV's u_F is the deviation from
+        // m·g); a 6-DOF quadrotor's command (a wrench, or the onboard loop's setpoint) holds
+        // F = m·g level.
         let hover = |a: &swarm_core::scenario::AgentSpec| {
-            let u: Vec<f64> = a.u_min.iter().zip(&a.u_max).map(|(l, h)| 0.0f64.clamp(*l, *h)).collect();
+            let level = match swarm_core::model::PlantModel::new(a.model) {
+                swarm_core::model::PlantModel::SixDof(m) => m.hover_thrust(),
+                swarm_core::model::PlantModel::Follower(_) => 0.0,
+            };
+            let u: Vec<f64> =
+                a.u_min.iter().zip(&a.u_max).enumerate().map(|(c, (l, h))| if c == 0 { level } else { 0.0 }.clamp(*l, *h)).collect();
             pack(&u)
         };
         WorldStep {
@@ -264,6 +272,20 @@ mod tests {
         // UAV 2 is healthy.
         assert!(after[1][6..].iter().all(|v| v.abs() < 1e-9), "{:?}", after[1]);
         assert_eq!(w.actuators().saturation(0).map(|l| l.ticks), Some(151));
+    }
+
+    #[test]
+    fn a_6dof_vehicle_without_a_command_gets_the_hover_policy_s_level_thrust() {
+        let mut w = world(&[("degraded.missing_input", "\"hover\"")]);
+        w.tick(0, false, WireCounters::default());
+        w.hold(0, true);
+        w.apply(1, &pack(&[2.65 * 9.81, 0.0, 0.0, 0.0]));
+        let (_, measured) = w.tick(1, false, WireCounters::default());
+        // Both hover: F = m·g level keeps v_z at 0 (a zero command would free-fall at −g·0.1 s).
+        for m in &measured[..2] {
+            assert!(m.x[5].abs() < 1e-9, "v_z = {}", m.x[5]);
+        }
+        assert_eq!(w.held_inputs, 1);
     }
 
     #[test]
