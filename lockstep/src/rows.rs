@@ -20,9 +20,11 @@ use swarm_core::Scenario;
 use swarm_msgs::{Command, Estimate, Measurement, TickHeader, TickStats};
 use swarm_record::columns;
 
+use crate::actuator::RotorActuators;
+
 mod six_dof;
-use six_dof::SixDofTruth;
 pub use six_dof::{FaultResponse, SixDofStats, RETURN_BAND};
+use six_dof::{SixDofRow, SixDofTruth};
 
 /// Writes `,v` (shortest round-trip text; `,` alone for a missing entry).
 pub fn put(w: &mut impl Write, v: Option<f64>) -> std::io::Result<()> {
@@ -146,6 +148,8 @@ pub struct Collector {
     max_nu: usize,
     /// Whether the rows carry the `SIX_DOF` columns (a swarm with 6-DOF vehicles).
     six_dof: bool,
+    /// The world's rotor-fault schedule, for the true values of the `SIX_DOF` columns.
+    rotor_faults: Option<RotorActuators>,
     ts: BufWriter<File>,
     mpc: BufWriter<File>,
     /// Per agent, its aggregates.
@@ -246,6 +250,7 @@ impl Collector {
             max_nx,
             max_nu,
             six_dof,
+            rotor_faults: if six_dof { RotorActuators::from_scenario(scenario).ok() } else { None },
             ts,
             mpc,
             cost: ClosedLoopCost::new(5.0),
@@ -288,9 +293,17 @@ impl Collector {
         cmd: &Command,
     ) -> std::io::Result<()> {
         let x = DVector::from_column_slice(&m.x[..self.agents[i].nx]);
-        let agent = &mut self.agents[i];
+        let (agent, rotor_faults) = (&mut self.agents[i], self.rotor_faults.as_ref());
         let six_dof_cells = self.six_dof.then(|| match agent.six_dof.as_mut() {
-            Some(t) => t.cells(h.t, x.as_slice(), xi0.as_slice(), agent.displacement.as_slice(), m, est.outer_estimates()),
+            Some(t) => t.cells(&SixDofRow {
+                t: h.t,
+                x: x.as_slice(),
+                xi0: xi0.as_slice(),
+                delta: agent.displacement.as_slice(),
+                m,
+                outer: est.outer_estimates(),
+                fault: rotor_faults.and_then(|r| r.fault_at(i, h.tick)),
+            }),
             None => vec![None; columns::timeseries::SIX_DOF.len()],
         });
         let a = &self.agents[i];

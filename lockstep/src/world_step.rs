@@ -68,13 +68,6 @@ impl WorldStep<RotorActuators> {
         world.onboard = OnboardLoops::from_scenario(s)?;
         Ok(world)
     }
-
-    /// Vehicle `i`'s rotor clipping so far: time with some rotor clipped (s) and the deepest cut
-    /// (N); `None` before its first actuation or without rotors.
-    pub fn saturation(&self, i: usize) -> Option<SaturationTotal> {
-        let period = self.onboard.vehicle(i).map_or(self.comm_dt, |l| l.period);
-        self.actuators.saturation(i).map(|log| log.total(period))
-    }
 }
 
 impl<A: ActuatorStage> WorldStep<A> {
@@ -121,12 +114,19 @@ impl<A: ActuatorStage, L: LeaderModel> WorldStep<A, L> {
     /// Vehicle i's onboard telemetry at t_k: its loop's, with the rotors' saturation so far.
     fn telemetry(&self, i: usize) -> [f64; swarm_msgs::MAX_ONBOARD] {
         let mut t = self.onboard.telemetry(i);
-        let sat = self.onboard.vehicle(i).and_then(|l| self.actuators.saturation_total(i, l.period));
-        if let Some(sat) = sat {
+        if let Some(sat) = self.onboard.vehicle(i).and(self.saturation(i)) {
             t[swarm_msgs::ONBOARD_SAT_TIME] = sat.seconds;
             t[swarm_msgs::ONBOARD_SAT_PEAK] = sat.peak;
         }
         t
+    }
+
+    /// Vehicle `i`'s rotor clipping so far: time with some rotor clipped (s) and the deepest cut
+    /// (N); `None` before its first actuation or without rotors. An actuation lasts one inner
+    /// sample of its onboard loop, else one tick.
+    pub fn saturation(&self, i: usize) -> Option<SaturationTotal> {
+        let period = self.onboard.vehicle(i).map_or(self.comm_dt, |l| l.period);
+        self.actuators.saturation_total(i, period)
     }
 
     /// The onboard loops (their estimates, their schedule).

@@ -10,7 +10,7 @@
 
 use swarm_core::model::sixdof::thrust_axis;
 use swarm_core::rotor::{Mixer, RotorFault};
-use swarm_core::scenario::{FaultTarget, ModelSpec};
+use swarm_core::scenario::ModelSpec;
 use swarm_core::Scenario;
 use swarm_msgs::{Measurement, ONBOARD_RATE_ADD, ONBOARD_RATE_MULT, ONBOARD_ROTORS, ONBOARD_SAT_TIME, ONBOARD_THRUST};
 
@@ -42,18 +42,37 @@ pub struct SixDofStats {
     pub thrust_min: f64,
     /// Largest total thrust delivered, N.
     pub thrust_max: f64,
-    /// One per actuator fault on this agent, in window order.
+    /// One per actuator fault on this agent, in the order they began.
     pub faults: Vec<FaultResponse>,
 }
 
-/// What the rows know about one 6-DOF vehicle: its parameters and its fault windows.
+/// One row's inputs to a 6-DOF vehicle's cells.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct SixDofRow<'a> {
+    /// t_k, s.
+    pub t: f64,
+    /// The state (ζ, v, η, ω).
+    pub x: &'a [f64],
+    /// The leader (ζ₀, v₀).
+    pub xi0: &'a [f64],
+    /// Δᵢ.
+    pub delta: &'a [f64],
+    /// The world's measurement (its onboard telemetry).
+    pub m: &'a Measurement,
+    /// The agent's outer estimates (ϑ̂_ζ, ϑ̂⁰_ζ, ϑ̂ᵃ_ζ), where its payload carries them.
+    pub outer: Option<[f64; 7]>,
+    /// The rotor fault the world flies it with over [t_k, t_{k+1}).
+    pub fault: Option<&'a RotorFault>,
+}
+
+/// What the rows know about one 6-DOF vehicle: its parameters and whether a fault was in force.
 #[derive(Debug, Clone)]
 pub(super) struct SixDofTruth {
     mass: f64,
     inertia: [f64; 3],
     mixer: Option<Mixer>,
-    /// (start s, end s, fault) of each actuator fault on this vehicle.
-    windows: Vec<(f64, f64, RotorFault)>,
+    /// Whether an actuator fault was in force at the last row (a new one starts a response).
+    faulty: bool,
     /// The cumulative saturation time at t = 2 s.
     saturated_at_settled: f64,
     pub stats: SixDofStats,
@@ -63,33 +82,28 @@ impl SixDofTruth {
     /// Agent `i`'s (0-based) truth, None when it is not a 6-DOF vehicle.
     pub fn new(scenario: &Scenario, i: usize) -> Option<SixDofTruth> {
         let ModelSpec::Quadrotor6Dof { mass, inertia, arm, kappa, .. } = scenario.agents[i].model else { return None };
-        let windows = scenario
-            .faults
-            .iter()
-            .filter(|f| f.target == FaultTarget::Agent(i + 1))
-            .filter_map(|f| {
-                let (start, end) = f.window.map_or((0.0, f64::INFINITY), |[s, e]| (s, e));
-                f.fault.rotor_fault().map(|r| (start, end, r))
-            })
-            .collect::<Vec<_>>();
-        let faults = windows.iter().map(|(s, ..)| FaultResponse { t_fault: *s, peak_pos_err: 0.0, returned_at: None }).collect();
         Some(SixDofTruth {
             mass: mass.unwrap_or(f64::NAN),
             inertia: inertia.unwrap_or([f64::NAN; 3]),
             mixer: Mixer::new(arm, kappa).ok(),
-            windows,
+            faulty: false,
             saturated_at_settled: 0.0,
-            stats: SixDofStats { thrust_min: f64::INFINITY, thrust_max: f64::NEG_INFINITY, faults, ..SixDofStats::default() },
+            stats: SixDofStats { thrust_min: f64::INFINITY, thrust_max: f64::NEG_INFINITY, ..SixDofStats::default() },
         })
     }
 
-    /// The columns of `SIX_DOF` for the row at t: `x` the state, `xi0` the leader (ζ₀, v₀),
-    /// `delta` Δᵢ, `m` the world's measurement (onboard telemetry), `outer` the agent's outer
-    /// estimates (ϑ̂_ζ, ϑ̂⁰_ζ, ϑ̂ᵃ_ζ) where its payload carries them. Updates the aggregates.
-    pub fn cells(&mut self, t: f64, x: &[f64], xi0: &[f64], delta: &[f64], m: &Measurement, outer: Option<[f64; 7]>) -> Vec<Option<f64>> {
+    /// The columns of `SIX_DOF` for one row; the fault is the world's own schedule
+    /// (`RotorActuators::fault_at`), so the true values are those of the fault it flies.
+    /// Updates the aggregates.
+    pub fn cells(&mut self, row: &SixDofRow<'_>) -> Vec<Option<f64>> {
+        let SixDofRow { t, x, xi0, delta, m, outer, fault } = *row;
         let pos_err = (0..3).map(|c| (x[c] - xi0[c] - delta[c]).powi(2)).sum::<f64>().sqrt();
         let ob = &m.onboard;
-        let (cl, cr, bias) = self.fault_at(t);
+        let (cl, cr, bias) = self.vehicle_level(fault);
+        if fault.is_some() && !self.faulty {
+            self.stats.faults.push(FaultResponse { t_fault: t, peak_pos_err: 0.0, returned_at: None });
+        }
+        self.faulty = fault.is_some();
         let r = thrust_axis(&x[6..9]);
         let j = self.inertia;
         let mut cells = vec![Some(pos_err), Some(ob[ONBOARD_THRUST])];
@@ -121,7 +135,7 @@ impl SixDofTruth {
             st.thrust_min = st.thrust_min.min(thrust);
             st.thrust_max = st.thrust_max.max(thrust);
         }
-        for f in st.faults.iter_mut().filter(|f| t >= f.t_fault) {
+        for f in st.faults.iter_mut() {
             if pos_err > f.peak_pos_err || pos_err.is_nan() {
                 f.peak_pos_err = pos_err;
             }
@@ -133,10 +147,9 @@ impl SixDofTruth {
         }
     }
 
-    /// (ϑ_cl, ϑ_cr, ϑ_τ0) in force at t (a common LOE; a per-rotor one reports rotor 1's).
-    fn fault_at(&self, t: f64) -> (f64, f64, [f64; 4]) {
-        let active = self.windows.iter().find(|(s, e, _)| t >= *s - 1e-9 && t < *e - 1e-9).map(|(.., f)| f);
-        let (Some(f), Some(mixer)) = (active, self.mixer) else { return (1.0, 1.0, [0.0; 4]) };
+    /// (ϑ_cl, ϑ_cr, ϑ_τ0) of `fault` (a common LOE; a per-rotor one reports rotor 1's).
+    fn vehicle_level(&self, fault: Option<&RotorFault>) -> (f64, f64, [f64; 4]) {
+        let (Some(f), Some(mixer)) = (fault, self.mixer) else { return (1.0, 1.0, [0.0; 4]) };
         match f.vehicle_level(&mixer) {
             Some(v) => (v.thrust_effectiveness, v.torque_effectiveness, v.bias),
             None => (f.thrust_effectiveness[0], f.torque_effectiveness[0], [f.bias.iter().sum(), 0.0, 0.0, 0.0]),
