@@ -64,6 +64,8 @@ const CASES: &[(&str, &str, &str, usize)] = &[
     ("configs/ch6-numerical.toml", "3", "3", 301),
     // Section 5.5: 4 six-DOF quadrotors, ticks 0..=300 at comm_dt 0.1, the rotor fault at 15 s.
     ("configs/ch5.toml", "4", "30", 301),
+    // Section 6.5.2 on 6-DOF vehicles: Chapter 6's outer layer over Chapter 5's onboard layers.
+    ("configs/ch6-6dof.toml", "5", "3", 301),
     // A generated graph takes any agent count.
     ("configs/swarm.toml", "10", "3", 301),
     ("configs/faults/corrupt10.toml", "5", "30", 3001),
@@ -127,6 +129,11 @@ fn ch6_numerical_in_process_equals_multi_process() {
 #[test]
 fn ch5_in_process_equals_multi_process() {
     case("configs/ch5.toml");
+}
+
+#[test]
+fn ch6_on_6dof_vehicles_in_process_equals_multi_process() {
+    case("configs/ch6-6dof.toml");
 }
 
 #[test]

@@ -16,6 +16,7 @@ use std::time::Instant;
 use swarm_core::agent::{AgentCore, AgentError};
 use swarm_core::chapter5::Chapter5Agent;
 use swarm_core::graph::Graph;
+use swarm_core::scenario::Law;
 use swarm_core::{Scenario, ScenarioError};
 use swarm_lockstep::law::ControlLaw;
 use swarm_lockstep::{AgentStep, InEdges, WallClock};
@@ -73,9 +74,9 @@ pub fn run(args: &AgentArgs) -> Result<u64, AgentProcessError> {
     swarm_msgs::signals::install()?;
     let start = Instant::now();
     let scenario = load_scenario(&args.scenario)?;
-    match scenario.chapter5 {
-        Some(_) => run_law::<Chapter5Agent>(args, &scenario, start),
-        None => run_law::<AgentCore>(args, &scenario, start),
+    match scenario.law() {
+        Law::Chapter5 => run_law::<Chapter5Agent>(args, &scenario, start),
+        Law::Chapter6 => run_law::<AgentCore>(args, &scenario, start),
     }
 }
 

@@ -56,6 +56,7 @@ struct InEdge<P> {
 #[derive(Debug)]
 pub struct InLinks<P = Estimate> {
     id: usize,
+    /// The state dimension of a neighbour's payload (the leader's).
     nx: usize,
     /// The leader's state dimension (the pinning edge's ξ₀): nx, or (ζ, v) for a 6-DOF vehicle.
     leader_nx: usize,
@@ -86,7 +87,10 @@ impl<P: NeighbourPayload> InLinks<P> {
         // Neighbours in the graph's order, the pinning edge last.
         let order = graph.in_neighbours(id);
         edges.sort_by_key(|e| if e.from == 0 { usize::MAX } else { order.iter().position(|&j| j == e.from).unwrap_or(usize::MAX - 1) });
-        InLinks { id, nx: scenario.agents[id - 1].x0.len(), leader_nx: scenario.leader.xi0.len(), plan, edges, arrivals: 0 }
+        // A neighbour's payload is about the leader's state (Chapter 6's estimate of ξ₀), whose
+        // dimension is the vehicle's own only for a model of the form (6.1).
+        let leader_nx = scenario.leader.xi0.len();
+        InLinks { id, nx: leader_nx, leader_nx, plan, edges, arrivals: 0 }
     }
 
     /// The counters of every in-edge.

@@ -12,9 +12,10 @@ use std::path::Path;
 use nalgebra::{DMatrix, DVector};
 use swarm_core::leader::matrix_from_rows;
 use swarm_core::metrics::{dist, form_err, frobenius_dist, stage_cost, u_violation, ClosedLoopCost};
-use swarm_core::model::{Dynamics, FollowerModel, PlantModel};
+use swarm_core::model::{Dynamics, PlantModel};
 use swarm_core::mpc::MpcStatus;
 use swarm_core::observer::matrix_from_row_major;
+use swarm_core::scenario::Law;
 use swarm_core::sliding::SlidingSurface;
 use swarm_core::Scenario;
 use swarm_msgs::{Command, Estimate, Measurement, TickHeader, TickStats};
@@ -132,6 +133,9 @@ struct AgentTruth {
     /// Chapter 6's sliding surface, for the closed-loop cost J; None for a model without the
     /// form (6.1) (Chapter 5's 6-DOF vehicles: J is Chapter 6's metric).
     surface: Option<SlidingSurface>,
+    /// What the command adds to the outer model's u_F (m·g for a 6-DOF vehicle), taken off
+    /// before J weighs the input.
+    thrust_offset: f64,
     /// A 6-DOF vehicle's parameters, faults and aggregates (its `SIX_DOF` columns).
     six_dof: Option<SixDofTruth>,
 }
@@ -215,7 +219,8 @@ impl Collector {
             .enumerate()
             .map(|(i, a)| {
                 let plant = PlantModel::new(a.model);
-                let surface = FollowerModel::new(a.model).ok().map(|m| SlidingSurface::new(&m, &scenario.controller.lambda));
+                let chapter6 = (scenario.law() == Law::Chapter6).then(|| scenario.chapter6_model(i).ok()).flatten();
+                let surface = chapter6.map(|m| SlidingSurface::new(&m, &scenario.controller.lambda));
                 Ok(AgentTruth {
                     nx: plant.nx(),
                     nu: plant.nu(),
@@ -224,6 +229,7 @@ impl Collector {
                     displacement: DVector::from_column_slice(&a.displacement),
                     reference_dim: plant.reference_dim(),
                     surface,
+                    thrust_offset: a.model.outer_thrust_offset(),
                     six_dof: SixDofTruth::new(scenario, i),
                 })
             })
@@ -330,8 +336,11 @@ impl Collector {
         }
         self.ts.write_all(b"\n")?;
         if let Some(surface) = a.surface.as_ref().filter(|_| h.tick.checked_rem(self.ticks_per_mpc) == Some(0)) {
+            let x = x.rows(0, a.reference_dim).into_owned();
             let s = surface.s(&x, xi0, &a.displacement);
-            self.cost.add(h.t, stage_cost(&s, &self.q, u, &self.r), self.mpc_dt);
+            let mut u_outer = u.to_vec();
+            u_outer[0] -= a.thrust_offset;
+            self.cost.add(h.t, stage_cost(&s, &self.q, &u_outer, &self.r), self.mpc_dt);
         }
         let st = &mut self.stats[i];
         if st.rows == 0 {

@@ -13,6 +13,7 @@ use swarm_core::agent::AgentCore;
 use swarm_core::agent::AgentError;
 use swarm_core::chapter5::Chapter5Agent;
 use swarm_core::links::LinkSchedule;
+use swarm_core::scenario::Law;
 use swarm_core::Scenario;
 use swarm_msgs::{Measurement, RuntimeError, TickHeader};
 use swarm_record::columns::{links, timeseries};
@@ -116,9 +117,9 @@ pub fn run_lockstep(
     health: &mut HealthLog,
     threads: usize,
 ) -> Result<InProcessRun, LockstepError> {
-    match scenario.chapter5 {
-        Some(_) => run_lockstep_with::<Chapter5Agent>(scenario, collector, health, threads),
-        None => run_lockstep_with::<AgentCore>(scenario, collector, health, threads),
+    match scenario.law() {
+        Law::Chapter5 => run_lockstep_with::<Chapter5Agent>(scenario, collector, health, threads),
+        Law::Chapter6 => run_lockstep_with::<AgentCore>(scenario, collector, health, threads),
     }
 }
 

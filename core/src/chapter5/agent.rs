@@ -84,7 +84,14 @@ impl Chapter5Agent {
         };
         let per_agent = |v: &[f64]| v.get(id - 1).copied().ok_or_else(|| law("a [chapter5] per-agent list is too short"));
         let (lambda, c_zeta, bias) = (per_agent(&c5.lambda)?, per_agent(&c5.c_zeta)?, per_agent(&c5.bias_bound)?);
-        let gains = OuterGains { lambda, c_zeta, k_mult: c5.k_zeta, k_add: c5.k_zeta_add, k_mismatch: c5.k_zeta_mismatch };
+        let missing = |field: &str| law(&format!("chapter5.{field} is missing (Chapter 5's outer layer needs it)"));
+        let gains = OuterGains {
+            lambda,
+            c_zeta,
+            k_mult: c5.k_zeta.ok_or_else(|| missing("k_zeta"))?,
+            k_add: c5.k_zeta_add.ok_or_else(|| missing("k_zeta_add"))?,
+            k_mismatch: c5.k_zeta_mismatch.ok_or_else(|| missing("k_zeta_mismatch"))?,
+        };
         let a = scenario.adaptation;
         let layer = OuterLayer {
             gains,

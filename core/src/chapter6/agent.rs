@@ -13,7 +13,7 @@ use crate::graph::Graph;
 use crate::leader::matrix_from_rows;
 use crate::model::{Dynamics, FollowerModel, NotStrictFeedback, StrictFeedback};
 use crate::mpc::{Lmpc, MpcOutcome, MpcStatus, QpError};
-use crate::observer::{LeaderLink, NeighbourEstimate, Observer, ObserverState};
+use crate::observer::{Observer, ObserverState};
 use crate::scenario::{ControllerKind, Scenario};
 
 /// Why an [`AgentCore`] cannot be built.
@@ -122,7 +122,10 @@ pub struct AgentCore {
     pinned: Option<(DMatrix<f64>, DVector<f64>)>,
     u_min: DVector<f64>,
     u_max: DVector<f64>,
+    /// Input the model's u_F, held over the tick.
     held: DVector<f64>,
+    /// What the command adds to u_F: m·g for a 6-DOF vehicle's onboard setpoint, else 0.
+    thrust_offset: f64,
     comm_dt: f64,
     ticks_per_mpc: u64,
     /// Non-finite inputs replaced by the held input (checkpoint counter).
@@ -162,7 +165,11 @@ impl AgentCore {
     pub fn new(scenario: &Scenario, id: usize) -> Result<Self, AgentError> {
         let m = scenario.n_agents();
         let spec = scenario.agents.get(id.wrapping_sub(1)).ok_or(AgentError::NoSuchAgent(id, m))?;
-        let model = FollowerModel::new(spec.model).map_err(|source| AgentError::Model { id, source })?;
+        let model = scenario.chapter6_model(id - 1).map_err(|source| AgentError::Model { id, source })?;
+        // A 6-DOF vehicle's command is its onboard thrust setpoint F = m·g + u_F.
+        let offset = spec.model.outer_thrust_offset();
+        let outer_bound = |b: &[f64]| -> Vec<f64> { b.iter().enumerate().map(|(c, v)| if c == 0 { v - offset } else { *v }).collect() };
+        let (lo, hi) = (outer_bound(&spec.u_min), outer_bound(&spec.u_max));
         let graph = Graph::from_spec(&scenario.graph);
         let in_neighbours = graph.in_neighbours(id);
         let di = DVector::from_column_slice(&spec.displacement);
@@ -178,9 +185,9 @@ impl AgentCore {
             c_delta: obs.c_delta0,
         };
         let observer = Observer { state, c_xi: obs.c_xi, substeps: obs.substeps, hold: obs.hold };
-        let lmpc = Lmpc::new(model, &scenario.controller, &spec.u_min, &spec.u_max, scenario.timing.mpc_dt)
-            .map_err(|source| AgentError::Solver { id, source })?;
-        let (u_min, u_max) = (DVector::from_column_slice(&spec.u_min), DVector::from_column_slice(&spec.u_max));
+        let lmpc =
+            Lmpc::new(model, &scenario.controller, &lo, &hi, scenario.timing.mpc_dt).map_err(|source| AgentError::Solver { id, source })?;
+        let (u_min, u_max) = (DVector::from_column_slice(&lo), DVector::from_column_slice(&hi));
         let held = DVector::<f64>::zeros(model.nu()).zip_zip_map(&u_min, &u_max, |z: f64, l: f64, h: f64| z.clamp(l, h));
         Ok(AgentCore {
             id,
@@ -194,6 +201,7 @@ impl AgentCore {
             u_min,
             u_max,
             held,
+            thrust_offset: offset,
             comm_dt: scenario.timing.comm_dt,
             ticks_per_mpc: scenario.ticks_per_mpc().max(1),
             non_finite_inputs: 0,
@@ -225,13 +233,14 @@ impl AgentCore {
         &self.observer.state
     }
 
-    /// Applied input for [t_k, t_{k+1}) given the measured state x_i(t_k).
+    /// Applied input for [t_k, t_{k+1}) given the measured state x_i(t_k) (for a 6-DOF vehicle
+    /// its first six entries (ζ, v), and the command its onboard setpoint).
     pub fn control(&mut self, k: u64, x: &[f64]) -> ControlOutput {
         self.tick = k;
         if !self.is_mpc_instant(k) {
-            return ControlOutput { u: self.held.clone(), mpc: None, plan: None };
+            return ControlOutput { u: self.command(&self.held), mpc: None, plan: None };
         }
-        let x = DVector::from_column_slice(x);
+        let x = DVector::from_column_slice(&x[..self.model.nx().min(x.len())]);
         let st = &self.observer.state;
         let (xi, s_hat, delta) = (st.xi.clone(), st.s.clone(), st.delta.clone());
         let r = Reference { xi: &xi, s_hat: &s_hat, delta: &delta };
@@ -240,6 +249,7 @@ impl AgentCore {
             ControllerKind::Fallback => self.lmpc.fallback_outcome(&x, &r, MpcStatus::Baseline, 0),
         };
         let u = self.applied(&out.v0);
+        let u = self.command(&u);
         let plan = self.assumed(k, &out);
         ControlOutput { u, mpc: Some(MpcReport { status: out.status, iterations: out.iterations, cost: out.cost }), plan: Some(plan) }
     }
@@ -256,10 +266,18 @@ impl AgentCore {
         self.held.clone()
     }
 
+    /// The command for the model's input `u` (u_F shifted by the thrust offset).
+    fn command(&self, u: &DVector<f64>) -> DVector<f64> {
+        let mut c = u.clone();
+        c[0] += self.thrust_offset;
+        c
+    }
+
     fn assumed(&self, k: u64, out: &MpcOutcome) -> AssumedTrajectory {
-        let mut u: Vec<DVector<f64>> = out.plan_v[1..].iter().map(|v| self.model.to_applied(v.as_slice())).collect();
+        let applied = |v: &DVector<f64>| self.command(&self.model.to_applied(v.as_slice()));
+        let mut u: Vec<DVector<f64>> = out.plan_v[1..].iter().map(applied).collect();
         let last_v = &out.plan_v[out.plan_v.len() - 1];
-        u.push(self.model.to_applied(last_v.as_slice()));
+        u.push(applied(last_v));
         let mut x: Vec<DVector<f64>> = out.plan_x[1..].to_vec();
         let tail = crate::mpc::propagate(&self.model, &x[x.len() - 1], last_v.as_slice(), self.lmpc.delta, 4);
         x.push(tail);
@@ -270,126 +288,9 @@ impl AgentCore {
     pub fn is_isolated(&self) -> bool {
         self.isolated
     }
-
-    /// Offers a validated sample from in-neighbour `from`, valid at `tick`; older ones are ignored.
-    /// Returns false when the sender is not an in-neighbour or the dimensions are wrong.
-    pub fn offer(&mut self, from: usize, tick: u64, sample: &NeighbourSample<'_>, isolated: bool) -> bool {
-        let nx = self.model.nx();
-        let Some(pos) = self.in_neighbours.iter().position(|&j| j == from) else { return false };
-        if sample.xi.len() != nx || sample.s.len() != nx * nx || sample.delta.len() != nx {
-            return false;
-        }
-        if self.cache[pos].as_ref().is_some_and(|c| c.tick >= tick) {
-            return true;
-        }
-        self.cache[pos] = Some(CachedSample {
-            tick,
-            xi: DVector::from_column_slice(sample.xi),
-            s: sample.s.to_vec(),
-            delta: sample.delta.to_vec(),
-            isolated,
-        });
-        true
-    }
-
-    /// Advances the estimates from t_k to t_{k+1} with the samples `neighbours`, all valid at t_k
-    /// (the lockstep case). Samples from agents that are not in-neighbours are ignored.
-    pub fn observe(&mut self, neighbours: &[NeighbourSample<'_>], pin: Option<PinSample<'_>>) {
-        let tick = self.tick;
-        let mut weights = Vec::with_capacity(neighbours.len());
-        for nb in neighbours {
-            if self.offer(nb.from, tick, nb, false) {
-                weights.push((nb.from, nb.weight));
-            }
-        }
-        self.observe_cached(&weights, pin);
-    }
-
-    /// Advances the estimates from t_k to t_{k+1} with each in-neighbour's last good sample, as
-    /// long as it is at most `degraded.staleness_ticks` old (an older one, or none, leaves the edge
-    /// out of the consensus terms). A sample a ticks old is brought to t_k with the receiver's own
-    /// leader model, like the model hold between ticks. `weights` are this tick's faulty weights of
-    /// the in-edges, by sender.
-    pub fn observe_cached(&mut self, weights: &[(usize, f64)], pin: Option<PinSample<'_>>) -> ObserveReport {
-        let nx = self.model.nx();
-        let mut report = ObserveReport::default();
-        let mut used: Vec<(f64, DVector<f64>, usize)> = Vec::new();
-        let mut any_connected = false;
-        for (pos, &j) in self.in_neighbours.iter().enumerate() {
-            let Some(w) = weights.iter().find(|(f, _)| *f == j).map(|(_, w)| *w) else {
-                report.left_out.push(j);
-                continue;
-            };
-            let Some(c) = self.cache[pos].as_ref().filter(|c| self.tick.saturating_sub(c.tick) <= self.staleness_ticks) else {
-                report.left_out.push(j);
-                continue;
-            };
-            let age = self.tick.saturating_sub(c.tick);
-            let xi = if age == 0 {
-                c.xi.clone()
-            } else {
-                report.stale_used.push(j);
-                crate::observer::expm_scaled(&self.observer.state.s, age as f64 * self.comm_dt) * &c.xi
-            };
-            any_connected |= !c.isolated;
-            used.push((w, xi, pos));
-        }
-        let est: Vec<NeighbourEstimate<'_>> = used
-            .iter()
-            .filter_map(|(w, xi, pos)| {
-                let c = self.cache[*pos].as_ref()?;
-                Some(NeighbourEstimate {
-                    weight: *w,
-                    xi: xi.as_slice(),
-                    s: &c.s,
-                    delta: &c.delta,
-                    delta_ij: self.delta_ij[*pos].as_slice(),
-                })
-            })
-            .collect();
-        let link = match (&self.pinned, pin) {
-            (Some((s0, di)), Some(p)) if p.xi0.len() == nx => Some(LeaderLink { weight: p.weight, xi0: p.xi0, s0, delta_i: di.as_slice() }),
-            _ => None,
-        };
-        report.isolated = link.is_none() && !any_connected;
-        let before = self.observer.state.clone();
-        self.observer.advance(self.comm_dt, &est, link);
-        let st = &self.observer.state;
-        let finite =
-            st.xi.iter().chain(st.s.iter()).chain(st.delta.iter()).all(|v| v.is_finite()) && st.c_s.is_finite() && st.c_delta.is_finite();
-        if !finite {
-            self.observer.state = before;
-            self.non_finite_estimates += 1;
-        }
-        self.isolated = report.isolated;
-        report
-    }
-
-    /// A restarted agent's estimates, seeded from its in-neighbours' cached samples (weighted by
-    /// the nominal edge weights): ξ̂ = mean ξ̂_j, Ŝ = mean Ŝ_j, Δ̂ = mean (Δ̂_j + Δ_ij). Without any
-    /// sample it keeps the scenario's initial values. Returns whether it seeded.
-    pub fn seed_from_neighbours(&mut self) -> bool {
-        let nx = self.model.nx();
-        let samples: Vec<(usize, &CachedSample)> = self.cache.iter().enumerate().filter_map(|(p, c)| c.as_ref().map(|c| (p, c))).collect();
-        if samples.is_empty() {
-            return false;
-        }
-        let k = samples.len() as f64;
-        let mut xi = DVector::zeros(nx);
-        let mut s = DMatrix::zeros(nx, nx);
-        let mut delta = DVector::zeros(nx);
-        for (pos, c) in &samples {
-            xi += &c.xi / k;
-            s += crate::observer::matrix_from_row_major(nx, &c.s) / k;
-            delta += (DVector::from_column_slice(&c.delta) + &self.delta_ij[*pos]) / k;
-        }
-        let st = &mut self.observer.state;
-        st.xi = xi;
-        st.s = s;
-        st.delta = delta;
-        true
-    }
 }
+
+mod neighbours;
 
 #[cfg(test)]
 mod tests;

@@ -37,6 +37,18 @@ impl FollowerModel {
             ModelSpec::Quadrotor6Dof { .. } => return Err(NotStrictFeedback(spec)),
         })
     }
+
+    /// The model Chapter 6's law is written against for a vehicle the world flies as `spec`:
+    /// [`FollowerModel::new`], except that a 6-DOF quadrotor gives its translational part (6.80)
+    /// with the same mass and gravity. Chapter 6's observer and LMPC then run as the outer layer
+    /// over Chapter 5's onboard angle and rate layers (`chapter5.outer = "chapter6"`), whose
+    /// setpoint is (F = m·g + u_F, φᵈ, θᵈ, ψᵈ): see [`ModelSpec::outer_thrust_offset`].
+    pub fn outer_layer(spec: ModelSpec) -> Result<Self, NotStrictFeedback> {
+        match spec {
+            ModelSpec::Quadrotor6Dof { mass: Some(mass), gravity, .. } => Ok(FollowerModel::Uav(Uav { mass, gravity })),
+            _ => FollowerModel::new(spec),
+        }
+    }
 }
 
 /// `m.call` on the model inside, whichever it is.

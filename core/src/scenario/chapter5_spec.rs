@@ -1,6 +1,8 @@
 //! The `[chapter5]` and `[adaptation]` tables: Chapter 5's distributed triple-layer FTMPC
-//! (spec §2). The presence of `[chapter5]` selects the law: the outer LMPC (5.19) in the agents,
-//! the angle (5.26) and adaptive rate (5.28)–(5.29) layers on board at `inner_period`.
+//! (spec §2). The presence of `[chapter5]` puts the angle (5.26) and adaptive rate (5.28)–(5.29)
+//! layers on board each 6-DOF vehicle at `inner_period`; its `outer` field says which outer
+//! translation layer the agents run: Chapter 5's LMPC (5.19) (the default), or Chapter 6's
+//! observer and LMPC (6.14) on each vehicle's translational model (6.80) (`configs/ch6-6dof.toml`).
 
 use serde::{Deserialize, Serialize};
 
@@ -8,25 +10,37 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Chapter5Spec {
-    /// λᵢ of the sliding variable (5.9), > 0, per agent.
+    /// Which outer translation layer the agents run. Default `chapter5`. With `chapter6` the
+    /// fields marked "outer layer" below must be left out: `[observer]` and `[controller]` set
+    /// Chapter 6's layer instead.
+    #[serde(default, skip_serializing_if = "OuterLaw::is_default")]
+    pub outer: OuterLaw,
+    /// Outer layer: λᵢ of the sliding variable (5.9), > 0, per agent.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub lambda: Vec<f64>,
-    /// c_ζ,i of (5.14) and the Lyapunov row (5.19g), > 0, per agent.
+    /// Outer layer: c_ζ,i of (5.14) and the Lyapunov row (5.19g), > 0, per agent.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub c_zeta: Vec<f64>,
     /// c_η,i of the angle layer (5.26), > 0, per agent.
     pub c_eta: Vec<f64>,
     /// c_ω,i of the rate layer (5.28), > 0, per agent.
     pub c_omega: Vec<f64>,
-    /// k_ζ of the multiplicative outer law (5.22a), ≥ 0 (Table 5.2's k_{v^m}).
-    pub k_zeta: f64,
-    /// k⁰_ζ of the additive outer law (5.22b), ≥ 0 (Table 5.2's K_{v^a}).
-    pub k_zeta_add: [f64; 3],
-    /// kᵃ_ζ of the mismatch law (5.22c), ≥ 0 (Table 5.2's K_{v^r}).
-    pub k_zeta_mismatch: [f64; 3],
+    /// Outer layer: k_ζ of the multiplicative law (5.22a), ≥ 0 (Table 5.2's k_{v^m}).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k_zeta: Option<f64>,
+    /// Outer layer: k⁰_ζ of the additive law (5.22b), ≥ 0 (Table 5.2's K_{v^a}).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k_zeta_add: Option<[f64; 3]>,
+    /// Outer layer: kᵃ_ζ of the mismatch law (5.22c), ≥ 0 (Table 5.2's K_{v^r}).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k_zeta_mismatch: Option<[f64; 3]>,
     /// k_ω of the multiplicative rate law (5.29a), ≥ 0 (Table 5.2's K_{ω^m}).
     pub k_omega: [f64; 3],
     /// k⁰_ω of the additive rate law (5.29b, sign corrected), ≥ 0 (Table 5.2's K_{ω^e}).
     pub k_omega_add: [f64; 3],
-    /// ϑ̄_F0,i of the tightened thrust set (5.4), N, ≥ 0, per agent: u_F ∈ [ϑ̄, F̄ − ϑ̄].
+    /// Outer layer: ϑ̄_F0,i of the tightened thrust set (5.4), N, ≥ 0, per agent:
+    /// u_F ∈ [ϑ̄, F̄ − ϑ̄].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub bias_bound: Vec<f64>,
     /// Ω_η: |φᵈ|, |θᵈ| ≤ `tilt_max`, rad. Default 0.5 ((6.81), spec §2.10).
     #[serde(default = "d_tilt")]
@@ -64,13 +78,13 @@ pub struct Chapter5Spec {
     pub inner_projection: bool,
 }
 
-fn d_tilt() -> f64 {
+pub(super) fn d_tilt() -> f64 {
     0.5
 }
-fn d_yaw() -> f64 {
+pub(super) fn d_yaw() -> f64 {
     0.1
 }
-fn d_mult_box() -> [f64; 2] {
+pub(super) fn d_mult_box() -> [f64; 2] {
     [0.5, 2.0]
 }
 fn d_inner() -> f64 {
@@ -78,6 +92,25 @@ fn d_inner() -> f64 {
 }
 fn d_true() -> bool {
     true
+}
+
+/// The outer translation layer of a `[chapter5]` run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OuterLaw {
+    /// Chapter 5's LMPC (5.19) over the in-neighbours' assumed trajectories.
+    #[default]
+    Chapter5,
+    /// Chapter 6's adaptive distributed observer (6.6)–(6.13) and LMPC (6.14) on the vehicle's
+    /// translational model (6.80); the agents exchange observer estimates every `comm_dt`.
+    Chapter6,
+}
+
+impl OuterLaw {
+    /// Whether this is the default (left out of the resolved scenario).
+    pub fn is_default(&self) -> bool {
+        *self == OuterLaw::default()
+    }
 }
 
 /// The assumed inputs an agent publishes for t_{k+1}.

@@ -61,3 +61,56 @@ fn a_bad_chapter_5_field_is_named() {
     let s = Scenario { chapter5: None, ..s }.resolve();
     assert!(matches!(s, Err(crate::scenario::ScenarioError::Invalid { field, .. }) if field == "agents[0].model.kind"));
 }
+
+const CH6_6DOF: &str = include_str!("../../../configs/ch6-6dof.toml");
+
+fn field_of_6dof(overrides: &[(&str, &str)]) -> String {
+    match Scenario::from_toml_str(CH6_6DOF, &set(overrides)) {
+        Err(crate::scenario::ScenarioError::Invalid { field, .. }) => field,
+        other => panic!("expected an invalid field, got {other:?}"),
+    }
+}
+
+#[test]
+fn ch6_6dof_runs_chapter_6_s_law_on_the_translational_part_of_each_vehicle() {
+    let s = Scenario::from_toml_str(CH6_6DOF, &[]).expect("ch6-6dof is valid");
+    assert_eq!(s.law(), crate::scenario::Law::Chapter6);
+    assert!(s.observer.is_some() && s.chapter5.is_some());
+    let m = s.chapter6_model(0).expect("a (6.1) model");
+    assert_eq!(m, crate::model::FollowerModel::Uav(crate::model::Uav { mass: 2.618, gravity: 9.81 }));
+    assert!((s.agents[0].model.outer_thrust_offset() - 2.618 * 9.81).abs() < 1e-12);
+    // Chapter 5's own file still selects Chapter 5's law.
+    assert_eq!(Scenario::from_toml_str(CH5, &[]).expect("ch5").law(), crate::scenario::Law::Chapter5);
+}
+
+#[test]
+fn under_chapter_6_s_outer_layer_a_chapter_5_outer_field_or_a_bad_bound_is_named() {
+    for (path, value, field) in [
+        ("chapter5.lambda", "[0.2, 0.2, 0.2, 0.2, 0.2]", "chapter5.lambda"),
+        ("chapter5.k_zeta", "0.05", "chapter5.k_zeta"),
+        ("chapter5.assumed_inputs", "\"held\"", "chapter5.assumed_inputs"),
+        ("chapter5.c_eta", "[20.0]", "chapter5.c_eta"),
+        ("agents.0.u_max", "[33.0, 0.5, 0.5, 0.1]", "agents[0].u_max[0]"),
+        ("agents.1.u_min", "[26.0, -0.5, -0.5, -0.1]", "agents[1].u_min[0]"),
+    ] {
+        assert_eq!(field_of_6dof(&[(path, value)]), field, "{path} = {value}");
+    }
+    // Without [chapter5] a 6-DOF vehicle has no (6.1) form, and the error says what to add.
+    let without = &CH6_6DOF[..CH6_6DOF.find("[chapter5]\n").expect("a [chapter5] table")];
+    match Scenario::from_toml_str(without, &[]) {
+        Err(crate::scenario::ScenarioError::Invalid { field, reason, .. }) => {
+            assert_eq!(field, "agents[0].model.kind");
+            assert!(reason.contains("outer = \"chapter6\""), "{reason}");
+        }
+        other => panic!("expected agents[0].model.kind to be named, got {other:?}"),
+    }
+}
+
+#[test]
+fn chapter_5_s_outer_layer_still_requires_its_gains() {
+    let without = CH5.replace("k_zeta = 0.05\n", "");
+    match Scenario::from_toml_str(&without, &[]) {
+        Err(crate::scenario::ScenarioError::Invalid { field, .. }) => assert_eq!(field, "chapter5.k_zeta"),
+        other => panic!("expected chapter5.k_zeta to be named, got {other:?}"),
+    }
+}

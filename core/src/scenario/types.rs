@@ -173,6 +173,17 @@ impl ModelSpec {
         matches!(self, ModelSpec::Quadrotor6Dof { .. })
     }
 
+    /// What the vehicle's command adds to the u_F of Chapter 6's outer model
+    /// ([`crate::model::FollowerModel::outer_layer`]): the hover thrust m·g of a 6-DOF
+    /// quadrotor, whose command is the absolute thrust setpoint of its onboard layers; 0 for a
+    /// model of the form (6.1), whose command is the outer model's own input.
+    pub fn outer_thrust_offset(&self) -> f64 {
+        match self {
+            ModelSpec::Quadrotor6Dof { mass, gravity, .. } => mass.unwrap_or(f64::NAN) * gravity,
+            _ => 0.0,
+        }
+    }
+
     /// This spec with the defaults that depend on the agent's number `agent` (from 1) filled in:
     /// a 6-DOF quadrotor's mass and inertia from Table 5.1 (agents 1..=4; others keep `None`).
     pub fn with_agent_defaults(self, agent: usize) -> ModelSpec {

@@ -2,7 +2,7 @@
 
 use super::{ModelSpec, Scenario, ScenarioError};
 use crate::graph::Graph;
-use crate::model::{Dynamics, FollowerModel, PlantModel, StrictFeedback};
+use crate::model::{Dynamics, PlantModel, StrictFeedback};
 
 pub(super) type Check = Result<(), ScenarioError>;
 
@@ -75,9 +75,13 @@ impl Scenario {
 
     /// The checks of the law the scenario selects.
     pub fn validate_law(&self) -> Check {
-        match self.chapter5 {
-            Some(_) => self.validate_chapter5(),
-            None => self.validate_chapter6(),
+        match self.law() {
+            super::Law::Chapter5 => self.validate_chapter5(),
+            super::Law::Chapter6 if self.chapter5.is_some() => {
+                self.validate_onboard_under_chapter6()?;
+                self.validate_chapter6()
+            }
+            super::Law::Chapter6 => self.validate_chapter6(),
         }
     }
 
@@ -111,13 +115,14 @@ impl Scenario {
     /// (6.1) and is refused here until Chapter 5's law exists.
     pub fn validate_chapter6(&self) -> Check {
         for (i, a) in self.agents.iter().enumerate() {
-            if FollowerModel::new(a.model).is_err() {
+            if self.chapter6_model(i).is_err() {
                 return Err(ScenarioError::invalid(
                     format!("agents[{i}].model.kind"),
                     a.model.name(),
-                    "has no strict-feedback form (6.1), which Chapter 6's law needs (add a [chapter5] table for Chapter 5's law)",
+                    "has no strict-feedback form (6.1), which Chapter 6's law needs (add a [chapter5] table: Chapter 5's law, or with outer = \"chapter6\" Chapter 6's law over Chapter 5's onboard layers)",
                 ));
             }
+            self.validate_outer_bounds(i, a)?;
         }
         self.validate_observer(self.leader.xi0.len())?;
         self.validate_controller()?;
@@ -302,7 +307,7 @@ impl Scenario {
         let c = &self.controller;
         let chapter6 = |i: usize| {
             let spec = self.agents[i].model;
-            FollowerModel::new(spec).map_err(|e| ScenarioError::invalid(format!("agents[{i}].model.kind"), spec.name(), e.to_string()))
+            self.chapter6_model(i).map_err(|e| ScenarioError::invalid(format!("agents[{i}].model.kind"), spec.name(), e.to_string()))
         };
         let model = chapter6(0)?;
         positive("controller.horizon", c.horizon)?;
