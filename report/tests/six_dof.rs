@@ -1,4 +1,4 @@
-//! The Chapter 5 figures (5.3–5.8) of a real 6-DOF run, and none of them for a Chapter 6 run.
+//! The Chapter 5 figures (the seed's 5.3–5.7) of a real 6-DOF run, and none of them for a Chapter 6 run.
 //! The runs are made in-process (`swarm_lockstep::threads::run_into`, the rows of `coordinator
 //! --in-process`); the test writes `scenario.resolved.toml` itself, the report reads no summary.
 
@@ -30,7 +30,7 @@ fn stems(paths: &report::ReportPaths) -> Vec<String> {
 }
 
 #[test]
-fn chapter5_run_draws_figures_5_3_to_5_8() {
+fn chapter5_run_draws_figures_5_3_to_5_7() {
     let dir = run_dir("ch5", "ch5.toml", &[("duration", "3")]);
     let header = std::fs::read_to_string(dir.join("timeseries.csv")).expect("timeseries");
     assert!(header.lines().next().is_some_and(|h| h.contains("pos_err")), "no 6-DOF columns");

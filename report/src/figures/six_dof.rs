@@ -1,6 +1,8 @@
-//! Chapter 5's figures of a 6-DOF run (Figures 5.3–5.8), drawn only when `timeseries.csv` has the
-//! columns of `timeseries::SIX_DOF`: paths in two plane views, position errors, UAV 1's attitude
-//! against its desired angles, rotor thrusts against their bound, UAV 1's adaptive estimates.
+//! Chapter 5's figures of a 6-DOF run (the seed's Figures 5.3–5.7), drawn only when
+//! `timeseries.csv` has the columns of `timeseries::SIX_DOF`: paths in two plane views and a 3-D
+//! view, position errors, UAV 1's attitude against its desired angles, commanded against delivered
+//! thrust and the rotor thrusts against their bound, UAV 1's adaptive estimates. Pass the
+//! fault-free twin or the non-adaptive run as a second run to overlay it (the seed's dotted lines).
 
 use swarm_core::scenario::ModelSpec;
 
@@ -52,17 +54,47 @@ fn paths(runs: &[Analysed]) -> Figure {
             }
             p
         })
+        .chain(std::iter::once(isometric(runs)))
         .collect();
     let end = LegendEntry { label: "final position".into(), color: palette::NEUTRAL, mark: Mark::Dots(5) };
     figure_with_rows(
         "six_dof_paths",
-        format!("6-DOF paths in two plane views — {}", runs_title(runs)),
-        "Each UAV's position ζᵢ = (x0, x1, x2) seen from above (x–y) and from the side (x–z), with the leader ζ₀ (dark grey) (Figures 5.3/5.4).",
+        format!("6-DOF paths in two plane views and a 3-D view — {}", runs_title(runs)),
+        "Each UAV's position ζᵢ = (x0, x1, x2) seen from above (x–y), from the side (x–z) and in an isometric 3-D view, with the leader ζ₀ (dark grey) (Figures 5.3/5.4).",
         legend(runs, &[leader_entry(), end]),
         panels,
         2,
         460,
     )
+}
+
+/// The isometric projection of (x, y, z): the x and y axes 30° below the horizontal, z up.
+fn project(x: f64, y: f64, z: f64) -> (f64, f64) {
+    let (c, h) = (std::f64::consts::FRAC_PI_6.cos(), 0.5);
+    ((x - y) * c, z - (x + y) * h)
+}
+
+/// The paths in 3-D, drawn in the isometric projection (Figure 5.3's 3-D view).
+fn isometric(runs: &[Analysed]) -> Panel {
+    let mut p = Panel::new("3-D view (isometric: x, y 30° below the horizontal, z up)", "(x − y)·cos 30° [m]", "z − (x + y)/2 [m]");
+    p.equal_aspect = true;
+    let path =
+        |x: &[f64], y: &[f64], z: &[f64]| -> Vec<(f64, f64)> { x.iter().zip(y).zip(z).map(|((x, y), z)| project(*x, *y, *z)).collect() };
+    for (k, run) in runs.iter().enumerate() {
+        if let (0, [x, y, z, ..]) = (k, run.leader.xi0.as_slice()) {
+            p.series.push(Series::line(palette::NEUTRAL, Stroke::LongDashed, 2, path(x, y, z)));
+        }
+        for (idx, tr) in run.run.agents.iter().enumerate() {
+            let [x, y, z, ..] = tr.x.as_slice() else { continue };
+            let points = path(x, y, z);
+            let last = points.last().copied();
+            p.series.push(Series::line(palette::agent(idx + 1), stroke(k), 2, points));
+            if let Some(end) = last {
+                p.series.push(Series { color: palette::agent(idx + 1), mark: Mark::Dots(5), width: 1, points: vec![end] });
+            }
+        }
+    }
+    p
 }
 
 /// A panel with one line per agent (and per run) of the 6-DOF column `name`.
@@ -157,7 +189,16 @@ fn thrust(runs: &[Analysed]) -> Figure {
         let t = &runs[0].leader.t;
         (t.first().copied().unwrap_or(0.0), t.last().copied().unwrap_or(1.0))
     };
-    let mut panels = vec![per_agent(runs, "Total thrust F", "thrust")];
+    let mut command = Panel::new("UAV 1: commanded thrust setpoint u0 (grey dashes) and delivered F", TIME, "thrust [N]");
+    for (k, tr) in uav1(runs) {
+        if let Some(u) = tr.u.first() {
+            command.series.push(Series::from_columns(palette::LEADER, stroke_or_dashed(k), 2, &tr.t, u));
+        }
+        if let Some(f) = tr.six("thrust") {
+            command.series.push(Series::from_columns(palette::agent(1), stroke(k), 2, &tr.t, f));
+        }
+    }
+    let mut panels = vec![command, per_agent(runs, "Total thrust F", "thrust")];
     for r in 1..=4 {
         let name = format!("rotor{r}");
         let mut p = per_agent(runs, &format!("Rotor {r} thrust and its bound F̄/4"), &name);
@@ -166,10 +207,10 @@ fn thrust(runs: &[Analysed]) -> Figure {
         p.series.push(Series::line(palette::BOUND, Stroke::Dashed, 1, vec![(t0, 0.0), (t1, 0.0)]));
         panels.push(p);
     }
-    panels[0].y_label = "thrust [N]".into();
+    panels[1].y_label = "thrust [N]".into();
     let source = if named { "the scenario's thrust_bound/4" } else { "the seed's 28.8 N / 4, the scenario names none" };
     let caption = format!(
-        "Total thrust and the four rotor thrusts of every UAV after the fault and the clip; dashed lines are 0 and F̄/4 = {bound} N ({source}) (Figure 5.7)."
+        "UAV 1's commanded thrust against the delivered one (Figure 5.7, left and right), then the total thrust and the four rotor thrusts of every UAV after the fault and the clip; dashed lines are 0 and F̄/4 = {bound} N ({source}) (Figure 5.7)."
     );
     let entry = LegendEntry { label: format!("0, F̄/4 = {bound} N"), color: palette::BOUND, mark: Mark::Line(Stroke::Dashed) };
     figure("thrust", format!("Thrust and rotor thrusts — {}", runs_title(runs)), &caption, legend(runs, &[entry]), panels, 1)
