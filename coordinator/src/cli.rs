@@ -47,6 +47,10 @@ pub enum Command {
     /// (wall time, real-time factor, tick latency, MPC solve time, memory, shared memory,
     /// messages) and write bench.json, bench.csv and bench.svg/png to --out.
     Bench(crate::bench::BenchArgs),
+    /// Evaluate the seed's sufficient conditions for a scenario before it runs and print each
+    /// with its margin (Lemma 2.5's spectrum, Chapter 5's rule (5.49), Chapter 4's (C1)-(C2),
+    /// Chapter 3's tightening (3.4)); nothing is started. summary.json carries the same.
+    Conditions(crate::conditions::ConditionsArgs),
     /// List this user's runs in shared memory and remove what dead ones left (segments, the
     /// private iceoryx2 root, the prefix lock); live runs are listed and left alone.
     Clean,

@@ -9,6 +9,7 @@ pub mod bench_report;
 pub mod children;
 pub mod clean;
 pub mod cli;
+pub mod conditions;
 pub mod inprocess;
 pub mod limits;
 pub mod memory;

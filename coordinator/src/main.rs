@@ -53,6 +53,16 @@ fn main() -> ExitCode {
                 ExitCode::from(e.exit_code())
             }
         },
+        Some(Command::Conditions(args)) => match coordinator::conditions::run(&args) {
+            Ok(text) => {
+                print!("{text}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("coordinator conditions: {e}");
+                ExitCode::from(2)
+            }
+        },
         Some(Command::Clean) => clean(),
         Some(Command::World { scenario, prefix, root }) => {
             let _span = tracing::info_span!("world").entered();

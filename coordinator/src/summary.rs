@@ -108,8 +108,22 @@ pub fn summary(scenario: &Scenario, prefix: &str, c: &Collector, counters: &Coun
         graph: crate::limits::graph_report(scenario),
         preflight: None,
         faults,
+        conditions: swarm_core::conditions::evaluate(scenario).into_iter().map(condition).collect(),
     };
     Summary { results: Some(Box::new(results)), ..header(scenario, prefix, t.simulated) }
+}
+
+/// A condition in the run record's form.
+fn condition(c: swarm_core::conditions::Condition) -> swarm_record::summary::Condition {
+    swarm_record::summary::Condition {
+        name: c.name,
+        source: c.source,
+        statement: c.statement,
+        value: c.value,
+        bound: c.bound,
+        margin: c.margin,
+        holds: c.holds,
+    }
 }
 
 /// The short table printed on stdout.

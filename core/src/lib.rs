@@ -9,6 +9,7 @@
 
 pub mod chapter5;
 pub mod chapter6;
+pub mod conditions;
 pub mod faults;
 pub mod graph;
 pub mod integrate;

@@ -111,6 +111,32 @@ pub struct Results {
     pub preflight: Option<Value>,
     /// Fates, link totals and the degraded verdict.
     pub faults: Faults,
+    /// The seed's sufficient conditions evaluated for the scenario (`coordinator conditions`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub conditions: Vec<Condition>,
+}
+
+/// One of the seed's sufficient conditions: a value against its bound, positive margin when it
+/// holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Condition {
+    /// Short name, e.g. `rule_5_49_c_eta[1]`.
+    pub name: String,
+    /// The seed's equation or lemma.
+    pub source: String,
+    /// What is compared.
+    pub statement: String,
+    /// The scenario's (or derived) value.
+    #[serde(deserialize_with = "real")]
+    pub value: f64,
+    /// The bound.
+    #[serde(deserialize_with = "real")]
+    pub bound: f64,
+    /// Positive when the condition holds.
+    #[serde(deserialize_with = "real")]
+    pub margin: f64,
+    /// Whether it holds.
+    pub holds: bool,
 }
 
 /// p50, p99 and max of a sample set (NaN for none).

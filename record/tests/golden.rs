@@ -9,8 +9,8 @@ use std::path::Path;
 use serde_json::json;
 use swarm_record::columns::{links, mpc, timeseries};
 use swarm_record::summary::{
-    AgentFate, AgentSummary, Cost, DeadRun, Errors, Fate, FaultOutcome, Faults, LinkTotals, Lockstep, Messages, MpcTotals, Results, RunEnd,
-    Spread,
+    AgentFate, AgentSummary, Condition, Cost, DeadRun, Errors, Fate, FaultOutcome, Faults, LinkTotals, Lockstep, Messages, MpcTotals,
+    Results, RunEnd, Spread,
 };
 use swarm_record::{Outcome, RunStatus, Summary, SCHEMA_VERSION};
 
@@ -75,6 +75,15 @@ fn results() -> Results {
             staleness_ticks: 5,
             outcome: FaultOutcome::new(vec!["a process fault removed an agent".into()]),
         },
+        conditions: vec![Condition {
+            name: "lemma_2_5_nominal".into(),
+            source: "Lemma 2.5".into(),
+            statement: "min Re λ(L + B) > 0 at the nominal weights".into(),
+            value: 0.38,
+            bound: 0.0,
+            margin: 0.38,
+            holds: true,
+        }],
     }
 }
 
