@@ -72,6 +72,21 @@ fn four(v: &[f64]) -> [f64; 4] {
     std::array::from_fn(|c| v.get(c).copied().unwrap_or(0.0))
 }
 
+/// Agent `id`'s outer gains of `[chapter5]` and its ϑ̄_F0 (validation requires them first).
+fn outer_gains(c5: &crate::scenario::Chapter5Spec, id: usize) -> Result<(OuterGains, f64), AgentError> {
+    let law = |why: &str| AgentError::Law(id, why.to_string());
+    let per_agent = |v: &[f64]| v.get(id - 1).copied().ok_or_else(|| law("a [chapter5] per-agent list is too short"));
+    let missing = |field: &str| law(&format!("chapter5.{field} is missing (Chapter 5's outer layer needs it)"));
+    let gains = OuterGains {
+        lambda: per_agent(&c5.lambda)?,
+        c_zeta: per_agent(&c5.c_zeta)?,
+        k_mult: c5.k_zeta.ok_or_else(|| missing("k_zeta"))?,
+        k_add: c5.k_zeta_add.ok_or_else(|| missing("k_zeta_add"))?,
+        k_mismatch: c5.k_zeta_mismatch.ok_or_else(|| missing("k_zeta_mismatch"))?,
+    };
+    Ok((gains, per_agent(&c5.bias_bound)?))
+}
+
 impl Chapter5Agent {
     /// Agent `id` (from 1) of a validated Chapter 5 scenario (`[chapter5]`, 6-DOF vehicles).
     pub fn new(scenario: &Scenario, id: usize) -> Result<Self, AgentError> {
@@ -82,16 +97,7 @@ impl Chapter5Agent {
         let ModelSpec::Quadrotor6Dof { mass: Some(mass), gravity, thrust_bound, .. } = spec.model else {
             return Err(law("Chapter 5's law flies a 6-DOF quadrotor with a resolved mass"));
         };
-        let per_agent = |v: &[f64]| v.get(id - 1).copied().ok_or_else(|| law("a [chapter5] per-agent list is too short"));
-        let (lambda, c_zeta, bias) = (per_agent(&c5.lambda)?, per_agent(&c5.c_zeta)?, per_agent(&c5.bias_bound)?);
-        let missing = |field: &str| law(&format!("chapter5.{field} is missing (Chapter 5's outer layer needs it)"));
-        let gains = OuterGains {
-            lambda,
-            c_zeta,
-            k_mult: c5.k_zeta.ok_or_else(|| missing("k_zeta"))?,
-            k_add: c5.k_zeta_add.ok_or_else(|| missing("k_zeta_add"))?,
-            k_mismatch: c5.k_zeta_mismatch.ok_or_else(|| missing("k_zeta_mismatch"))?,
-        };
+        let (gains, bias) = outer_gains(c5, id)?;
         let a = scenario.adaptation;
         let layer = OuterLayer {
             gains,
