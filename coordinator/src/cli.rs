@@ -51,6 +51,10 @@ pub enum Command {
     /// with its margin (Lemma 2.5's spectrum, Chapter 5's rule (5.49), Chapter 4's (C1)-(C2),
     /// Chapter 3's tightening (3.4)); nothing is started. summary.json carries the same.
     Conditions(crate::conditions::ConditionsArgs),
+    /// Raise one actuator-fault dimension at a time (loss of effectiveness, thrust jump, roll
+    /// torque jump) until the faulted vehicle stops tracking, bisect each limit (with and
+    /// without adaptation), and print them beside the seed's; sweep.json in --out.
+    Sweep(crate::sweep::SweepArgs),
     /// List this user's runs in shared memory and remove what dead ones left (segments, the
     /// private iceoryx2 root, the prefix lock); live runs are listed and left alone.
     Clean,
@@ -129,17 +133,23 @@ pub struct RunArgs {
     pub threads: Option<usize>,
 }
 
+/// `--set PATH=VALUE` arguments as (path, value) pairs.
+pub fn parse_sets(set: &[String]) -> Result<Vec<(String, String)>, String> {
+    let mut out = Vec::new();
+    for s in set {
+        let (path, value) = s.split_once('=').ok_or_else(|| format!("--set `{s}`: expected PATH=VALUE"))?;
+        if path.trim().is_empty() {
+            return Err(format!("--set `{s}`: empty PATH"));
+        }
+        out.push((path.trim().to_string(), value.trim().to_string()));
+    }
+    Ok(out)
+}
+
 impl RunArgs {
     /// Every override in application order: --set ..., then --seed, then --duration.
     pub fn overrides(&self) -> Result<Vec<(String, String)>, String> {
-        let mut out = Vec::new();
-        for s in &self.set {
-            let (path, value) = s.split_once('=').ok_or_else(|| format!("--set `{s}`: expected PATH=VALUE"))?;
-            if path.trim().is_empty() {
-                return Err(format!("--set `{s}`: empty PATH"));
-            }
-            out.push((path.trim().to_string(), value.trim().to_string()));
-        }
+        let mut out = parse_sets(&self.set)?;
         if let Some(seed) = self.seed {
             out.push(("seed".into(), seed.to_string()));
         }

@@ -31,10 +31,7 @@ pub fn conditions_of(args: &ConditionsArgs) -> Result<Vec<Condition>, String> {
     if let (Some(n), true) = (args.agents, source.is_generated()) {
         overrides.push(("generate.agents".to_string(), n.to_string()));
     }
-    for s in &args.set {
-        let (path, value) = s.split_once('=').ok_or_else(|| format!("--set `{s}`: expected PATH=VALUE"))?;
-        overrides.push((path.trim().to_string(), value.trim().to_string()));
-    }
+    overrides.extend(crate::cli::parse_sets(&args.set)?);
     let scenario = source.parse(&overrides).and_then(|p| p.resolve()).map_err(|e| source.in_file(e).to_string())?;
     Ok(evaluate(&scenario))
 }

@@ -19,6 +19,9 @@ pub mod process_faults;
 pub mod session;
 pub mod setup;
 pub mod summary;
+pub mod sweep;
+mod sweep_probe;
+mod sweep_table;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};

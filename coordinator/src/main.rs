@@ -63,6 +63,16 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
+        Some(Command::Sweep(args)) => match coordinator::sweep::run(&args) {
+            Ok((_, table)) => {
+                print!("{table}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("coordinator sweep: {e}");
+                ExitCode::from(2)
+            }
+        },
         Some(Command::Clean) => clean(),
         Some(Command::World { scenario, prefix, root }) => {
             let _span = tracing::info_span!("world").entered();
