@@ -51,7 +51,7 @@ fn check(case: &Case, x: Vec<f64>, xi: Vec<f64>, s_noise: f64) -> Result<(), Tes
     let xi = DVector::from_vec(xi);
     let s_hat = case.s0().map(|v| v * (1.0 + s_noise));
     let delta = DVector::from_column_slice(&case.scenario.agents[case.agent].displacement);
-    let r = Reference { xi: &xi, s_hat: &s_hat, delta: &delta };
+    let r = Reference { xi: &xi, s_hat: &s_hat, delta: &delta, output: None };
     let out = lmpc.solve(&x, &r);
     prop_assert!(out.status.is_solution(), "status {:?}", out.status);
     prop_assert_eq!(out.plan_x.len(), lmpc.horizon + 1);
@@ -103,7 +103,7 @@ fn unsaturated_feasible_law_decays_at_rate_c() {
     let xi = DVector::from_column_slice(&[0.12, 0.01, 0.0]);
     let s_hat = case.s0();
     let delta = DVector::zeros(3);
-    let r = Reference { xi: &xi, s_hat: &s_hat, delta: &delta };
+    let r = Reference { xi: &xi, s_hat: &s_hat, delta: &delta, output: None };
     let v = lmpc.law.virtual_input(&x, &xi, &s_hat, &delta);
     assert!(v[0].abs() < 3.0, "test point must be unsaturated");
     let (vdot_law, decay, _) = lmpc.lyapunov_terms(&x, &r, &v);
@@ -119,8 +119,8 @@ fn saturated_states_still_solve_and_fall_back_cleanly() {
     let xi = DVector::zeros(6);
     let s_hat = case.s0();
     let delta = DVector::zeros(6);
-    let out = lmpc.solve(&x, &Reference { xi: &xi, s_hat: &s_hat, delta: &delta });
+    let out = lmpc.solve(&x, &Reference { xi: &xi, s_hat: &s_hat, delta: &delta, output: None });
     assert!(out.status.is_solution(), "{:?}", out.status);
-    let fb = lmpc.fallback_outcome(&x, &Reference { xi: &xi, s_hat: &s_hat, delta: &delta }, MpcStatus::Baseline, 0);
+    let fb = lmpc.fallback_outcome(&x, &Reference { xi: &xi, s_hat: &s_hat, delta: &delta, output: None }, MpcStatus::Baseline, 0);
     assert_eq!(fb.plan_v.len(), lmpc.horizon);
 }

@@ -243,7 +243,7 @@ impl AgentCore {
         let x = DVector::from_column_slice(&x[..self.model.nx().min(x.len())]);
         let st = &self.observer.state;
         let (xi, s_hat, delta) = (st.xi.clone(), st.s.clone(), st.delta.clone());
-        let r = Reference { xi: &xi, s_hat: &s_hat, delta: &delta };
+        let r = Reference { xi: &xi, s_hat: &s_hat, delta: &delta, output: None };
         let out: MpcOutcome = match self.kind {
             ControllerKind::Lmpc => self.lmpc.solve(&x, &r),
             ControllerKind::Fallback => self.lmpc.fallback_outcome(&x, &r, MpcStatus::Baseline, 0),

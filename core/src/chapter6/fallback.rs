@@ -35,15 +35,43 @@ pub struct Reference<'a> {
     pub s_hat: &'a DMatrix<f64>,
     /// Δ̂_i, length nx.
     pub delta: &'a DVector<f64>,
+    /// An output map C₀ from the exosystem's state to the reference state the follower tracks
+    /// (Chapter 3's harmonic reference (3.39) needs more exosystem states than it has outputs):
+    /// `xi` and `s_hat` are then the exosystem's and the reference is C₀ξ, its derivative C₀Ŝξ.
+    /// None (Chapter 6): the identity.
+    pub output: Option<&'a DMatrix<f64>>,
+}
+
+impl Reference<'_> {
+    /// The reference state for an exosystem state ξ: C₀ξ, or ξ itself.
+    pub fn point(&self, xi: &DVector<f64>) -> DVector<f64> {
+        match self.output {
+            Some(c0) => c0 * xi,
+            None => xi.clone(),
+        }
+    }
+
+    /// Its time derivative: C₀Ŝξ, or Ŝξ.
+    pub fn point_dot(&self, xi: &DVector<f64>) -> DVector<f64> {
+        let d = self.s_hat * xi;
+        match self.output {
+            Some(c0) => c0 * d,
+            None => d,
+        }
+    }
 }
 
 impl<M: StrictFeedback> FeasibleLaw<M> {
     /// Saturated virtual input u⁰ for state x and leader estimate ξ (already propagated to the
     /// instant of interest).
     pub fn virtual_input(&self, x: &DVector<f64>, xi: &DVector<f64>, s_hat: &DMatrix<f64>, delta: &DVector<f64>) -> DVector<f64> {
+        self.virtual_input_at(x, xi, &(s_hat * xi), delta)
+    }
+
+    /// [`FeasibleLaw::virtual_input`] for the reference state ξ and its derivative ξ̇ given.
+    pub fn virtual_input_at(&self, x: &DVector<f64>, xi: &DVector<f64>, xi_dot: &DVector<f64>, delta: &DVector<f64>) -> DVector<f64> {
         let s = self.surface.s(x, xi, delta);
-        let xi_dot = s_hat * xi;
-        let drift = self.surface.drift(&self.model, x, xi, &xi_dot, delta);
+        let drift = self.surface.drift(&self.model, x, xi, xi_dot, delta);
         let va = -&s * self.c - drift; // (6.15c)
         let vd = s.map(|e| -self.k_s * sgn(e)); // (6.15d), χ̲ = I
         let g = self.model.g(x.as_slice());
@@ -65,7 +93,7 @@ impl<M: StrictFeedback> FeasibleLaw<M> {
         let (mut x, mut xi) = (x0.clone(), r.xi.clone());
         let (mut xs, mut vs) = (vec![x.clone()], Vec::with_capacity(steps));
         for _ in 0..steps {
-            let v = self.virtual_input(&x, &xi, r.s_hat, r.delta);
+            let v = self.virtual_input_at(&x, &r.point(&xi), &r.point_dot(&xi), r.delta);
             x = crate::mpc::propagate(&self.model, &x, v.as_slice(), dt, substeps);
             xi = &phi * xi;
             xs.push(x.clone());

@@ -51,7 +51,7 @@ mod tests {
     use super::*;
 
     fn oscillator(w: f64) -> LinearLeader {
-        LinearLeader::new(&LeaderSpec { s0: vec![vec![0.0, 1.0], vec![-w * w, 0.0]], xi0: vec![1.0, 0.0] }, 0.01)
+        LinearLeader::new(&LeaderSpec { s0: vec![vec![0.0, 1.0], vec![-w * w, 0.0]], xi0: vec![1.0, 0.0], output: None }, 0.01)
     }
 
     #[test]

@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 use thiserror::Error;
 
-use super::{StrictFeedback, ThirdOrderA, ThirdOrderB, ThirdOrderC, Uav, VirtualInputSet};
+use super::{PlanarKinematic, StrictFeedback, ThirdOrderA, ThirdOrderB, ThirdOrderC, Uav, VirtualInputSet};
 use crate::scenario::ModelSpec;
 
 /// The dynamics of one follower, as its scenario's `ModelSpec` names it.
@@ -17,6 +17,8 @@ pub enum FollowerModel {
     ThirdOrderC(ThirdOrderC),
     /// (6.80).
     Uav(Uav),
+    /// (3.36): Chapter 3's planar UAV kinematics, ẋ = R(ψ)u.
+    PlanarKinematic(PlanarKinematic),
 }
 
 /// A model a scenario can name that has no strict-feedback form (6.1) (the world still integrates
@@ -34,6 +36,7 @@ impl FollowerModel {
             ModelSpec::ThirdOrderB => FollowerModel::ThirdOrderB(ThirdOrderB),
             ModelSpec::ThirdOrderC => FollowerModel::ThirdOrderC(ThirdOrderC),
             ModelSpec::Uav { mass, gravity } => FollowerModel::Uav(Uav { mass, gravity }),
+            ModelSpec::PlanarKinematic => FollowerModel::PlanarKinematic(PlanarKinematic),
             ModelSpec::Quadrotor6Dof { .. } => return Err(NotStrictFeedback(spec)),
         })
     }
@@ -59,11 +62,12 @@ macro_rules! each {
             FollowerModel::ThirdOrderB($m) => $call,
             FollowerModel::ThirdOrderC($m) => $call,
             FollowerModel::Uav($m) => $call,
+            FollowerModel::PlanarKinematic($m) => $call,
         }
     };
 }
 
-forward_dynamics!(FollowerModel { ThirdOrderA, ThirdOrderB, ThirdOrderC, Uav });
+forward_dynamics!(FollowerModel { ThirdOrderA, ThirdOrderB, ThirdOrderC, Uav, PlanarKinematic });
 
 // Every method is forwarded, defaults included, so a model's own override is the one that runs.
 impl StrictFeedback for FollowerModel {

@@ -47,6 +47,7 @@ macro_rules! forward_dynamics {
 }
 
 mod follower;
+pub mod kinematic;
 mod plant_model;
 pub mod sixdof;
 pub mod third_order;
@@ -55,6 +56,7 @@ pub mod uav;
 use nalgebra::{DMatrix, DVector};
 
 pub use follower::{FollowerModel, NotStrictFeedback};
+pub use kinematic::PlanarKinematic;
 pub use plant_model::PlantModel;
 pub use sixdof::SixDof;
 pub use third_order::{ThirdOrderA, ThirdOrderB, ThirdOrderC};

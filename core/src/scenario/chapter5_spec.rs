@@ -136,6 +136,15 @@ pub struct AdaptationSpec {
     /// freezes all five). Default false.
     #[serde(default)]
     pub freeze_mismatch: bool,
+    /// Chapter 3: project Θ̂ and ϑ̂⁰ onto Assumption 3.2's set after every step of (3.12)
+    /// (spec §0 item 9: at δ = 0.2 s the unprojected gradient laws drive the sampled loop past
+    /// its stability limit). Default true.
+    #[serde(default = "d_true", skip_serializing_if = "is_true")]
+    pub projection: bool,
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 impl AdaptationSpec {
@@ -147,6 +156,6 @@ impl AdaptationSpec {
 
 impl Default for AdaptationSpec {
     fn default() -> Self {
-        AdaptationSpec { enabled: true, freeze_mismatch: false }
+        AdaptationSpec { enabled: true, freeze_mismatch: false, projection: true }
     }
 }

@@ -116,6 +116,19 @@ pub enum FaultKind {
         #[serde(default)]
         bias: [f64; 4],
     },
+    /// Chapter 3's actuator fault (3.3) of a vehicle without rotors over the window (default
+    /// the whole run): it receives u = Θ⁻¹u_c + ϑ⁰, Θ = diag(`theta`), ϑ⁰ = `offset` (one entry
+    /// per input channel), `theta` read per `reading`.
+    Input {
+        /// Θ's diagonal (Chapter 3's inverse efficiency under the default reading), > 0.
+        theta: Vec<f64>,
+        /// ϑ⁰, the additive part, per channel. Default zeros.
+        #[serde(default)]
+        offset: Vec<f64>,
+        /// How `theta` is read. Default `literal` (spec §4.3, D3.10).
+        #[serde(default, skip_serializing_if = "super::FaultReading::is_default")]
+        reading: super::FaultReading,
+    },
 }
 
 fn d_one() -> f64 {
@@ -128,7 +141,7 @@ fn d_bits() -> u32 {
 impl FaultKind {
     /// Faults that act on links (the rest act on processes).
     pub fn is_link_fault(&self) -> bool {
-        !matches!(self, FaultKind::Crash | FaultKind::Hang | FaultKind::Restart | FaultKind::Actuator { .. })
+        !matches!(self, FaultKind::Crash | FaultKind::Hang | FaultKind::Restart | FaultKind::Actuator { .. } | FaultKind::Input { .. })
     }
 
     /// The rotors' state under an actuator fault (`None` for any other kind): effectiveness
@@ -137,6 +150,13 @@ impl FaultKind {
         let FaultKind::Actuator { loss, bias } = self else { return None };
         let effectiveness = loss.map(|l| 1.0 - l);
         Some(crate::rotor::RotorFault { thrust_effectiveness: effectiveness, torque_effectiveness: effectiveness, bias: *bias })
+    }
+
+    /// The input fault of a `kind = "input"` entry (`None` for any other kind).
+    pub fn input_fault(&self) -> Option<super::InputFault> {
+        let FaultKind::Input { theta, offset, reading } = self else { return None };
+        let offset = if offset.is_empty() { vec![0.0; theta.len()] } else { offset.clone() };
+        Some(super::InputFault::new(theta, &offset, *reading))
     }
 
     /// snake_case name, as the `kind` of the TOML table.
@@ -153,6 +173,7 @@ impl FaultKind {
             FaultKind::Hang => "hang",
             FaultKind::Restart => "restart",
             FaultKind::Actuator { .. } => "actuator",
+            FaultKind::Input { .. } => "input",
         }
     }
 }

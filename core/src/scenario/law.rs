@@ -13,12 +13,17 @@ pub enum Law {
     Chapter6,
     /// Chapter 5's outer translation layer (`swarm_core::chapter5::Chapter5Agent`).
     Chapter5,
+    /// Chapter 3's single-vehicle adaptive FT-LMPC (`swarm_core::chapter3::Chapter3Agent`).
+    Chapter3,
 }
 
 impl Scenario {
-    /// The law the agents run: Chapter 5's when `[chapter5]` is present with its default
+    /// The law the agents run: Chapter 3's when `[chapter3]` is present, Chapter 5's when `[chapter5]` is present with its default
     /// `outer`, else Chapter 6's.
     pub fn law(&self) -> Law {
+        if self.chapter3.is_some() {
+            return Law::Chapter3;
+        }
         match &self.chapter5 {
             Some(c5) if c5.outer == OuterLaw::Chapter5 => Law::Chapter5,
             _ => Law::Chapter6,

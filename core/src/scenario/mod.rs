@@ -5,6 +5,7 @@
 //! Command-line overrides (`--set path=value`) are applied to the merged TOML tree before typing,
 //! so they are checked exactly like the file.
 
+mod chapter3_spec;
 mod chapter5_spec;
 mod extends;
 mod faults;
@@ -18,8 +19,10 @@ mod overrides;
 mod solver_spec;
 mod types;
 mod validate;
+mod validate_chapter3;
 mod validate_chapter5;
 mod validate_faults;
+pub use chapter3_spec::{Auxiliary, Chapter3Spec, FaultReading, InputFault};
 pub use chapter5_spec::{AdaptationSpec, AssumedInputs, Chapter5Spec, OuterLaw};
 pub use extends::{ScenarioSource, MAX_EXTENDS_DEPTH};
 pub use faults::*;

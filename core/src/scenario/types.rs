@@ -46,6 +46,9 @@ pub struct Scenario {
     /// Chapter 5's distributed triple-layer FTMPC; its presence selects that law (spec §2).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub chapter5: Option<super::Chapter5Spec>,
+    /// Chapter 3's single-vehicle adaptive FT-LMPC; its presence selects that law (spec §4).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chapter3: Option<super::Chapter3Spec>,
     /// Which estimators adapt. Default: all of them.
     #[serde(default, skip_serializing_if = "super::AdaptationSpec::is_default")]
     pub adaptation: super::AdaptationSpec,
@@ -101,6 +104,18 @@ pub struct LeaderSpec {
     pub s0: Vec<Vec<f64>>,
     /// ξ₀(0), length rn.
     pub xi0: Vec<f64>,
+    /// Output map C₀ (rows × len(xi0), row-major rows): the followers track C₀ξ₀ and its
+    /// derivatives C₀S₀ᵏξ₀ (Chapter 3's harmonic reference (3.39) needs more exosystem states
+    /// than outputs). Default: the identity (the followers track ξ₀ itself). Chapter 3 only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub output: Option<Vec<Vec<f64>>>,
+}
+
+impl LeaderSpec {
+    /// The dimension of the reference the followers track: C₀'s rows, or ξ₀'s.
+    pub fn reference_dim(&self) -> usize {
+        self.output.as_ref().map_or(self.xi0.len(), Vec::len)
+    }
 }
 
 /// Which follower dynamics (6.1) an agent has.
@@ -113,6 +128,9 @@ pub enum ModelSpec {
     ThirdOrderB,
     /// (6.75c) with the typo corrected (ẋ₁ = x₂, ẋ₂ = x₃ of agent 3 itself): ẋ₃ = −½(x₁ + x₂ − 1)²(x₃ − 1) + u.
     ThirdOrderC,
+    /// (3.36): Chapter 3's planar UAV kinematics ẋ = R(ψ)u, state (ζ_x, ζ_y, ψ), input
+    /// (v_x, v_y, ω_ψ) in the body frame (r = 1, n = 3, G = R(ψ)).
+    PlanarKinematic,
     /// (6.80): translational quadrotor, state (ζ, v), inputs (u_F, φ, θ, ψ), F = m·g + u_F.
     Uav {
         /// Mass m, kg.
@@ -164,6 +182,7 @@ impl ModelSpec {
             ModelSpec::ThirdOrderB => "third_order_b",
             ModelSpec::ThirdOrderC => "third_order_c",
             ModelSpec::Uav { .. } => "uav",
+            ModelSpec::PlanarKinematic => "planar_kinematic",
             ModelSpec::Quadrotor6Dof { .. } => "quadrotor_6dof",
         }
     }

@@ -76,6 +76,7 @@ impl Scenario {
     /// The checks of the law the scenario selects.
     pub fn validate_law(&self) -> Check {
         match self.law() {
+            super::Law::Chapter3 => self.validate_chapter3(),
             super::Law::Chapter5 => self.validate_chapter5(),
             super::Law::Chapter6 if self.chapter5.is_some() => {
                 self.validate_onboard_under_chapter6()?;
@@ -102,6 +103,15 @@ impl Scenario {
         }
         finite_vec("leader.xi0", &self.leader.xi0, nx)?;
         square("leader.s0", &self.leader.s0, nx)?;
+        if let Some(c0) = &self.leader.output {
+            if c0.is_empty() {
+                return Err(ScenarioError::invalid("leader.output", c0.len(), "must have at least one row"));
+            }
+            for (i, r) in c0.iter().enumerate() {
+                finite_vec(&format!("leader.output[{i}]"), r, nx)?;
+            }
+        }
+        let nx = self.leader.reference_dim();
         for (i, a) in self.agents.iter().enumerate() {
             self.validate_agent(i, a, nx)?;
         }
@@ -114,6 +124,9 @@ impl Scenario {
     /// (6.1), the observer, the controller and the work bounds. The 6-DOF quadrotor has no form
     /// (6.1) and is refused here until Chapter 5's law exists.
     pub fn validate_chapter6(&self) -> Check {
+        if self.leader.output.is_some() {
+            return Err(ScenarioError::invalid("leader.output", "given", "Chapter 6's observer tracks ξ₀ itself: only Chapter 3 takes an output map"));
+        }
         for (i, a) in self.agents.iter().enumerate() {
             if self.chapter6_model(i).is_err() {
                 return Err(ScenarioError::invalid(
@@ -164,7 +177,7 @@ impl Scenario {
             return Err(ScenarioError::invalid(
                 format!("{p}.model"),
                 a.model,
-                format!("tracks a leader of dimension {} but the leader's xi0 has {nx}", m.reference_dim()),
+                format!("tracks a leader of dimension {} but the leader's reference (xi0, or output's rows) has {nx}", m.reference_dim()),
             ));
         }
         finite_vec(&format!("{p}.x0"), &a.x0, m.nx())?;
@@ -303,7 +316,7 @@ impl Scenario {
         Ok(())
     }
 
-    fn validate_controller(&self) -> Check {
+    pub(super) fn validate_controller(&self) -> Check {
         let c = &self.controller;
         let chapter6 = |i: usize| {
             let spec = self.agents[i].model;

@@ -31,6 +31,7 @@ impl Scenario {
             match &f.fault {
                 K::Crash | K::Hang | K::Restart => self.validate_process_fault(&p, f)?,
                 K::Actuator { loss, bias } => self.validate_actuator_fault(&p, k, f, loss, bias)?,
+                K::Input { theta, offset, .. } => self.validate_input_fault(&p, k, f, theta, offset)?,
                 _ => validate_link_fault(&p, f, &graph)?,
             }
         }
@@ -114,6 +115,39 @@ impl Scenario {
                 f.window,
                 format!("overlaps faults[{j}], an actuator fault of agent {a}"),
             ));
+        }
+        Ok(())
+    }
+}
+
+impl Scenario {
+    /// Chapter 3's input fault: aimed at one vehicle without rotors, one Θ entry (> 0) and one
+    /// ϑ⁰ entry (finite) per input channel, start < end, not overlapping another of its kind.
+    fn validate_input_fault(&self, p: &str, k: usize, f: &super::FaultSpec, theta: &[f64], offset: &[f64]) -> Check {
+        let super::FaultTarget::Agent(a) = f.target else {
+            return Err(ScenarioError::invalid(format!("{p}.target"), f.target, "an input fault needs target = { agent = i }"));
+        };
+        let spec = &self.agents[a - 1];
+        if spec.model.has_rotors() {
+            return Err(ScenarioError::invalid(format!("{p}.fault.kind"), "input", "a vehicle with rotors takes kind = \"actuator\""));
+        }
+        let nu = crate::model::PlantModel::new(spec.model);
+        let nu = crate::model::Dynamics::nu(&nu);
+        super::validate::finite_vec(&format!("{p}.fault.theta"), theta, nu)?;
+        for (c, t) in theta.iter().enumerate() {
+            positive(&format!("{p}.fault.theta[{c}]"), *t)?;
+        }
+        if !offset.is_empty() {
+            super::validate::finite_vec(&format!("{p}.fault.offset"), offset, nu)?;
+        }
+        let span = |g: &super::FaultSpec| g.window.unwrap_or([0.0, f64::INFINITY]);
+        let [start, end] = span(f);
+        if end <= start {
+            return Err(ScenarioError::invalid(format!("{p}.window"), f.window, "an input fault needs start < end"));
+        }
+        let same = |g: &super::FaultSpec| matches!(g.fault, super::FaultKind::Input { .. }) && g.target == f.target;
+        if let Some(j) = self.faults[..k].iter().position(|g| same(g) && span(g)[0] < end && start < span(g)[1]) {
+            return Err(ScenarioError::invalid(format!("{p}.window"), f.window, format!("overlaps faults[{j}], an input fault of agent {a}")));
         }
         Ok(())
     }

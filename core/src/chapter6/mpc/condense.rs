@@ -95,6 +95,9 @@ impl Condensed {
             let next = &phi * &out[p];
             out.push(next);
         }
+        if r.output.is_some() {
+            return out.iter().map(|p| r.point(p)).collect();
+        }
         out
     }
 

@@ -156,7 +156,7 @@ impl<M: StrictFeedback + Clone> Lmpc<M> {
 
     /// Solves (6.14) at state x with the observer's ξ̂_i, Ŝ_i, Δ̂_i.
     pub fn solve(&mut self, x: &DVector<f64>, r: &Reference<'_>) -> MpcOutcome {
-        let v_fb = self.law.virtual_input(x, r.xi, r.s_hat, r.delta);
+        let v_fb = self.law.virtual_input_at(x, &r.point(r.xi), &r.point_dot(r.xi), r.delta);
         let nominal = self.nominal_inputs(&v_fb);
         let data = self.condensed.build(&self.model, x, r, &nominal);
         let lyap = self.lyapunov_row(x, r, &v_fb);
@@ -207,9 +207,9 @@ impl<M: StrictFeedback + Clone> Lmpc<M> {
 
     /// (6.14h) as a·v_0 ≤ b: a = Gᵀs, b = −c‖s‖² − sᵀ·drift, relaxed to the feasible law's value.
     fn lyapunov_row(&self, x: &DVector<f64>, r: &Reference<'_>, v_fb: &DVector<f64>) -> qp::LyapunovRow {
-        let s = self.surface.s(x, r.xi, r.delta);
-        let xi_dot = r.s_hat * r.xi;
-        let drift = self.surface.drift(&self.model, x, r.xi, &xi_dot, r.delta);
+        let (xi, xi_dot) = (r.point(r.xi), r.point_dot(r.xi));
+        let s = self.surface.s(x, &xi, r.delta);
+        let drift = self.surface.drift(&self.model, x, &xi, &xi_dot, r.delta);
         let a = self.model.g(x.as_slice()).transpose() * &s;
         let seed_rhs = -self.law.c * s.norm_squared() - s.dot(&drift);
         let law_value = a.dot(v_fb);
@@ -230,11 +230,11 @@ impl<M: StrictFeedback + Clone> Lmpc<M> {
 
     /// Predicted time derivative of V = ½‖s‖² at t_k for virtual input v_0, and −c‖s‖² (for tests).
     pub fn lyapunov_terms(&self, x: &DVector<f64>, r: &Reference<'_>, v0: &DVector<f64>) -> (f64, f64, f64) {
-        let s = self.surface.s(x, r.xi, r.delta);
-        let xi_dot = r.s_hat * r.xi;
-        let drift = self.surface.drift(&self.model, x, r.xi, &xi_dot, r.delta);
+        let (xi, xi_dot) = (r.point(r.xi), r.point_dot(r.xi));
+        let s = self.surface.s(x, &xi, r.delta);
+        let drift = self.surface.drift(&self.model, x, &xi, &xi_dot, r.delta);
         let g = self.model.g(x.as_slice());
-        let v_fb = self.law.virtual_input(x, r.xi, r.s_hat, r.delta);
+        let v_fb = self.law.virtual_input_at(x, &xi, &xi_dot, r.delta);
         let vdot = |v: &DVector<f64>| s.dot(&(&drift + &g * v));
         (vdot(v0), -self.law.c * s.norm_squared(), vdot(&v_fb))
     }
