@@ -75,6 +75,7 @@ pub fn run(args: &AgentArgs) -> Result<u64, AgentProcessError> {
     let start = Instant::now();
     let scenario = load_scenario(&args.scenario)?;
     match scenario.law() {
+        Law::Chapter3 => run_law::<swarm_core::chapter3::Chapter3Agent>(args, &scenario, start),
         Law::Chapter5 => run_law::<Chapter5Agent>(args, &scenario, start),
         Law::Chapter6 => run_law::<AgentCore>(args, &scenario, start),
     }

@@ -195,6 +195,7 @@ pub(crate) fn ensure_summary(p: &Prepared, error: Option<&CoordError>) {
 /// The run with the law its scenario selects: the session reads that law's payload.
 fn run_prepared(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome, CoordError> {
     match p.scenario.law() {
+        swarm_core::scenario::Law::Chapter3 => run_prepared_with::<swarm_msgs::AdaptiveEstimate>(p, lock, quiet),
         swarm_core::scenario::Law::Chapter5 => run_prepared_with::<swarm_msgs::SharedPlan>(p, lock, quiet),
         swarm_core::scenario::Law::Chapter6 => run_prepared_with::<swarm_msgs::Estimate>(p, lock, quiet),
     }

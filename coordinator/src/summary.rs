@@ -3,7 +3,7 @@
 use swarm_core::metrics::percentile;
 use swarm_core::Scenario;
 use swarm_record::summary::{
-    AgentSummary, Cost, Fate, FaultOutcome, FaultResponse, Faults, Lockstep, Messages, MpcTotals, Results, RunEnd, SixDofSummary, Spread,
+    AgentSummary, Chapter3Summary, Cost, Fate, FaultOutcome, FaultResponse, Faults, Lockstep, Messages, MpcTotals, Results, RunEnd, SixDofSummary, Spread,
 };
 use swarm_record::{Outcome, Summary, SCHEMA_VERSION};
 
@@ -40,7 +40,20 @@ fn six_dof(s: &SixDofStats) -> SixDofSummary {
     }
 }
 
-fn agent(i: usize, s: &AgentStats, six: Option<&SixDofStats>) -> AgentSummary {
+fn chapter3(s: &swarm_lockstep::rows::Chapter3Stats) -> Chapter3Summary {
+    Chapter3Summary {
+        track_err_initial: s.track_err_initial,
+        track_err_final: s.track_err_final,
+        track_err_mean_last_10s: s.mean_last_10s(),
+        track_err_peak_after_fault: s.peak_after_fault,
+        max_uc_violation: s.max_uc_violation,
+        max_ua_violation: s.max_ua_violation,
+        theta_hat_final: s.theta_hat.clone(),
+        offset_hat_final: s.offset_hat.clone(),
+    }
+}
+
+fn agent(i: usize, s: &AgentStats, six: Option<&SixDofStats>, c3: Option<&swarm_lockstep::rows::Chapter3Stats>) -> AgentSummary {
     AgentSummary {
         agent: i + 1,
         last: s.last.into(),
@@ -53,6 +66,7 @@ fn agent(i: usize, s: &AgentStats, six: Option<&SixDofStats>) -> AgentSummary {
         msgs_sent: s.msgs_sent,
         msgs_received: s.msgs_received,
         six_dof: six.map(six_dof),
+        chapter3: c3.map(chapter3),
     }
 }
 
@@ -87,7 +101,7 @@ pub fn summary(scenario: &Scenario, prefix: &str, c: &Collector, counters: &Coun
             tick_wall_us_max: walls.iter().copied().fold(f64::NAN, f64::max),
             ticks_measured: walls.len(),
         },
-        per_agent: c.stats.iter().enumerate().map(|(i, s)| agent(i, s, c.six_dof_stats(i))).collect(),
+        per_agent: c.stats.iter().enumerate().map(|(i, s)| agent(i, s, c.six_dof_stats(i), c.chapter3_stats(i))).collect(),
         max_u_violation: c.stats.iter().map(|s| s.max_u_violation).fold(0.0, f64::max),
         mpc: MpcTotals {
             solves: c.stats.iter().map(|s| s.solves).sum(),

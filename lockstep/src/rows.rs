@@ -23,7 +23,10 @@ use swarm_record::columns;
 
 use crate::actuator::RotorActuators;
 
+mod chapter3;
 mod six_dof;
+pub use chapter3::Chapter3Stats;
+use chapter3::{Chapter3Row, Chapter3Truth};
 pub use six_dof::{FaultResponse, SixDofStats, RETURN_BAND};
 use six_dof::{SixDofRow, SixDofTruth};
 
@@ -138,6 +141,8 @@ struct AgentTruth {
     thrust_offset: f64,
     /// A 6-DOF vehicle's parameters, faults and aggregates (its `SIX_DOF` columns).
     six_dof: Option<SixDofTruth>,
+    /// Chapter 3's vehicle: its sets and aggregates (its `CHAPTER3` columns).
+    chapter3: Option<Chapter3Truth>,
 }
 
 /// Row assembly and the output files.
@@ -152,8 +157,13 @@ pub struct Collector {
     max_nu: usize,
     /// Whether the rows carry the `SIX_DOF` columns (a swarm with 6-DOF vehicles).
     six_dof: bool,
-    /// The world's rotor-fault schedule, for the true values of the `SIX_DOF` columns.
+    /// The world's rotor-fault schedule, for the true values of the `SIX_DOF` columns (and its
+    /// input faults for the `CHAPTER3` columns).
     rotor_faults: Option<RotorActuators>,
+    /// Whether the rows carry the `CHAPTER3` columns (a `[chapter3]` run).
+    chapter3: bool,
+    /// The leader's output map C₀ (`[leader] output`): the reference is C₀ξ₀.
+    output: Option<DMatrix<f64>>,
     ts: BufWriter<File>,
     mpc: BufWriter<File>,
     /// Per agent, its aggregates.
@@ -182,6 +192,11 @@ pub trait PayloadRow {
 
     /// Chapter 5's outer estimates (ϑ̂_ζ, ϑ̂⁰_ζ, ϑ̂ᵃ_ζ) where the payload carries them.
     fn outer_estimates(&self) -> Option<[f64; 7]> {
+        None
+    }
+
+    /// Chapter 3's estimates (ϑ̂ᵢ, ϑ̂⁰ᵢ) per channel where the payload carries them.
+    fn adaptive_estimates(&self) -> Option<(Vec<f64>, Vec<f64>)> {
         None
     }
 }
@@ -219,7 +234,7 @@ impl Collector {
             .enumerate()
             .map(|(i, a)| {
                 let plant = PlantModel::new(a.model);
-                let chapter6 = (scenario.law() == Law::Chapter6).then(|| scenario.chapter6_model(i).ok()).flatten();
+                let chapter6 = matches!(scenario.law(), Law::Chapter6 | Law::Chapter3).then(|| scenario.chapter6_model(i).ok()).flatten();
                 let surface = chapter6.map(|m| SlidingSurface::new(&m, &scenario.controller.lambda));
                 Ok(AgentTruth {
                     nx: plant.nx(),
@@ -231,6 +246,7 @@ impl Collector {
                     surface,
                     thrust_offset: a.model.outer_thrust_offset(),
                     six_dof: SixDofTruth::new(scenario, i),
+                    chapter3: Chapter3Truth::new(scenario, i),
                 })
             })
             .collect::<std::io::Result<_>>()?;
@@ -239,7 +255,10 @@ impl Collector {
         let mut ts = BufWriter::new(File::create(out_dir.join(columns::timeseries::FILE))?);
         let mut mpc = BufWriter::new(File::create(out_dir.join(columns::mpc::FILE))?);
         let six_dof = agents.iter().any(|a| a.six_dof.is_some());
-        if six_dof {
+        let chapter3 = agents.iter().any(|a| a.chapter3.is_some());
+        if chapter3 {
+            writeln!(ts, "{}", columns::timeseries::header_chapter3(max_nx, max_nu))?;
+        } else if six_dof {
             writeln!(ts, "{}", columns::timeseries::header_six_dof(max_nx, max_nu))?;
         } else {
             writeln!(ts, "{}", columns::timeseries::header(max_nx, max_nu))?;
@@ -256,7 +275,9 @@ impl Collector {
             max_nx,
             max_nu,
             six_dof,
-            rotor_faults: if six_dof { RotorActuators::from_scenario(scenario).ok() } else { None },
+            rotor_faults: if six_dof || chapter3 { RotorActuators::from_scenario(scenario).ok() } else { None },
+            chapter3,
+            output: scenario.leader.output.as_ref().map(|rows| matrix_from_rows(rows)),
             ts,
             mpc,
             cost: ClosedLoopCost::new(5.0),
@@ -272,6 +293,11 @@ impl Collector {
     pub fn add<P: PayloadRow>(&mut self, row: &TickRow<'_, P>) -> std::io::Result<()> {
         let h = row.header;
         let xi0 = DVector::from_column_slice(&h.xi0[..h.nx as usize]);
+        // The reference the followers track: C₀ξ₀, or ξ₀ itself.
+        let xi0 = match &self.output {
+            Some(c0) => c0 * xi0,
+            None => xi0,
+        };
         for i in 0..self.agents.len() {
             if self.absent.get(i).copied().unwrap_or(false) {
                 self.absent_rows += 1;
@@ -312,6 +338,17 @@ impl Collector {
             }),
             None => vec![None; columns::timeseries::SIX_DOF.len()],
         });
+        let chapter3_cells = self.chapter3.then(|| match agent.chapter3.as_mut() {
+            Some(t) => t.cells(&Chapter3Row {
+                t: h.t,
+                x: x.as_slice(),
+                reference: xi0,
+                uc: &cmd.u[..agent.nu],
+                est: est.adaptive_estimates(),
+                fault: rotor_faults.and_then(|r| r.input_fault_at(i, h.tick)),
+            }),
+            None => vec![None; columns::timeseries::CHAPTER3.len()],
+        });
         let a = &self.agents[i];
         let u = &cmd.u[..a.nu];
         let observer = est.observer_errors(xi0, &self.s0, &a.displacement);
@@ -331,7 +368,7 @@ impl Collector {
         for j in 0..self.max_nu {
             put(&mut self.ts, u.get(j).copied())?;
         }
-        for c in six_dof_cells.into_iter().flatten() {
+        for c in six_dof_cells.into_iter().flatten().chain(chapter3_cells.into_iter().flatten()) {
             put(&mut self.ts, c)?;
         }
         self.ts.write_all(b"\n")?;
@@ -379,6 +416,11 @@ impl Collector {
             st.max_time += 1;
         }
         Ok(())
+    }
+
+    /// Agent i's (0-based) Chapter 3 aggregates, in a `[chapter3]` run.
+    pub fn chapter3_stats(&self, i: usize) -> Option<&Chapter3Stats> {
+        self.agents.get(i)?.chapter3.as_ref().map(|t| &t.stats)
     }
 
     /// Agent i's (0-based) 6-DOF aggregates, if it is a 6-DOF vehicle.

@@ -118,6 +118,7 @@ pub fn run_lockstep(
     threads: usize,
 ) -> Result<InProcessRun, LockstepError> {
     match scenario.law() {
+        Law::Chapter3 => run_lockstep_with::<swarm_core::chapter3::Chapter3Agent>(scenario, collector, health, threads),
         Law::Chapter5 => run_lockstep_with::<Chapter5Agent>(scenario, collector, health, threads),
         Law::Chapter6 => run_lockstep_with::<AgentCore>(scenario, collector, health, threads),
     }

@@ -188,3 +188,33 @@ impl SharedPlan {
         self.horizon = h as u32;
     }
 }
+
+/// Chapter 3's payload (spec §4): one vehicle pinned to its reference has no out-neighbours, so
+/// no law reads this; it is what the agent publishes every tick for the record — its estimates
+/// Θ̂ = diag(ϑ̂ᵢ) and ϑ̂⁰ valid at t_tick (the rows put them next to the true fault) — and it
+/// goes through the same link layer and integrity filter as every payload.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, bincode::Encode, bincode::Decode)]
+#[repr(C)]
+#[type_name("swarm.AdaptiveEstimate.v1")]
+pub struct AdaptiveEstimate {
+    /// The estimates are valid at t_tick.
+    pub tick: u64,
+    /// t_tick, s.
+    pub t: f64,
+    /// Sequence number: the tick.
+    pub seq: u64,
+    /// FNV-1a over every other field (`integrity`).
+    pub checksum: u64,
+    /// `integrity::PROTOCOL_VERSION`.
+    pub version: u32,
+    /// Sender, from 1.
+    pub agent: u32,
+    /// Input channels n (1..=3).
+    pub n: u32,
+    /// Bit 0 ([`FLAG_ISOLATED`]): no leader sample (no reference) reached the sender.
+    pub flags: u32,
+    /// ϑ̂ᵢ, first n entries.
+    pub theta: [f64; 3],
+    /// ϑ̂⁰ᵢ, first n entries.
+    pub offset: [f64; 3],
+}

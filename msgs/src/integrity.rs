@@ -352,6 +352,7 @@ impl LinkHeader {
     }
 }
 
+mod adaptive_estimate;
 mod shared_plan;
 
 #[cfg(test)]

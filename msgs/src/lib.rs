@@ -24,7 +24,7 @@ pub mod runtime;
 pub mod signals;
 pub mod world_to_agent;
 
-pub use agent_to_agent::{AssumedPlan, Estimate, SharedPlan, FLAG_ISOLATED};
+pub use agent_to_agent::{AdaptiveEstimate, AssumedPlan, Estimate, SharedPlan, FLAG_ISOLATED};
 pub use agent_to_coordinator::{EdgeHealth, HealthHeader, TickStats};
 pub use agent_to_world::Command;
 pub use coordinator_to_agent::{LinkHeader, RosterHeader};

@@ -91,6 +91,38 @@ pub mod timeseries {
         "theta0_omega_true_z",
     ];
 
+    /// The columns Chapter 3's vehicle adds after the inputs (its command u_c is u0..), in file
+    /// order, three channels each (a vehicle with fewer leaves the rest empty). `_true`: the
+    /// parameter's true value under the input fault in force (healthy: Θ = I, ϑ⁰ = 0).
+    pub const CHAPTER3: [&str; 21] = [
+        "track_err", // ‖e‖ = ‖y − yᵈ‖, y = x₁ and yᵈ = (C₀ξ₀)₁ (the first n entries)
+        "e0",        // e = y − yᵈ per channel
+        "e1",
+        "e2",
+        "uc_violation", // distance of u_c from the tightened set Ω_uc (3.4)
+        "ua0",          // the applied input u = Θ⁻¹u_c + ϑ⁰ the vehicle received
+        "ua1",
+        "ua2",
+        "ua_violation", // distance of u from Ω_u (3.2), the agent's [u_min, u_max]
+        "theta_hat0",   // ϑ̂ᵢ (3.12a) and ϑᵢ
+        "theta_hat1",
+        "theta_hat2",
+        "theta_true0",
+        "theta_true1",
+        "theta_true2",
+        "offset_hat0", // ϑ̂⁰ᵢ (3.12b) and ϑ⁰ᵢ
+        "offset_hat1",
+        "offset_hat2",
+        "offset_true0",
+        "offset_true1",
+        "offset_true2",
+    ];
+
+    /// The header line of a Chapter 3 run.
+    pub fn header_chapter3(nx: usize, nu: usize) -> String {
+        super::join(names(nx, nu).iter().map(String::as_str).chain(CHAPTER3))
+    }
+
     /// The header line of a 6-DOF swarm.
     pub fn header_six_dof(nx: usize, nu: usize) -> String {
         super::join(names(nx, nu).iter().map(String::as_str).chain(SIX_DOF))

@@ -188,6 +188,36 @@ pub struct AgentSummary {
     /// A 6-DOF quadrotor's rotors, thrust and fault responses (Chapter 5).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub six_dof: Option<SixDofSummary>,
+    /// Chapter 3's tracking error, input sets and estimates.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chapter3: Option<Chapter3Summary>,
+}
+
+/// `per_agent[i].chapter3`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Chapter3Summary {
+    /// ‖e‖ at the first row.
+    #[serde(deserialize_with = "real")]
+    pub track_err_initial: f64,
+    /// ‖e‖ at the last row.
+    #[serde(deserialize_with = "real")]
+    pub track_err_final: f64,
+    /// Mean ‖e‖ over the last 10 s of the run.
+    #[serde(deserialize_with = "real")]
+    pub track_err_mean_last_10s: f64,
+    /// Largest ‖e‖ from the first input fault's start on (0 without a fault).
+    #[serde(deserialize_with = "real")]
+    pub track_err_peak_after_fault: f64,
+    /// Largest distance of u_c from Ω_uc (3.4).
+    #[serde(deserialize_with = "real")]
+    pub max_uc_violation: f64,
+    /// Largest distance of the applied u from Ω_u (3.2).
+    #[serde(deserialize_with = "real")]
+    pub max_ua_violation: f64,
+    /// ϑ̂ᵢ at the last row.
+    pub theta_hat_final: Vec<f64>,
+    /// ϑ̂⁰ᵢ at the last row.
+    pub offset_hat_final: Vec<f64>,
 }
 
 /// `per_agent[i].six_dof`.

@@ -32,6 +32,7 @@ fn results() -> Results {
         msgs_sent: 200,
         msgs_received: 400,
         six_dof: None,
+        chapter3: None,
     };
     let fate = AgentFate {
         agent: 1,

@@ -14,10 +14,12 @@
 //! A scenario's stage ([`RotorActuators::from_scenario`], what every scheduler's world flies
 //! with) gives each 6-DOF quadrotor its own rotors (its `arm`, `kappa`, `thrust_bound`) and
 //! each `[[faults]] kind = "actuator"` to its vehicle; a vehicle without rotors (every model of
-//! Chapter 6) receives its command unchanged, so a run without 6-DOF agents is the ideal one.
+//! Chapter 6) receives its command unchanged, so a run without 6-DOF agents is the ideal one —
+//! unless a `[[faults]] kind = "input"` (Chapter 3's (3.3)) gives it u = Θ⁻¹u_c + ϑ⁰ over its
+//! window, on the same tick grid as the rotor faults.
 
 use swarm_core::rotor::{deliver_thrusts, wrench_of_delivered, Mixer, MixerError, RotorClip, RotorFault, RotorFaultError, Saturation};
-use swarm_core::scenario::ModelSpec;
+use swarm_core::scenario::{InputFault, ModelSpec};
 use swarm_core::Scenario;
 use thiserror::Error;
 
@@ -144,6 +146,9 @@ pub struct RotorActuators {
     every: Option<Rotors>,
     /// (vehicle, first tick, first tick after, fault), windows of one vehicle disjoint.
     events: Vec<(usize, u64, Option<u64>, RotorFault)>,
+    /// Chapter 3's input faults (3.3) of vehicles without rotors: (vehicle, first tick, first
+    /// tick after, fault).
+    inputs: Vec<(usize, u64, Option<u64>, InputFault)>,
     logs: Vec<SaturationLog>,
     mismatched: u64,
 }
@@ -151,7 +156,7 @@ pub struct RotorActuators {
 impl RotorActuators {
     /// Healthy rotors on every vehicle: mixer and clip only.
     pub fn healthy(mixer: Mixer, clip: RotorClip) -> RotorActuators {
-        RotorActuators { vehicles: Vec::new(), every: Some((mixer, clip)), events: Vec::new(), logs: Vec::new(), mismatched: 0 }
+        RotorActuators { vehicles: Vec::new(), every: Some((mixer, clip)), events: Vec::new(), inputs: Vec::new(), logs: Vec::new(), mismatched: 0 }
     }
 
     /// Healthy rotors except for `event`, on a world whose ticks last `tick_period` s (δ).
@@ -177,11 +182,17 @@ impl RotorActuators {
             _ => Ok(None),
         };
         let vehicles = s.agents.iter().enumerate().map(rotors).collect::<Result<Vec<_>, _>>()?;
-        let mut stage = RotorActuators { vehicles, every: None, events: Vec::new(), logs: Vec::new(), mismatched: 0 };
+        let mut stage = RotorActuators { vehicles, every: None, events: Vec::new(), inputs: Vec::new(), logs: Vec::new(), mismatched: 0 };
         for f in &s.faults {
             let (Some(fault), swarm_core::scenario::FaultTarget::Agent(agent)) = (f.fault.rotor_fault(), f.target) else { continue };
             let (start, end) = f.window.map_or((0.0, None), |[a, b]| (a, Some(b)));
             stage.add_fault(RotorFaultEvent { vehicle: agent - 1, start, end, fault }, s.timing.comm_dt)?;
+        }
+        for f in &s.faults {
+            let (Some(fault), swarm_core::scenario::FaultTarget::Agent(agent)) = (f.fault.input_fault(), f.target) else { continue };
+            let (start, end) = f.window.map_or((0.0, None), |[a, b]| (a, Some(b)));
+            let tick = |t: f64| (t / s.timing.comm_dt - EDGE_TOLERANCE).ceil().max(0.0) as u64;
+            stage.inputs.push((agent - 1, tick(start), end.map(tick), fault));
         }
         Ok(stage)
     }
@@ -208,6 +219,12 @@ impl RotorActuators {
         self.events.iter().find(active).map(|(.., fault)| fault)
     }
 
+    /// The input fault (3.3) vehicle `i` (without rotors) has over tick `k`, if any.
+    pub fn input_fault_at(&self, i: usize, k: u64) -> Option<&InputFault> {
+        let active = |(v, start, end, _): &&(usize, u64, Option<u64>, InputFault)| *v == i && k >= *start && end.is_none_or(|e| k < e);
+        self.inputs.iter().find(active).map(|(.., fault)| fault)
+    }
+
     /// Vehicle `i`'s rotors, if it has any.
     fn rotors(&self, i: usize) -> Option<Rotors> {
         if self.vehicles.is_empty() {
@@ -231,7 +248,10 @@ impl RotorActuators {
 impl ActuatorStage for RotorActuators {
     fn actuate(&mut self, i: usize, k: u64, commanded: &[f64], applied: &mut [f64]) {
         let Some((mixer, clip)) = self.rotors(i) else {
-            applied.copy_from_slice(commanded);
+            match self.input_fault_at(i, k) {
+                Some(f) => f.apply(commanded, applied),
+                None => applied.copy_from_slice(commanded),
+            }
             return;
         };
         let Ok(wrench) = <&[f64; 4]>::try_from(commanded) else {
