@@ -66,6 +66,10 @@ const CASES: &[(&str, &str, &str, usize)] = &[
     ("configs/ch5.toml", "4", "30", 301),
     // Section 6.5.2 on 6-DOF vehicles: Chapter 6's outer layer over Chapter 5's onboard layers.
     ("configs/ch6-6dof.toml", "5", "3", 301),
+    // Chapter 3, Sections 3.5.1 and 3.5.2: one vehicle pinned to its reference, over the
+    // whole 30 s (the input faults at 10 s and 15 s).
+    ("configs/ch3-numerical.toml", "1", "30", 3001),
+    ("configs/ch3-kinematic.toml", "1", "30", 3001),
     // A generated graph takes any agent count.
     ("configs/swarm.toml", "10", "3", 301),
     ("configs/faults/corrupt10.toml", "5", "30", 3001),
@@ -124,6 +128,16 @@ fn ch6_with_the_feasible_law_in_process_equals_multi_process() {
 #[test]
 fn ch6_numerical_in_process_equals_multi_process() {
     case("configs/ch6-numerical.toml");
+}
+
+#[test]
+fn ch3_numerical_in_process_equals_multi_process() {
+    case("configs/ch3-numerical.toml");
+}
+
+#[test]
+fn ch3_kinematic_in_process_equals_multi_process() {
+    case("configs/ch3-kinematic.toml");
 }
 
 #[test]
