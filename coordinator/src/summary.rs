@@ -3,7 +3,8 @@
 use swarm_core::metrics::percentile;
 use swarm_core::Scenario;
 use swarm_record::summary::{
-    AgentSummary, Chapter3Summary, Cost, Fate, FaultOutcome, FaultResponse, Faults, Lockstep, Messages, MpcTotals, Results, RunEnd, SixDofSummary, Spread,
+    AgentSummary, Chapter3Summary, Cost, Fate, FaultOutcome, FaultResponse, Faults, Lockstep, Messages, MpcTotals, Results, RunEnd,
+    SixDofSummary, Spread,
 };
 use swarm_record::{Outcome, Summary, SCHEMA_VERSION};
 

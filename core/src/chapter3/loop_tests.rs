@@ -100,11 +100,11 @@ fn figures(name: &str, tr: &Trace, fault: f64) -> String {
         fault,
         tr.mean_err(fault - 5.0, fault),
         tr.mean_err(20.0, 30.0),
-        tr.err.last().unwrap(),
+        tr.err.last().expect("a row"),
         Trace::max(&tr.uc_violation),
         Trace::max(&tr.u_violation),
-        tr.theta.last().unwrap(),
-        tr.offset.last().unwrap()
+        tr.theta.last().expect("a row"),
+        tr.offset.last().expect("a row")
     )
 }
 
@@ -134,7 +134,7 @@ fn example_1_tracks_within_its_sets_and_beats_the_non_adaptive_mpc_by_2x() {
     let b = run(NUMERICAL, &[("adaptation.enabled", "false")]);
     assert!(a.finite && b.finite);
     assert!(Trace::max(&a.uc_violation) < 1e-9 && Trace::max(&a.u_violation) < 1e-9);
-    assert!(a.err.last().unwrap() < &0.05, "{}", figures("lmpc", &a, 10.0));
+    assert!(a.err.last().expect("a row") < &0.05, "{}", figures("lmpc", &a, 10.0));
     let ratio = b.mean_err(20.0, 30.0) / a.mean_err(20.0, 30.0);
     assert!(ratio >= 2.0, "non-adaptive / adaptive = {ratio}");
 }

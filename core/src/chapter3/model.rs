@@ -24,7 +24,8 @@ impl<M: StrictFeedback> EstimatedModel<M> {
     }
 
     fn top(&self, x: &[f64], v: &[f64]) -> DVector<f64> {
-        let u = DVector::from_iterator(v.len(), v.iter().zip(self.est.theta.iter().zip(self.est.offset.iter())).map(|(uc, (t, o))| uc / t + o));
+        let u =
+            DVector::from_iterator(v.len(), v.iter().zip(self.est.theta.iter().zip(self.est.offset.iter())).map(|(uc, (t, o))| uc / t + o));
         self.plant.f(x) + self.plant.g(x) * u
     }
 }

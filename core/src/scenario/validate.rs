@@ -125,7 +125,11 @@ impl Scenario {
     /// (6.1) and is refused here until Chapter 5's law exists.
     pub fn validate_chapter6(&self) -> Check {
         if self.leader.output.is_some() {
-            return Err(ScenarioError::invalid("leader.output", "given", "Chapter 6's observer tracks ξ₀ itself: only Chapter 3 takes an output map"));
+            return Err(ScenarioError::invalid(
+                "leader.output",
+                "given",
+                "Chapter 6's observer tracks ξ₀ itself: only Chapter 3 takes an output map",
+            ));
         }
         for (i, a) in self.agents.iter().enumerate() {
             if self.chapter6_model(i).is_err() {

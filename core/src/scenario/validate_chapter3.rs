@@ -18,11 +18,17 @@ impl Scenario {
             return Err(ScenarioError::invalid("chapter3", "with [chapter5] or [observer]", "Chapter 3's law has neither"));
         }
         if self.graph.pinning.first().is_none_or(|b| *b <= 0.0) {
-            return Err(ScenarioError::invalid("graph.pinning[0]", self.graph.pinning.first(), "the vehicle must hear the leader (its reference)"));
+            return Err(ScenarioError::invalid(
+                "graph.pinning[0]",
+                self.graph.pinning.first(),
+                "the vehicle must hear the leader (its reference)",
+            ));
         }
         self.validate_controller()?;
         self.validate_costs()?;
-        let model = self.chapter6_model(0).map_err(|e| ScenarioError::invalid("agents[0].model.kind", self.agents[0].model.name(), e.to_string()))?;
+        let model = self
+            .chapter6_model(0)
+            .map_err(|e| ScenarioError::invalid("agents[0].model.kind", self.agents[0].model.name(), e.to_string()))?;
         let n = model.nu();
         for (name, v) in [("k", &c3.k), ("k0", &c3.k0), ("theta_bar", &c3.theta_bar), ("offset_bar", &c3.offset_bar)] {
             finite_vec(&format!("chapter3.{name}"), v, n)?;

@@ -147,7 +147,11 @@ impl Scenario {
         }
         let same = |g: &super::FaultSpec| matches!(g.fault, super::FaultKind::Input { .. }) && g.target == f.target;
         if let Some(j) = self.faults[..k].iter().position(|g| same(g) && span(g)[0] < end && start < span(g)[1]) {
-            return Err(ScenarioError::invalid(format!("{p}.window"), f.window, format!("overlaps faults[{j}], an input fault of agent {a}")));
+            return Err(ScenarioError::invalid(
+                format!("{p}.window"),
+                f.window,
+                format!("overlaps faults[{j}], an input fault of agent {a}"),
+            ));
         }
         Ok(())
     }

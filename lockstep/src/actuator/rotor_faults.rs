@@ -156,7 +156,14 @@ pub struct RotorActuators {
 impl RotorActuators {
     /// Healthy rotors on every vehicle: mixer and clip only.
     pub fn healthy(mixer: Mixer, clip: RotorClip) -> RotorActuators {
-        RotorActuators { vehicles: Vec::new(), every: Some((mixer, clip)), events: Vec::new(), inputs: Vec::new(), logs: Vec::new(), mismatched: 0 }
+        RotorActuators {
+            vehicles: Vec::new(),
+            every: Some((mixer, clip)),
+            events: Vec::new(),
+            inputs: Vec::new(),
+            logs: Vec::new(),
+            mismatched: 0,
+        }
     }
 
     /// Healthy rotors except for `event`, on a world whose ticks last `tick_period` s (δ).

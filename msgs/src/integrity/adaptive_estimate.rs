@@ -50,16 +50,25 @@ mod tests {
     use super::*;
 
     fn estimate() -> AdaptiveEstimate {
-        AdaptiveEstimate { agent: 1, tick: 7, seq: 7, t: 0.07, n: 1, theta: [0.9, 0.0, 0.0], offset: [-1.0, 0.0, 0.0], ..Default::default() }
-            .sealed()
+        AdaptiveEstimate {
+            agent: 1,
+            tick: 7,
+            seq: 7,
+            t: 0.07,
+            n: 1,
+            theta: [0.9, 0.0, 0.0],
+            offset: [-1.0, 0.0, 0.0],
+            ..Default::default()
+        }
+        .sealed()
     }
 
     #[test]
     fn a_sealed_estimate_passes_and_any_change_is_caught() {
         let e = estimate();
         assert_eq!(e.check(1, Some(6)), Ok(()));
-        assert_eq!(e.check(1, Some(7)).is_err(), true);
-        assert_eq!(e.check(2, None).is_err(), true);
+        assert!(e.check(1, Some(7)).is_err());
+        assert!(e.check(2, None).is_err());
         let bad = AdaptiveEstimate { theta: [0.8, 0.0, 0.0], ..e };
         assert_eq!(bad.check(1, None), Err(Reject::Checksum));
         assert_eq!(AdaptiveEstimate { n: 4, ..e }.sealed().check(1, None), Err(Reject::Dimension));
