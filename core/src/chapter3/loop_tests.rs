@@ -138,3 +138,61 @@ fn example_1_tracks_within_its_sets_and_beats_the_non_adaptive_mpc_by_2x() {
     let ratio = b.mean_err(20.0, 30.0) / a.mean_err(20.0, 30.0);
     assert!(ratio >= 2.0, "non-adaptive / adaptive = {ratio}");
 }
+
+#[test]
+fn the_lyapunov_row_3_17f_holds_against_the_feasible_law_on_both_examples() {
+    // At several states and estimates, the LMPC's first command makes V̇ = sᵀṡ no larger than the
+    // seed's −c‖s‖² or, where the saturated feasible law (3.18) cannot reach it, than (3.18)'s.
+    use crate::chapter3::{EstimatedModel, Estimates};
+    use crate::fallback::Reference;
+    for (text, states) in [
+        (NUMERICAL, vec![vec![0.5, 0.0, 0.0], vec![1.4, -0.3, 0.2], vec![-0.2, 0.5, -1.0]]),
+        (KINEMATIC, vec![vec![12.0, 0.0, 0.0], vec![9.0, 1.0, -1.2], vec![10.5, -0.5, 0.3]]),
+    ] {
+        let s = Scenario::from_toml_str(text, &[]).expect("scenario");
+        let mut agent = Chapter3Agent::new(&s, 1).expect("agent");
+        let n = agent.est.theta.len();
+        let leader = LinearLeader::new(&s.leader, s.timing.comm_dt);
+        let c0 = s.leader.output.as_ref().map(|r| crate::leader::matrix_from_rows(r));
+        let s0 = crate::leader::matrix_from_rows(&s.leader.s0);
+        let delta = DVector::zeros(agent.model.nx());
+        for (j, x) in states.iter().enumerate() {
+            let est =
+                Estimates { theta: DVector::from_element(n, 0.9 + 0.1 * j as f64), offset: DVector::from_element(n, -0.1 * j as f64) };
+            let em = EstimatedModel::new(agent.model, est);
+            agent.lmpc.model = em.clone();
+            agent.lmpc.law.model = em;
+            let xi0 = leader.state_at(j as f64);
+            let r = Reference { xi: &xi0, s_hat: &s0, delta: &delta, output: c0.as_ref() };
+            let x = DVector::from_vec(x.clone());
+            let out = agent.lmpc.solve(&x, &r);
+            assert!(out.status.is_solution(), "{:?}", out.status);
+            let (vdot, seed, law) = agent.lmpc.lyapunov_terms(&x, &r, &out.v0);
+            assert!(vdot <= seed.max(law) + 1e-6 * (1.0 + seed.abs()), "V̇ {vdot} > max(−c‖s‖² {seed}, (3.18) {law})");
+            assert!(out.v0.iter().zip(agent.set.lo.iter().zip(&agent.set.hi)).all(|(v, (l, h))| *v >= l - 1e-7 && *v <= h + 1e-7));
+        }
+    }
+}
+
+#[test]
+fn example_2_s_non_adaptive_mpc_is_worse_after_the_fault_and_the_auxiliary_law_leaves_omega_uc() {
+    let a = run(KINEMATIC, &[]);
+    let b = run(KINEMATIC, &[("adaptation.enabled", "false")]);
+    let aux = run(KINEMATIC, &[("controller.kind", "fallback")]);
+    assert!(a.finite && b.finite && aux.finite);
+    assert!(Trace::max(&a.uc_violation) < 1e-9 && Trace::max(&a.u_violation) < 1e-9);
+    assert!(b.mean_err(20.0, 30.0) > 1.5 * a.mean_err(20.0, 30.0));
+    assert!(Trace::max(&aux.uc_violation) > 0.1 && Trace::max(&aux.u_violation) < 1e-9);
+}
+
+#[test]
+fn without_the_projection_the_plain_auxiliary_law_diverges_at_5_hz_and_not_at_50_hz() {
+    // Spec §0 item 9, Example 1 after its fault.
+    let slow = run(NUMERICAL, &[("controller.kind", "fallback"), ("adaptation.projection", "false")]);
+    assert!(!slow.finite || Trace::max(&slow.err) > 1e3, "max |e| {}", Trace::max(&slow.err));
+    let fast = run(
+        NUMERICAL,
+        &[("controller.kind", "fallback"), ("adaptation.projection", "false"), ("timing.mpc_dt", "0.02"), ("controller.horizon", "0.08")],
+    );
+    assert!(fast.finite && fast.mean_err(20.0, 30.0) < 0.01, "{}", fast.mean_err(20.0, 30.0));
+}

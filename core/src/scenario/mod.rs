@@ -255,3 +255,6 @@ mod tests;
 
 #[cfg(test)]
 mod chapter5_tests;
+
+#[cfg(test)]
+mod chapter3_tests;

@@ -113,3 +113,21 @@ fn a_bad_stage_is_an_error_naming_the_value() {
     let err = bad(RotorFaultEvent { fault, ..ev }, DT).map(|e| e.to_string());
     assert_eq!(err.as_deref(), Some("rotor fault: rotor 2 thrust effectiveness = 0: must be in (0, 1]"));
 }
+
+#[test]
+fn chapter_3_s_input_fault_gives_u_c_over_theta_plus_the_offset_from_its_tick() {
+    let text = include_str!("../../../configs/ch3-numerical.toml");
+    let s = Scenario::from_toml_str(text, &[]).expect("ch3-numerical");
+    let mut stage = RotorActuators::from_scenario(&s).expect("stage");
+    let mut applied = [f64::NAN];
+    // The fault starts at 10 s = tick 1000 of 10 ms.
+    stage.actuate(0, 999, &[1.8], &mut applied);
+    assert_eq!(applied, [1.8]);
+    stage.actuate(0, 1000, &[1.8], &mut applied);
+    assert!((applied[0] - (1.8 / 0.9 - 1.0)).abs() < 1e-15);
+    let s = Scenario::from_toml_str(text, &[("faults.0.fault.reading".into(), "efficiency".into())]).expect("efficiency reading");
+    let mut stage = RotorActuators::from_scenario(&s).expect("stage");
+    stage.actuate(0, 2000, &[1.8], &mut applied);
+    assert!((applied[0] - (0.9 * 1.8 - 1.0)).abs() < 1e-15);
+    assert_eq!(stage.input_fault_at(0, 999), None);
+}
