@@ -116,6 +116,7 @@ mod tests {
         assert_eq!(size_of::<Estimate>(), 1408);
         assert_eq!(size_of::<AssumedPlan>(), 24 + 8 * MAX_H * (MAX_X + MAX_U));
         assert_eq!(size_of::<SharedPlan>(), 56 + 8 * (12 + 3 * MAX_H));
+        assert_eq!(size_of::<AdaptiveEstimate>(), 96);
         assert_eq!(size_of::<Command>(), 72);
         assert_eq!(size_of::<TickStats>(), 48);
         assert_eq!(size_of::<HealthHeader>(), 96);
@@ -128,6 +129,7 @@ mod tests {
             align_of::<Estimate>(),
             align_of::<AssumedPlan>(),
             align_of::<SharedPlan>(),
+            align_of::<AdaptiveEstimate>(),
             align_of::<Command>(),
             align_of::<LinkHeader>(),
             align_of::<RosterHeader>(),
