@@ -41,6 +41,16 @@ fn ch5_reproduces_rule_5_49_c_eta_20_and_c_omega_35_at_c_5() {
 }
 
 #[test]
+fn ch3_numerical_reproduces_bar_theta_1_25_and_the_seeds_tightened_set() {
+    let (code, all, err) = conditions(&["--graph", "configs/ch3-numerical.toml"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!((named(&all, "tightening_3_4_bar")["value"].as_f64().expect("value") - 1.25).abs() < 1e-12);
+    assert!((named(&all, "tightening_3_4_uc_min[1]")["value"].as_f64().expect("value") + 1.0).abs() < 1e-12);
+    assert!((named(&all, "tightening_3_4_uc_max[1]")["value"].as_f64().expect("value") - 2.0).abs() < 1e-12);
+    assert_eq!(named(&all, "assumption_3_2_theta0[1]")["holds"], true);
+}
+
+#[test]
 fn a_bad_scenario_is_refused_naming_the_field() {
     let (code, _, err) = conditions(&["--graph", "configs/ch5.toml", "--set", "chapter5.c_eta=[20.0, -1.0, 20.0, 21.0]"]);
     assert_eq!(code, Some(2));

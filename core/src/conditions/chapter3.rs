@@ -51,3 +51,43 @@ pub fn conditions(pairs: &[(f64, f64)], faults: &[(f64, f64)]) -> Vec<Condition>
     }
     out
 }
+
+/// A Chapter 3 scenario's (3.4): per channel the Ω_uc it gives (must be non-empty and contain 0),
+/// the (ϑ̄, ϑ̄⁰) recovered from Ω_u and that Ω_uc (the seed prints only the two sets: (3.33)–(3.34),
+/// (3.37)–(3.38)), and Assumption 3.2 for the scenario's input faults.
+pub fn of_scenario(s: &crate::Scenario) -> Vec<Condition> {
+    let (Some(c3), Some(a)) = (&s.chapter3, s.agents.first()) else { return Vec::new() };
+    let set = crate::chapter3::TightenedSet::new(&a.u_min, &a.u_max, &c3.theta_bar, &c3.offset_bar);
+    let mut out = Vec::new();
+    let mut pairs = Vec::new();
+    for (c, (lo, hi)) in set.lo.iter().zip(&set.hi).enumerate() {
+        let ch = c + 1;
+        out.push(Condition::at_most(
+            format!("tightening_3_4_uc_min[{ch}]"),
+            "(3.4)",
+            format!("lower end of Ω_uc = [{lo:.4}, {hi:.4}] ≤ 0"),
+            *lo,
+            0.0,
+        ));
+        out.push(Condition::at_least(
+            format!("tightening_3_4_uc_max[{ch}]"),
+            "(3.4)",
+            format!("upper end of Ω_uc = [{lo:.4}, {hi:.4}] ≥ 0"),
+            *hi,
+            0.0,
+        ));
+        pairs.push((-lo, -a.u_min[c]));
+        pairs.push((*hi, a.u_max[c]));
+    }
+    let faults: Vec<(f64, f64)> = s
+        .faults
+        .iter()
+        .filter_map(|f| match &f.fault {
+            crate::scenario::FaultKind::Input { theta, offset, reading } => Some(crate::scenario::InputFault::new(theta, offset, *reading)),
+            _ => None,
+        })
+        .flat_map(|f| f.theta.into_iter().zip(f.offset.into_iter().chain(std::iter::repeat(0.0))).collect::<Vec<_>>())
+        .collect();
+    out.extend(conditions(&pairs, &faults));
+    out
+}

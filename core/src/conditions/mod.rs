@@ -58,8 +58,10 @@ impl Condition {
 /// Every condition that applies to a validated scenario, in the order above.
 pub fn evaluate(scenario: &Scenario) -> Vec<Condition> {
     let mut out = graph::lemma_2_5(scenario);
-    if scenario.law() == Law::Chapter5 {
-        out.extend(chapter5::rule_5_49(scenario));
+    match scenario.law() {
+        Law::Chapter5 => out.extend(chapter5::rule_5_49(scenario)),
+        Law::Chapter3 => out.extend(chapter3::of_scenario(scenario)),
+        Law::Chapter6 => {}
     }
     out
 }

@@ -54,3 +54,20 @@ fn ch5_and_ch6_conditions_hold_with_their_margins() {
     cut.graph.pinning = vec![0.0; 5];
     assert!(!evaluate(&cut)[0].holds);
 }
+
+#[test]
+fn ch3_numerical_gives_the_seeds_omega_uc_and_bar_theta_1_25_and_ch3_kinematic_flags_its_offset() {
+    let s = Scenario::from_toml_str(include_str!("../../../configs/ch3-numerical.toml"), &[]).expect("ch3-numerical");
+    let c = evaluate(&s);
+    let get = |name: &str| c.iter().find(|c| c.name == name).unwrap_or_else(|| panic!("{name} in {c:?}"));
+    // (3.34): Ω_uc = [−1, 2].
+    assert!((get("tightening_3_4_uc_min[1]").value + 1.0).abs() < 1e-12 && (get("tightening_3_4_uc_max[1]").value - 2.0).abs() < 1e-12);
+    assert!((get("tightening_3_4_bar").value - 1.25).abs() < 1e-12 && (get("tightening_3_4_bar0").value - 1.25).abs() < 1e-12);
+    assert!(get("assumption_3_2_theta[1]").holds && get("assumption_3_2_theta0[1]").holds);
+    let k = Scenario::from_toml_str(include_str!("../../../configs/ch3-kinematic.toml"), &[]).expect("ch3-kinematic");
+    let c = evaluate(&k);
+    let bar0 = c.iter().find(|c| c.name == "tightening_3_4_bar0").expect("bar0");
+    assert!((bar0.value - 0.25).abs() < 1e-12, "{bar0:?}");
+    // Its ϑ⁰ = −0.3 breaks |ϑ⁰| ≤ 0.25 (spec §4.4).
+    assert!(c.iter().filter(|c| c.name.starts_with("assumption_3_2_theta0")).all(|c| !c.holds), "{c:?}");
+}
