@@ -14,6 +14,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use swarm_core::agent::{AgentCore, AgentError};
+use swarm_core::chapter4::Chapter4Agent;
 use swarm_core::chapter5::Chapter5Agent;
 use swarm_core::graph::Graph;
 use swarm_core::scenario::Law;
@@ -76,6 +77,7 @@ pub fn run(args: &AgentArgs) -> Result<u64, AgentProcessError> {
     let scenario = load_scenario(&args.scenario)?;
     match scenario.law() {
         Law::Chapter5 => run_law::<Chapter5Agent>(args, &scenario, start),
+        Law::Chapter4 => run_law::<Chapter4Agent>(args, &scenario, start),
         Law::Chapter6 => run_law::<AgentCore>(args, &scenario, start),
     }
 }

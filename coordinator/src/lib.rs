@@ -196,6 +196,7 @@ pub(crate) fn ensure_summary(p: &Prepared, error: Option<&CoordError>) {
 fn run_prepared(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome, CoordError> {
     match p.scenario.law() {
         swarm_core::scenario::Law::Chapter5 => run_prepared_with::<swarm_msgs::SharedPlan>(p, lock, quiet),
+        swarm_core::scenario::Law::Chapter4 => run_prepared_with::<swarm_msgs::FlightEstimate>(p, lock, quiet),
         swarm_core::scenario::Law::Chapter6 => run_prepared_with::<swarm_msgs::Estimate>(p, lock, quiet),
     }
 }

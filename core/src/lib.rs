@@ -7,6 +7,7 @@
 //! Equation numbers in comments refer to the seed: B. Xu, *An Integrated Fault-tolerant Model
 //! Predictive Control Framework for UAV Systems* (2024).
 
+pub mod chapter4;
 pub mod chapter5;
 pub mod chapter6;
 pub mod faults;

@@ -184,6 +184,12 @@ pub trait PayloadRow {
     fn outer_estimates(&self) -> Option<[f64; 7]> {
         None
     }
+
+    /// The rotation estimates (Θ̂_η, ϑ̂⁰_η) where the payload carries them (Chapter 4's law runs
+    /// its inner loop in the agent); None: the onboard loop's telemetry fills those columns.
+    fn inner_estimates(&self) -> Option<[f64; 6]> {
+        None
+    }
 }
 
 impl PayloadRow for Estimate {
@@ -308,6 +314,7 @@ impl Collector {
                 delta: agent.displacement.as_slice(),
                 m,
                 outer: est.outer_estimates(),
+                inner: est.inner_estimates(),
                 fault: rotor_faults.and_then(|r| r.fault_at(i, h.tick)),
             }),
             None => vec![None; columns::timeseries::SIX_DOF.len()],

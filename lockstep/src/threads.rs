@@ -11,6 +11,7 @@ use std::time::Instant;
 
 use swarm_core::agent::AgentCore;
 use swarm_core::agent::AgentError;
+use swarm_core::chapter4::Chapter4Agent;
 use swarm_core::chapter5::Chapter5Agent;
 use swarm_core::links::LinkSchedule;
 use swarm_core::scenario::Law;
@@ -119,6 +120,7 @@ pub fn run_lockstep(
 ) -> Result<InProcessRun, LockstepError> {
     match scenario.law() {
         Law::Chapter5 => run_lockstep_with::<Chapter5Agent>(scenario, collector, health, threads),
+        Law::Chapter4 => run_lockstep_with::<Chapter4Agent>(scenario, collector, health, threads),
         Law::Chapter6 => run_lockstep_with::<AgentCore>(scenario, collector, health, threads),
     }
 }

@@ -42,6 +42,9 @@ pub struct WorldStep<A: ActuatorStage = Ideal, L: LeaderModel = LinearLeader> {
     tick: u64,
     leader: L,
     u_prev: Vec<[f64; MAX_U]>,
+    /// The wrench the rotors last delivered to a vehicle without an onboard loop (Chapter 4),
+    /// for its telemetry; None for a vehicle without rotors or with a loop.
+    delivered: Vec<Option<[f64; 4]>>,
     /// What an agent without a command gets (`[degraded].missing_input`).
     missing: Vec<[f64; MAX_U]>,
     policy: MissingInput,
@@ -99,6 +102,7 @@ impl<A: ActuatorStage, L: LeaderModel> WorldStep<A, L> {
             tick: 0,
             leader,
             u_prev: vec![[0.0; MAX_U]; s.n_agents()],
+            delivered: vec![None; s.n_agents()],
             missing: s.agents.iter().map(hover).collect(),
             policy: s.degraded.missing_input,
             comm_dt: s.timing.comm_dt,
@@ -112,9 +116,17 @@ impl<A: ActuatorStage, L: LeaderModel> WorldStep<A, L> {
     }
 
     /// Vehicle i's onboard telemetry at t_k: its loop's, with the rotors' saturation so far.
+    /// A vehicle flown directly through its rotors reports its rotors, its delivered wrench and
+    /// their saturation the same way.
     fn telemetry(&self, i: usize) -> [f64; swarm_msgs::MAX_ONBOARD] {
         let mut t = self.onboard.telemetry(i);
-        if let Some(sat) = self.onboard.vehicle(i).and(self.saturation(i)) {
+        if let (Some(w), Some(rotors)) = (self.delivered[i], self.actuators.rotor_thrusts(i)) {
+            t[swarm_msgs::ONBOARD_ROTORS].copy_from_slice(&rotors);
+            t[swarm_msgs::ONBOARD_THRUST] = w[0];
+            t[swarm_msgs::ONBOARD_TORQUE].copy_from_slice(&w[1..]);
+        }
+        let rotors_flown = self.onboard.vehicle(i).is_some() || self.delivered[i].is_some();
+        if let Some(sat) = self.saturation(i).filter(|_| rotors_flown) {
             t[swarm_msgs::ONBOARD_SAT_TIME] = sat.seconds;
             t[swarm_msgs::ONBOARD_SAT_PEAK] = sat.peak;
         }
@@ -181,6 +193,9 @@ impl<A: ActuatorStage, L: LeaderModel> WorldStep<A, L> {
             let mut applied = [0.0; MAX_U];
             self.actuators.actuate(i, self.tick, &u[..nu], &mut applied[..nu]);
             self.plant.advance_agent(i, &applied[..nu]);
+            if nu == 4 && self.actuators.rotor_thrusts(i).is_some() {
+                self.delivered[i] = Some([applied[0], applied[1], applied[2], applied[3]]);
+            }
         }
         self.u_prev[i] = *u;
     }

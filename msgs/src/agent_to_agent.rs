@@ -188,3 +188,39 @@ impl SharedPlan {
         self.horizon = h as u32;
     }
 }
+
+/// Chapter 4's message (spec §3): the one vehicle's adaptive estimates at t_tick, the outer
+/// ϑ̂_ζ, ϑ̂⁰_ζ (4.13) and the inner Θ̂_η, ϑ̂⁰_η (4.23). Chapter 4 flies one agent with no
+/// neighbour, so no law reads it: it is the record's telemetry of the estimates, which live in
+/// the agent (the inner law runs there, not on board as in Chapter 5). A type of its own because
+/// neither existing message has room for the inner estimates, and a plan or observer state
+/// would be meaningless fields on the wire.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
+#[repr(C)]
+#[type_name("swarm.FlightEstimate.v1")]
+pub struct FlightEstimate {
+    /// The estimates are valid at t_tick.
+    pub tick: u64,
+    /// t_tick, s.
+    pub t: f64,
+    /// Sequence number: the tick.
+    pub seq: u64,
+    /// FNV-1a over every other field (`integrity`).
+    pub checksum: u64,
+    /// `integrity::PROTOCOL_VERSION`.
+    pub version: u32,
+    /// Sender, from 1.
+    pub agent: u32,
+    /// Bit 0 ([`FLAG_ISOLATED`]): no fresh leader data at the sender's last step.
+    pub flags: u32,
+    /// Explicit padding, so the layout has no hidden bytes.
+    pub _pad: u32,
+    /// ϑ̂_ζ, kg.
+    pub outer_mult: f64,
+    /// ϑ̂⁰_ζ, m/s².
+    pub outer_add: [f64; 3],
+    /// Θ̂_η's diagonal, kg·m².
+    pub inner_mult: [f64; 3],
+    /// ϑ̂⁰_η, rad/s².
+    pub inner_add: [f64; 3],
+}

@@ -352,6 +352,7 @@ impl LinkHeader {
     }
 }
 
+mod flight_estimate;
 mod shared_plan;
 
 #[cfg(test)]

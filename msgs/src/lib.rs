@@ -24,7 +24,7 @@ pub mod runtime;
 pub mod signals;
 pub mod world_to_agent;
 
-pub use agent_to_agent::{AssumedPlan, Estimate, SharedPlan, FLAG_ISOLATED};
+pub use agent_to_agent::{AssumedPlan, Estimate, FlightEstimate, SharedPlan, FLAG_ISOLATED};
 pub use agent_to_coordinator::{EdgeHealth, HealthHeader, TickStats};
 pub use agent_to_world::Command;
 pub use coordinator_to_agent::{LinkHeader, RosterHeader};
@@ -116,6 +116,7 @@ mod tests {
         assert_eq!(size_of::<Estimate>(), 1408);
         assert_eq!(size_of::<AssumedPlan>(), 24 + 8 * MAX_H * (MAX_X + MAX_U));
         assert_eq!(size_of::<SharedPlan>(), 56 + 8 * (12 + 3 * MAX_H));
+        assert_eq!(size_of::<FlightEstimate>(), 48 + 8 * 10);
         assert_eq!(size_of::<Command>(), 72);
         assert_eq!(size_of::<TickStats>(), 48);
         assert_eq!(size_of::<HealthHeader>(), 96);

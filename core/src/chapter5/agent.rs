@@ -21,8 +21,9 @@ use nalgebra::DVector;
 #[path = "agent_inputs.rs"]
 mod inputs;
 
+use inputs::InEdge;
 pub use inputs::ReceivedPlan;
-use inputs::{first3, InEdge, Pinning};
+pub(crate) use inputs::{first3, Pinning};
 
 use super::lmpc::{self, LeaderPlan, LmpcInput, LmpcOutcome, LmpcSettings, MpcStatus, NeighbourPlan};
 use super::outer::{NeighbourState, OuterEstimate, OuterGains, OuterLayer, OuterProjection, SlidingErrors, ThrustCommand};
@@ -30,7 +31,6 @@ use crate::agent::{AgentError, ControlOutput, MpcReport, ObserveReport};
 use crate::graph::Graph;
 use crate::leader::matrix_from_rows;
 use crate::model::sixdof::thrust_axis;
-use crate::observer::expm_scaled;
 use crate::scenario::{AdaptationSpec, AssumedInputs, ControllerKind, ModelSpec, Scenario};
 
 /// One follower's outer layer under Chapter 5's law.
@@ -127,11 +127,8 @@ impl Chapter5Agent {
                 InEdge { from: j, weight: graph.adjacency[(id - 1, j - 1)], offset: std::array::from_fn(|c| di[c] - dj[c]) }
             })
             .collect::<Vec<_>>();
-        let pinning = (graph.pinning[id - 1] > 0.0).then(|| {
-            let s0 = matrix_from_rows(&scenario.leader.s0);
-            let propagators = (0..=settings.horizon).map(|n| expm_scaled(&s0, n as f64 * settings.delta)).collect();
-            Pinning { offset: di, s0, propagators }
-        });
+        let pinning = (graph.pinning[id - 1] > 0.0)
+            .then(|| Pinning::new(di, matrix_from_rows(&scenario.leader.s0), settings.delta, settings.horizon));
         let (u_min, u_max) = (four(&spec.u_min), four(&spec.u_max));
         let hover = [mass * gravity, 0.0, 0.0, 0.0];
         Ok(Chapter5Agent {

@@ -47,15 +47,21 @@ pub(super) struct InEdge {
 
 /// What a pinned UAV knows of the leader: Δᵢ₀, S₀ and exp(S₀nδ) for n = 0..N_p.
 #[derive(Debug, Clone)]
-pub(super) struct Pinning {
+pub(crate) struct Pinning {
     pub(super) offset: [f64; 3],
     pub(super) s0: DMatrix<f64>,
     pub(super) propagators: Vec<DMatrix<f64>>,
 }
 
 impl Pinning {
+    /// Δᵢ₀ = `offset` and the exosystem S₀ = `s0`, evaluated at the nodes nδ, n = 0..=`horizon`.
+    pub(crate) fn new(offset: [f64; 3], s0: DMatrix<f64>, delta: f64, horizon: usize) -> Pinning {
+        let propagators = (0..=horizon).map(|n| crate::observer::expm_scaled(&s0, n as f64 * delta)).collect();
+        Pinning { offset, s0, propagators }
+    }
+
     /// The leader over the horizon from ξ₀(t_k): (ζ₀, v₀)(t_k + nδ) = exp(S₀nδ)ξ₀, f₀ = (S₀ξ₀)₃..₆.
-    pub(super) fn plan(&self, weight: f64, xi0: &[f64]) -> Option<LeaderPlan> {
+    pub(crate) fn plan(&self, weight: f64, xi0: &[f64]) -> Option<LeaderPlan> {
         if weight <= 0.0 || xi0.len() != self.s0.nrows() || xi0.len() != 6 {
             return None;
         }
@@ -70,6 +76,6 @@ impl Pinning {
 }
 
 /// Entries `from..from + 3` of `v` (NaN where missing, so a short vector never passes as finite).
-pub(super) fn first3(v: &[f64], from: usize) -> [f64; 3] {
+pub(crate) fn first3(v: &[f64], from: usize) -> [f64; 3] {
     std::array::from_fn(|c| v.get(from + c).copied().unwrap_or(f64::NAN))
 }

@@ -13,12 +13,17 @@ pub enum Law {
     Chapter6,
     /// Chapter 5's outer translation layer (`swarm_core::chapter5::Chapter5Agent`).
     Chapter5,
+    /// Chapter 4's dual-rate law of one vehicle (`swarm_core::chapter4::Chapter4Agent`).
+    Chapter4,
 }
 
 impl Scenario {
-    /// The law the agents run: Chapter 5's when `[chapter5]` is present with its default
-    /// `outer`, else Chapter 6's.
+    /// The law the agents run: Chapter 4's when `[chapter4]` is present, Chapter 5's when
+    /// `[chapter5]` is present with its default `outer`, else Chapter 6's.
     pub fn law(&self) -> Law {
+        if self.chapter4.is_some() {
+            return Law::Chapter4;
+        }
         match &self.chapter5 {
             Some(c5) if c5.outer == OuterLaw::Chapter5 => Law::Chapter5,
             _ => Law::Chapter6,

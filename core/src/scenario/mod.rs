@@ -5,6 +5,7 @@
 //! Command-line overrides (`--set path=value`) are applied to the merged TOML tree before typing,
 //! so they are checked exactly like the file.
 
+mod chapter4_spec;
 mod chapter5_spec;
 mod extends;
 mod faults;
@@ -18,8 +19,10 @@ mod overrides;
 mod solver_spec;
 mod types;
 mod validate;
+mod validate_chapter4;
 mod validate_chapter5;
 mod validate_faults;
+pub use chapter4_spec::{Chapter4Spec, InnerInit};
 pub use chapter5_spec::{AdaptationSpec, AssumedInputs, Chapter5Spec, OuterLaw};
 pub use extends::{ScenarioSource, MAX_EXTENDS_DEPTH};
 pub use faults::*;
@@ -224,7 +227,8 @@ impl Scenario {
     /// Whether the world waits for every agent's command at tick k: at MPC instants (between
     /// them each agent holds its input, (6.16), so the world knows it) and at the last tick.
     pub fn is_sync_tick(&self, k: u64) -> bool {
-        k.checked_rem(self.ticks_per_mpc().max(1)) == Some(0) || k >= self.ticks()
+        // Chapter 4's inner law commands a new torque every tick.
+        self.law() == Law::Chapter4 || k.checked_rem(self.ticks_per_mpc().max(1)) == Some(0) || k >= self.ticks()
     }
 
     /// MPC horizon steps N = T/δ.

@@ -46,6 +46,9 @@ pub struct Scenario {
     /// Chapter 5's distributed triple-layer FTMPC; its presence selects that law (spec §2).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub chapter5: Option<super::Chapter5Spec>,
+    /// Chapter 4's dual-rate hierarchical FTMPC; its presence selects that law (spec §3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chapter4: Option<super::Chapter4Spec>,
     /// Which estimators adapt. Default: all of them.
     #[serde(default, skip_serializing_if = "super::AdaptationSpec::is_default")]
     pub adaptation: super::AdaptationSpec,

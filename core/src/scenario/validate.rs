@@ -77,6 +77,7 @@ impl Scenario {
     pub fn validate_law(&self) -> Check {
         match self.law() {
             super::Law::Chapter5 => self.validate_chapter5(),
+            super::Law::Chapter4 => self.validate_chapter4(),
             super::Law::Chapter6 if self.chapter5.is_some() => {
                 self.validate_onboard_under_chapter6()?;
                 self.validate_chapter6()

@@ -133,12 +133,18 @@ impl Scenario {
     }
 
     fn validate_chapter5_controller(&self) -> Check {
+        self.validate_layered_controller("Chapter 5 sets these per agent: chapter5.lambda and chapter5.c_zeta")
+    }
+
+    /// `[controller]` of a law whose sliding gains live in its own table (`why` says where):
+    /// no `lambda`/`c`, the horizon, Q (3), R (4) and the solver.
+    pub(super) fn validate_layered_controller(&self, why: &str) -> Check {
         let c = &self.controller;
         if !c.lambda.is_empty() || c.c != 0.0 {
             return Err(ScenarioError::invalid(
                 if c.lambda.is_empty() { "controller.c" } else { "controller.lambda" },
                 if c.lambda.is_empty() { format!("{}", c.c) } else { format!("{:?}", c.lambda) },
-                "Chapter 5 sets these per agent: chapter5.lambda and chapter5.c_zeta",
+                why,
             ));
         }
         positive("controller.horizon", c.horizon)?;

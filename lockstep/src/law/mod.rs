@@ -9,6 +9,7 @@
 //! of the solve, and the wire messages of the command and the assumed plan. The law owns what
 //! it knows and computes.
 
+pub mod chapter4;
 pub mod chapter5;
 pub mod chapter6;
 

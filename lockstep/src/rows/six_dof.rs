@@ -61,6 +61,9 @@ pub(super) struct SixDofRow<'a> {
     pub m: &'a Measurement,
     /// The agent's outer estimates (ϑ̂_ζ, ϑ̂⁰_ζ, ϑ̂ᵃ_ζ), where its payload carries them.
     pub outer: Option<[f64; 7]>,
+    /// The agent's rotation estimates (Θ̂_η, ϑ̂⁰_η), where its payload carries them (else the
+    /// onboard loop's ϑ̂_ω, ϑ̂⁰_ω from the world's telemetry).
+    pub inner: Option<[f64; 6]>,
     /// The rotor fault the world flies it with over [t_k, t_{k+1}).
     pub fault: Option<&'a RotorFault>,
 }
@@ -96,7 +99,7 @@ impl SixDofTruth {
     /// (`RotorActuators::fault_at`), so the true values are those of the fault it flies.
     /// Updates the aggregates.
     pub fn cells(&mut self, row: &SixDofRow<'_>) -> Vec<Option<f64>> {
-        let SixDofRow { t, x, xi0, delta, m, outer, fault } = *row;
+        let SixDofRow { t, x, xi0, delta, m, outer, inner, fault } = *row;
         let pos_err = (0..3).map(|c| (x[c] - xi0[c] - delta[c]).powi(2)).sum::<f64>().sqrt();
         let ob = &m.onboard;
         let (cl, cr, bias) = self.vehicle_level(fault);
@@ -115,9 +118,13 @@ impl SixDofTruth {
         cells.extend_from_slice(&outer[1..4]);
         cells.extend((0..3).map(|c| Some(r[c] * bias[0] / self.mass)));
         cells.extend_from_slice(&outer[4..7]);
-        cells.extend(ob[ONBOARD_RATE_MULT].iter().map(|v| Some(*v)));
+        let (rate_mult, rate_add) = match inner {
+            Some(e) => ([e[0], e[1], e[2]], [e[3], e[4], e[5]]),
+            None => (std::array::from_fn(|c| ob[ONBOARD_RATE_MULT][c]), std::array::from_fn(|c| ob[ONBOARD_RATE_ADD][c])),
+        };
+        cells.extend(rate_mult.map(Some));
         cells.extend([j[0] / cl, j[1] / cl, j[2] / cr].map(Some));
-        cells.extend(ob[ONBOARD_RATE_ADD].iter().map(|v| Some(*v)));
+        cells.extend(rate_add.map(Some));
         cells.extend((0..3).map(|c| Some(bias[1 + c] / j[c])));
         self.aggregate(t, pos_err, ob[ONBOARD_THRUST], ob[ONBOARD_SAT_TIME]);
         cells
