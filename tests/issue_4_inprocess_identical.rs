@@ -75,6 +75,8 @@ const CASES: &[(&str, &str, &str, usize)] = &[
     ("configs/faults/hang2.toml", "5", "30", 3001),
     ("configs/faults/restart3.toml", "5", "30", 3001),
     ("configs/faults/ch5-stress.toml", "4", "30", 301),
+    // Section 4.5: one 6-DOF quadrotor, ticks 0..=1500 at δ = 0.02 s, the rotor fault at 15 s.
+    ("configs/ch4.toml", "1", "30", 1501),
 ];
 
 /// The rows a case writes: every agent at every tick, less the ticks its process faults take.
@@ -129,6 +131,11 @@ fn ch6_numerical_in_process_equals_multi_process() {
 #[test]
 fn ch5_in_process_equals_multi_process() {
     case("configs/ch5.toml");
+}
+
+#[test]
+fn ch4_in_process_equals_multi_process() {
+    case("configs/ch4.toml");
 }
 
 #[test]
