@@ -7,7 +7,7 @@
 mod support;
 
 use std::collections::HashMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use support::*;
@@ -43,7 +43,7 @@ fn at(s: &[(f64, f64)], t: f64) -> f64 {
 }
 
 /// Every cell of `timeseries.csv` is a finite number or empty.
-fn all_finite(out: &PathBuf) {
+fn all_finite(out: &Path) {
     let text = std::fs::read_to_string(out.join("timeseries.csv")).expect("timeseries.csv");
     for line in text.lines().skip(1) {
         assert!(line.split(',').all(|c| c.is_empty() || c.parse::<f64>().is_ok_and(f64::is_finite)), "{line}");
