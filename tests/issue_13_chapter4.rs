@@ -90,3 +90,33 @@ fn the_processes_track_the_spiral_inside_the_command_bounds_and_adaptation_beats
         let _ = std::fs::remove_dir_all(&out);
     }
 }
+
+#[test]
+fn the_variants_track_their_reference_inside_the_command_bounds_on_the_processes() {
+    // (graph, mean pos_err over [25, 30] s must stay below, m).
+    for (graph, late_max) in [("configs/ch4/gust.toml", 0.05), ("configs/ch4/mass-loss.toml", 0.05), ("configs/ch4/far-start.toml", 0.1)] {
+        let (rows, out) = ch4("c4v", graph, &[]);
+        assert_eq!(rows.len(), 1501, "{graph}");
+        all_finite(&out);
+        within_command_bounds(&rows);
+        let e = column(&rows, "pos_err");
+        let late = mean_over(&e, 25.0, 30.0);
+        assert!(late < late_max && late < 0.2 * mean_over(&e, 0.0, 1.0), "{graph}: mean pos_err over [25, 30] s = {late}");
+        let _ = std::fs::remove_dir_all(&out);
+    }
+}
+
+#[test]
+fn a_decreasing_mass_is_absorbed_by_the_adaptive_estimates_and_not_by_frozen_ones() {
+    let (adaptive, a) = ch4("c4m", "configs/ch4/mass-loss.toml", &["--in-process"]);
+    let (frozen, f) = ch4("c4mf", "configs/ch4/mass-loss.toml", &["--in-process", "--set", "adaptation.enabled=false"]);
+    let (ea, ef) = (column(&adaptive, "pos_err"), column(&frozen, "pos_err"));
+    let (late_a, late_f) = (mean_over(&ea, 20.0, 30.0), mean_over(&ef, 20.0, 30.0));
+    assert!(late_f >= 2.0 * late_a, "mean pos_err over [20, 30] s: frozen {late_f} vs adaptive {late_a}");
+    // The rows' truth follows the mass (m(30) = 0.95 m), and ϑ̂_ζ moves down towards it.
+    let (truth, mult) = (column(&adaptive, "theta_zeta_true"), column(&adaptive, "theta_zeta"));
+    assert!((at(&truth, 30.0) - 0.95 * 2.618).abs() < 1e-9 && at(&mult, 30.0) < 2.618, "{} {}", at(&truth, 30.0), at(&mult, 30.0));
+    for out in [a, f] {
+        let _ = std::fs::remove_dir_all(&out);
+    }
+}

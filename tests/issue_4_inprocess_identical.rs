@@ -1,5 +1,5 @@
 //! Issues 4 and 11, the determinism contract of the one closed loop: for every shipped scenario
-//! (every file of `configs/` and `configs/faults/`, link and process faults included), one
+//! (every file of `configs/`, `configs/faults/` and `configs/ch4/`, link and process faults included), one
 //! thread, two threads and the processes give byte-identical `timeseries.csv` and `links.csv`
 //! and the same exit code. There is no exception: a crash, hang or restart is a fate in the
 //! lockstep schedule (`swarm_lockstep::fates`), executed at the same tick by both. A new file
@@ -77,6 +77,10 @@ const CASES: &[(&str, &str, &str, usize)] = &[
     ("configs/faults/ch5-stress.toml", "4", "30", 301),
     // Section 4.5: one 6-DOF quadrotor, ticks 0..=1500 at δ = 0.02 s, the rotor fault at 15 s.
     ("configs/ch4.toml", "1", "30", 1501),
+    // Its variants: a wind gust, a decreasing mass, a distant start (new world features in both modes).
+    ("configs/ch4/gust.toml", "1", "30", 1501),
+    ("configs/ch4/mass-loss.toml", "1", "30", 1501),
+    ("configs/ch4/far-start.toml", "1", "30", 1501),
 ];
 
 /// The rows a case writes: every agent at every tick, less the ticks its process faults take.
@@ -102,7 +106,7 @@ fn case(graph: &str) {
 
 #[test]
 fn every_shipped_scenario_is_covered() {
-    for dir in ["configs", "configs/faults"] {
+    for dir in ["configs", "configs/faults", "configs/ch4"] {
         for entry in std::fs::read_dir(root().join(dir)).expect("configs") {
             let path = entry.expect("entry").path();
             if path.extension().is_some_and(|e| e == "toml") {
@@ -136,6 +140,18 @@ fn ch5_in_process_equals_multi_process() {
 #[test]
 fn ch4_in_process_equals_multi_process() {
     case("configs/ch4.toml");
+}
+
+#[test]
+fn ch4_variants_in_process_equal_multi_process() {
+    for name in ["gust", "mass-loss", "far-start"] {
+        case(&format!("configs/ch4/{name}.toml"));
+    }
+}
+
+#[test]
+fn ch4_without_adaptation_in_process_equals_multi_process() {
+    assert_identical("configs/ch4.toml", "1", "30", 1501, &["--set", "adaptation.enabled=false"]);
 }
 
 #[test]

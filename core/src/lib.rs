@@ -10,6 +10,7 @@
 pub mod chapter4;
 pub mod chapter5;
 pub mod chapter6;
+pub mod environment;
 pub mod faults;
 pub mod graph;
 pub mod integrate;

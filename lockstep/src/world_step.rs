@@ -156,6 +156,7 @@ impl<A: ActuatorStage, L: LeaderModel> WorldStep<A, L> {
     /// header after the last tick.
     pub fn tick(&mut self, k: u64, shutdown: bool, counters: WireCounters) -> (TickHeader, Vec<Measurement>) {
         self.tick = k;
+        self.plant.begin_tick(k as f64 * self.comm_dt);
         let xi0 = self.leader.state_at_tick(k);
         let mut header = TickHeader {
             tick: k,

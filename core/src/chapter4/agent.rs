@@ -52,6 +52,7 @@ pub struct Chapter4Agent {
     pub counters: Chapter4Counters,
     kind: ControllerKind,
     adapt: bool,
+    anti_windup: bool,
     ticks_per_outer: u64,
     delta: f64,
     pinning: Option<Pinning>,
@@ -129,6 +130,7 @@ impl Chapter4Agent {
             counters: Chapter4Counters::default(),
             kind: c.kind,
             adapt: scenario.adaptation.enabled,
+            anti_windup: c4.anti_windup,
             ticks_per_outer: scenario.ticks_per_mpc().max(1),
             delta: scenario.timing.comm_dt,
             pinning,
@@ -221,7 +223,12 @@ impl Chapter4Agent {
             let applied = ThrustCommand { thrust: self.thrust, ..cmd };
             let rates = self.outer.estimate_rates(&self.outer_est, &err, &applied);
             let next = self.outer.advance(&self.outer_est, &rates, self.settings.delta);
-            if next.mult.is_finite() && next.add.iter().all(|v| v.is_finite()) {
+            // At a bound of Ω_F to the solver's accuracy counts as saturated (the LMPC's optimum
+            // lies in the set, so the inversion does not clip it).
+            let (lo, hi) = self.outer.thrust_set;
+            let at_bound = cmd.thrust <= lo + 1e-6 * lo.abs() || cmd.thrust >= hi * (1.0 - 1e-6);
+            let held = self.anti_windup && (cmd.saturated || at_bound);
+            if !held && next.mult.is_finite() && next.add.iter().all(|v| v.is_finite()) {
                 self.outer_est = next;
             }
         } else {

@@ -52,6 +52,11 @@ pub struct Chapter4Spec {
     /// initial value). Default [0.5, 2].
     #[serde(default = "d_box")]
     pub inner_mult_box: [f64; 2],
+    /// Anti-windup \[D\]: the outer estimates ϑ̂_ζ, ϑ̂⁰_ζ hold over an outer period whose
+    /// (u_F, ηʳ) was clipped to Ω_F or Ω_η ((4.13) is derived for the unsaturated law).
+    /// Default false (the seed's laws as printed).
+    #[serde(default)]
+    pub anti_windup: bool,
     /// Bound of |ϑ̂⁰_ζ,k|, m/s² \[D\]. Default 5.
     #[serde(default = "d_add")]
     pub outer_add_bound: f64,

@@ -7,6 +7,7 @@
 
 mod chapter4_spec;
 mod chapter5_spec;
+mod disturbances;
 mod extends;
 mod faults;
 mod finite;
@@ -24,6 +25,7 @@ mod validate_chapter5;
 mod validate_faults;
 pub use chapter4_spec::{Chapter4Spec, InnerInit};
 pub use chapter5_spec::{AdaptationSpec, AssumedInputs, Chapter5Spec, OuterLaw};
+pub use disturbances::DisturbanceSpec;
 pub use extends::{ScenarioSource, MAX_EXTENDS_DEPTH};
 pub use faults::*;
 pub use generate::{formation_offsets, topology_edges};

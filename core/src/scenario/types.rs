@@ -49,6 +49,9 @@ pub struct Scenario {
     /// Chapter 4's dual-rate hierarchical FTMPC; its presence selects that law (spec §3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub chapter4: Option<super::Chapter4Spec>,
+    /// What the environment does to the vehicles (gusts, mass loss). Default none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub disturbances: Vec<super::DisturbanceSpec>,
     /// Which estimators adapt. Default: all of them.
     #[serde(default, skip_serializing_if = "super::AdaptationSpec::is_default")]
     pub adaptation: super::AdaptationSpec,

@@ -108,6 +108,7 @@ impl Scenario {
         }
         self.validate_graph()?;
         self.validate_links()?;
+        self.validate_disturbances()?;
         self.validate_faults()
     }
 

@@ -6,8 +6,11 @@
 //!
 //! True values (spec §2.4, §2.7 with its correction (a)), for the fault ϑ in force at t_k
 //! (`RotorFault::vehicle_level`; healthy: ϑ_cl = ϑ_cr = 1, no bias):
-//! ϑ_ζ = m/ϑ_cl, ϑ⁰_ζ = m⁻¹ r(η) ϑ_F0, ϑ_ω = (Jxx/ϑ_cl, Jyy/ϑ_cl, Jzz/ϑ_cr), ϑ⁰_ω = J⁻¹ ϑ_τ0.
+//! ϑ_ζ = m/ϑ_cl, ϑ⁰_ζ = m⁻¹ r(η) ϑ_F0, ϑ_ω = (Jxx/ϑ_cl, Jyy/ϑ_cl, Jzz/ϑ_cr), ϑ⁰_ω = J⁻¹ ϑ_τ0;
+//! under `[[disturbances]]` m is the vehicle's mass at t_k and ϑ⁰_ζ gains the external force
+//! d(t_k)/m (both act on v̇ as the additive parameter does).
 
+use swarm_core::environment::Environment;
 use swarm_core::model::sixdof::thrust_axis;
 use swarm_core::rotor::{Mixer, RotorFault};
 use swarm_core::scenario::ModelSpec;
@@ -74,6 +77,9 @@ pub(super) struct SixDofTruth {
     mass: f64,
     inertia: [f64; 3],
     mixer: Option<Mixer>,
+    /// The vehicle's environment (mass loss, gusts) and its index in it.
+    environment: Environment,
+    index: usize,
     /// Whether an actuator fault was in force at the last row (a new one starts a response).
     faulty: bool,
     /// The cumulative saturation time at t = 2 s.
@@ -89,6 +95,8 @@ impl SixDofTruth {
             mass: mass.unwrap_or(f64::NAN),
             inertia: inertia.unwrap_or([f64::NAN; 3]),
             mixer: Mixer::new(arm, kappa).ok(),
+            environment: Environment::from_scenario(scenario),
+            index: i,
             faulty: false,
             saturated_at_settled: 0.0,
             stats: SixDofStats { thrust_min: f64::INFINITY, thrust_max: f64::NEG_INFINITY, ..SixDofStats::default() },
@@ -108,15 +116,19 @@ impl SixDofTruth {
         }
         self.faulty = fault.is_some();
         let r = thrust_axis(&x[6..9]);
+        let env = self.environment.at(self.index, t);
+        let mass = self.mass * env.mass_factor;
         let j = self.inertia;
         let mut cells = vec![Some(pos_err), Some(ob[ONBOARD_THRUST])];
         cells.extend(ob[ONBOARD_ROTORS].iter().map(|v| Some(*v)));
         cells.push(Some(ob[ONBOARD_SAT_TIME]));
         let outer = outer.map_or([None; 7], |o| o.map(Some));
         cells.push(outer[0]);
-        cells.push(Some(self.mass / cl));
+        cells.push(Some(mass / cl));
         cells.extend_from_slice(&outer[1..4]);
-        cells.extend((0..3).map(|c| Some(r[c] * bias[0] / self.mass)));
+        // Only a disturbed vehicle adds its force (−0.0 + 0.0 would change the printed cells).
+        let disturbed = self.environment.acts_on(self.index);
+        cells.extend((0..3).map(|c| Some(if disturbed { r[c] * bias[0] + env.force[c] } else { r[c] * bias[0] } / mass)));
         cells.extend_from_slice(&outer[4..7]);
         let (rate_mult, rate_add) = match inner {
             Some(e) => ([e[0], e[1], e[2]], [e[3], e[4], e[5]]),
