@@ -120,3 +120,19 @@ fn a_decreasing_mass_is_absorbed_by_the_adaptive_estimates_and_not_by_frozen_one
         let _ = std::fs::remove_dir_all(&out);
     }
 }
+
+#[test]
+fn the_corner_path_settles_at_the_base_point_after_its_last_corner() {
+    let (rows, out) = ch4("c4c", "configs/ch4/corners.toml", &["--in-process"]);
+    assert_eq!(rows.len(), 2001);
+    all_finite(&out);
+    within_command_bounds(&rows);
+    let e = column(&rows, "pos_err");
+    // Each corner kicks the error up, and it comes back down within the segment.
+    for corner in [7.5, 15.0, 22.5, 30.0] {
+        let (kick, settled) = (mean_over(&e, corner, corner + 2.0), mean_over(&e, corner + 6.0, corner + 7.5));
+        assert!(settled < 0.5 * kick, "corner at {corner} s: {kick} → {settled}");
+    }
+    assert!(mean_over(&e, 39.0, 40.0) < 0.05, "{}", mean_over(&e, 39.0, 40.0));
+    let _ = std::fs::remove_dir_all(&out);
+}

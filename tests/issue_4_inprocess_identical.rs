@@ -81,6 +81,7 @@ const CASES: &[(&str, &str, &str, usize)] = &[
     ("configs/ch4/gust.toml", "1", "30", 1501),
     ("configs/ch4/mass-loss.toml", "1", "30", 1501),
     ("configs/ch4/far-start.toml", "1", "30", 1501),
+    ("configs/ch4/corners.toml", "1", "40", 2001),
 ];
 
 /// The rows a case writes: every agent at every tick, less the ticks its process faults take.
@@ -144,7 +145,7 @@ fn ch4_in_process_equals_multi_process() {
 
 #[test]
 fn ch4_variants_in_process_equal_multi_process() {
-    for name in ["gust", "mass-loss", "far-start"] {
+    for name in ["gust", "mass-loss", "far-start", "corners"] {
         case(&format!("configs/ch4/{name}.toml"));
     }
 }

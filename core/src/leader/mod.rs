@@ -6,7 +6,7 @@ mod linear;
 
 use nalgebra::{DMatrix, DVector};
 
-pub use linear::LinearLeader;
+pub use linear::{waypoint_state, LinearLeader};
 
 /// A leader trajectory on the tick grid t_k = k·comm_dt.
 pub trait LeaderModel {

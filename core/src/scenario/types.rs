@@ -107,6 +107,11 @@ pub struct LeaderSpec {
     pub s0: Vec<Vec<f64>>,
     /// ξ₀(0), length rn.
     pub xi0: Vec<f64>,
+    /// A non-smooth reference (Chapter 4's Figure 4.8): rows (t, x, y, z) of a piecewise-linear
+    /// path, ξ₀ = (position, velocity of the segment) on the constant-velocity exosystem S₀.
+    /// Default none (ξ₀(t) = exp(S₀t)ξ₀(0)).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub waypoints: Vec<[f64; 4]>,
 }
 
 /// Which follower dynamics (6.1) an agent has.
