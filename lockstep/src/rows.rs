@@ -185,8 +185,7 @@ pub trait PayloadRow {
         None
     }
 
-    /// The rotation estimates (Θ̂_η, ϑ̂⁰_η) where the payload carries them (Chapter 4's law runs
-    /// its inner loop in the agent); None: the onboard loop's telemetry fills those columns.
+    /// Chapter 4's rotation estimates (Θ̂_η, ϑ̂⁰_η), else None (the onboard loop's telemetry).
     fn inner_estimates(&self) -> Option<[f64; 6]> {
         None
     }

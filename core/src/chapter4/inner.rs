@@ -66,7 +66,7 @@ pub struct ReferenceHistory {
 }
 
 impl ReferenceHistory {
-    /// Records the outer sample ηʳ[k_o] and returns it with η̇ʳ, η̈ʳ over the outer period `period`.
+    /// Records the outer sample ηʳ\[k_o\] and returns it with η̇ʳ, η̈ʳ over the outer period `period`.
     pub fn push(&mut self, eta: [f64; 3], period: f64) -> AttitudeReference {
         self.samples = [Some(eta), self.samples[0], self.samples[1]];
         let d1 = |a: [f64; 3], b: [f64; 3]| std::array::from_fn(|c| (a[c] - b[c]) / period);

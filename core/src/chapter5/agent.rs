@@ -130,7 +130,6 @@ impl Chapter5Agent {
         let pinning = (graph.pinning[id - 1] > 0.0)
             .then(|| Pinning::new(di, matrix_from_rows(&scenario.leader.s0), settings.delta, settings.horizon));
         let (u_min, u_max) = (four(&spec.u_min), four(&spec.u_max));
-        let hover = [mass * gravity, 0.0, 0.0, 0.0];
         Ok(Chapter5Agent {
             id,
             layer,
@@ -149,7 +148,7 @@ impl Chapter5Agent {
             u_max,
             estimate: OuterEstimate::nominal(mass),
             assumed: lmpc::initial_assumed(mass, gravity, settings.horizon),
-            held: std::array::from_fn(|c| hover[c].max(u_min[c]).min(u_max[c])),
+            held: std::array::from_fn(|c| [mass * gravity, 0.0, 0.0, 0.0][c].max(u_min[c]).min(u_max[c])),
             last_status: None,
             last_sliding: [0.0; 3],
             last_report: ObserveReport::default(),

@@ -257,4 +257,6 @@ mod extends_tests;
 mod tests;
 
 #[cfg(test)]
+mod chapter4_tests;
+#[cfg(test)]
 mod chapter5_tests;

@@ -15,26 +15,7 @@ impl Scenario {
         if self.chapter5.is_some() {
             return Err(ScenarioError::invalid("chapter5", "present", "[chapter4] and [chapter5] select different laws: keep one"));
         }
-        let graph = Graph::from_spec(&self.graph);
-        for (i, a) in self.agents.iter().enumerate() {
-            if !matches!(a.model, ModelSpec::Quadrotor6Dof { mass: Some(_), inertia: Some(_), .. }) {
-                return Err(ScenarioError::invalid(
-                    format!("agents[{i}].model.kind"),
-                    a.model.name(),
-                    "Chapter 4's law flies a 6-DOF quadrotor (kind = \"quadrotor_6dof\") with mass and inertia",
-                ));
-            }
-            if a.u_min.len() != 4 || a.u_max.len() != 4 {
-                return Err(ScenarioError::invalid(format!("agents[{i}].u_min"), a.u_min.len(), "the wrench (u_F, u_τ) has 4 entries"));
-            }
-            if graph.pinning.get(i).is_none_or(|b| *b <= 0.0) {
-                return Err(ScenarioError::invalid(
-                    format!("graph.pinning[{i}]"),
-                    graph.pinning.get(i).copied().unwrap_or(0.0),
-                    "Chapter 4's vehicle reads its reference over the pinning edge: must be > 0",
-                ));
-            }
-        }
+        self.validate_chapter4_vehicles()?;
         if self.leader.xi0.len() != 6 {
             return Err(ScenarioError::invalid("leader.xi0", self.leader.xi0.len(), "Chapter 4's reference is (ζᵈ, vᵈ): 6 states"));
         }
@@ -97,5 +78,31 @@ impl Scenario {
             }
         }
         self.validate_layered_controller("Chapter 4 sets these in [chapter4]: lambda_zeta and c_zeta")
+    }
+
+    /// Every vehicle a 6-DOF quadrotor with mass and inertia, a 4-entry wrench command and a
+    /// pinning edge.
+    fn validate_chapter4_vehicles(&self) -> Check {
+        let graph = Graph::from_spec(&self.graph);
+        for (i, a) in self.agents.iter().enumerate() {
+            if !matches!(a.model, ModelSpec::Quadrotor6Dof { mass: Some(_), inertia: Some(_), .. }) {
+                return Err(ScenarioError::invalid(
+                    format!("agents[{i}].model.kind"),
+                    a.model.name(),
+                    "Chapter 4's law flies a 6-DOF quadrotor (kind = \"quadrotor_6dof\") with mass and inertia",
+                ));
+            }
+            if a.u_min.len() != 4 || a.u_max.len() != 4 {
+                return Err(ScenarioError::invalid(format!("agents[{i}].u_min"), a.u_min.len(), "the wrench (u_F, u_τ) has 4 entries"));
+            }
+            if graph.pinning.get(i).is_none_or(|b| *b <= 0.0) {
+                return Err(ScenarioError::invalid(
+                    format!("graph.pinning[{i}]"),
+                    graph.pinning.get(i).copied().unwrap_or(0.0),
+                    "Chapter 4's vehicle reads its reference over the pinning edge: must be > 0",
+                ));
+            }
+        }
+        Ok(())
     }
 }
