@@ -27,7 +27,8 @@ struct Flight {
 
 fn fly(s: &Scenario, seconds: f64) -> Flight {
     let mut agent = Chapter4Agent::new(s, 1).expect("builds");
-    let model = SixDof { mass: 2.618, inertia: [0.043467, 0.043467, 0.063267], gravity: 9.81 };
+    let ModelSpec::Quadrotor6Dof { euler_rates: euler, .. } = s.agents[0].model else { panic!("a 6-DOF vehicle") };
+    let model = SixDof { mass: 2.618, inertia: [0.043467, 0.043467, 0.063267], gravity: 9.81, euler };
     let (dt, h) = (s.timing.comm_dt, s.timing.world_dt);
     let step = expm_scaled(&crate::leader::matrix_from_rows(&s.leader.s0), dt);
     let mut xi = nalgebra::DVector::from_column_slice(&s.leader.xi0);

@@ -160,7 +160,15 @@ mod tests {
 
     #[test]
     fn the_6dof_quadrotor_is_no_follower_model() {
-        let spec = ModelSpec::Quadrotor6Dof { mass: None, inertia: None, gravity: 9.81, arm: 0.3, kappa: 0.02, thrust_bound: 28.8 };
+        let spec = ModelSpec::Quadrotor6Dof {
+            mass: None,
+            inertia: None,
+            gravity: 9.81,
+            arm: 0.3,
+            kappa: 0.02,
+            thrust_bound: 28.8,
+            euler_rates: Default::default(),
+        };
         let err = FollowerModel::new(spec).expect_err("no (6.1) form");
         assert_eq!(err.to_string(), "model `quadrotor_6dof` has no strict-feedback form (6.1)");
     }

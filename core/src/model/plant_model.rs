@@ -21,13 +21,18 @@ impl PlantModel {
     /// validation refuses before any plant is built.
     pub fn new(spec: ModelSpec) -> Self {
         match spec {
-            ModelSpec::Quadrotor6Dof { mass, inertia, gravity, .. } => {
-                PlantModel::SixDof(SixDof { mass: mass.unwrap_or(f64::NAN), inertia: inertia.unwrap_or([f64::NAN; 3]), gravity })
-            }
+            ModelSpec::Quadrotor6Dof { mass, inertia, gravity, euler_rates, .. } => PlantModel::SixDof(SixDof {
+                mass: mass.unwrap_or(f64::NAN),
+                inertia: inertia.unwrap_or([f64::NAN; 3]),
+                gravity,
+                euler: euler_rates,
+            }),
             _ => match FollowerModel::new(spec) {
                 Ok(m) => PlantModel::Follower(m),
                 // Unreachable: every other spec has the form (6.1).
-                Err(_) => PlantModel::SixDof(SixDof { mass: f64::NAN, inertia: [f64::NAN; 3], gravity: f64::NAN }),
+                Err(_) => {
+                    PlantModel::SixDof(SixDof { mass: f64::NAN, inertia: [f64::NAN; 3], gravity: f64::NAN, euler: Default::default() })
+                }
             },
         }
     }
@@ -53,7 +58,15 @@ mod tests {
     use crate::model::Dynamics;
 
     fn six_dof(agent: usize) -> ModelSpec {
-        let spec = ModelSpec::Quadrotor6Dof { mass: None, inertia: None, gravity: 9.81, arm: 0.30486, kappa: 0.02, thrust_bound: 28.8 };
+        let spec = ModelSpec::Quadrotor6Dof {
+            mass: None,
+            inertia: None,
+            gravity: 9.81,
+            arm: 0.30486,
+            kappa: 0.02,
+            thrust_bound: 28.8,
+            euler_rates: Default::default(),
+        };
         spec.with_agent_defaults(agent)
     }
 

@@ -20,7 +20,27 @@
 //! layered law does not use Chapter 6's machinery. The scenario names it
 //! (`ModelSpec::Quadrotor6Dof`) and the world integrates it as a `PlantModel`.
 
+use serde::{Deserialize, Serialize};
+
 use super::Dynamics;
+
+/// How the Euler angles follow the body rates.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EulerRates {
+    /// η̇ = W(η)ω (5.1c), the default.
+    #[default]
+    Full,
+    /// η̇ = ω, Chapter 4's (4.1b): the hover approximation W ≈ I (spec §3.1).
+    Hover,
+}
+
+impl EulerRates {
+    /// Whether this is the default (left out of the resolved scenario).
+    pub fn is_default(&self) -> bool {
+        *self == EulerRates::Full
+    }
+}
 
 /// Gravitational acceleration gᶻ, m/s² (Table 4.1, line 1914; Chapter 5 never states it).
 pub const GRAVITY: f64 = 9.81;
@@ -34,6 +54,8 @@ pub struct SixDof {
     pub inertia: [f64; 3],
     /// Gravitational acceleration gᶻ, m/s² (the z axis points up).
     pub gravity: f64,
+    /// (5.1c) or Chapter 4's η̇ = ω.
+    pub euler: EulerRates,
 }
 
 impl SixDof {
@@ -46,7 +68,7 @@ impl SixDof {
             4 => (2.70, 0.051, 0.071),
             _ => return None,
         };
-        Some(SixDof { mass, inertia: [jxy, jxy, jzz], gravity: GRAVITY })
+        Some(SixDof { mass, inertia: [jxy, jxy, jzz], gravity: GRAVITY, euler: EulerRates::Full })
     }
 
     /// The hover thrust F* = m·gᶻ of Remark 2.2 (line 680), N.
@@ -102,10 +124,14 @@ impl Dynamics for SixDof {
         out[3] = r[0] * a;
         out[4] = r[1] * a;
         out[5] = r[2] * a - self.gravity;
-        // (5.1c): η̇ = W(η) ω
-        let wm = euler_rate_matrix(eta);
-        for (row, o) in wm.iter().zip(&mut out[6..9]) {
-            *o = row[0] * w[0] + row[1] * w[1] + row[2] * w[2];
+        // (5.1c): η̇ = W(η) ω, or (4.1b): η̇ = ω
+        if self.euler == EulerRates::Hover {
+            out[6..9].copy_from_slice(w);
+        } else {
+            let wm = euler_rate_matrix(eta);
+            for (row, o) in wm.iter().zip(&mut out[6..9]) {
+                *o = row[0] * w[0] + row[1] * w[1] + row[2] * w[2];
+            }
         }
         // (5.1d): ω̇ = J⁻¹(−ω × Jω + τ)
         let j = self.inertia;
@@ -129,6 +155,17 @@ mod tests {
 
     fn uav1() -> SixDof {
         SixDof::table_5_1(1).expect("UAV 1")
+    }
+
+    #[test]
+    fn chapter_4_s_hover_euler_rates_give_eta_dot_equal_to_omega() {
+        let x = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 0.2, 0.1, 1.0, 2.0, 3.0];
+        let hover = SixDof { euler: EulerRates::Hover, ..uav1() };
+        let (a, b) = (rhs(&hover, &x, &[25.0, 0.1, 0.2, 0.3]), rhs(&uav1(), &x, &[25.0, 0.1, 0.2, 0.3]));
+        assert_eq!(&a[6..9], &[1.0, 2.0, 3.0]);
+        assert!((b[6] - 1.0).abs() > 0.1, "the full W(η) differs at this tilt: {:?}", &b[6..9]);
+        // Everything but η̇ is the same.
+        assert!(a.iter().zip(&b).enumerate().all(|(k, (p, q))| (6..9).contains(&k) || p == q));
     }
 
     #[test]

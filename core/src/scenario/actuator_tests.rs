@@ -37,7 +37,10 @@ fn a_6dof_agent_defaults_to_its_table_5_1_uav_and_the_fault_to_the_seed_s() {
     assert_eq!(s.faults[0].fault.rotor_fault(), Some(RotorFault::seed_15s()));
     // Given parameters win over Table 5.1's.
     let s = world(HOVER, &[("agents.1.model.mass", "3.0"), ("agents.1.model.inertia", "[0.1, 0.2, 0.3]")]).expect("valid");
-    assert_eq!(PlantModel::new(s.agents[1].model), PlantModel::SixDof(SixDof { mass: 3.0, inertia: [0.1, 0.2, 0.3], gravity: 9.81 }));
+    assert_eq!(
+        PlantModel::new(s.agents[1].model),
+        PlantModel::SixDof(SixDof { mass: 3.0, inertia: [0.1, 0.2, 0.3], gravity: 9.81, euler: Default::default() })
+    );
 }
 
 #[test]

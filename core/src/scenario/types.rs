@@ -154,6 +154,9 @@ pub enum ModelSpec {
         /// Vehicle thrust bound F̄ (5.2), N; each rotor is clipped to [0, F̄/4]. Default 28.8.
         #[serde(default = "d_thrust_bound")]
         thrust_bound: f64,
+        /// `full`: η̇ = W(η)ω (5.1c); `hover`: η̇ = ω, Chapter 4's (4.1b). Default `full`.
+        #[serde(default, skip_serializing_if = "crate::model::sixdof::EulerRates::is_default")]
+        euler_rates: crate::model::sixdof::EulerRates,
     },
 }
 
@@ -198,7 +201,7 @@ impl ModelSpec {
     /// This spec with the defaults that depend on the agent's number `agent` (from 1) filled in:
     /// a 6-DOF quadrotor's mass and inertia from Table 5.1 (agents 1..=4; others keep `None`).
     pub fn with_agent_defaults(self, agent: usize) -> ModelSpec {
-        let ModelSpec::Quadrotor6Dof { mass, inertia, gravity, arm, kappa, thrust_bound } = self else { return self };
+        let ModelSpec::Quadrotor6Dof { mass, inertia, gravity, arm, kappa, thrust_bound, euler_rates } = self else { return self };
         let table = crate::model::SixDof::table_5_1(agent);
         ModelSpec::Quadrotor6Dof {
             mass: mass.or(table.map(|t| t.mass)),
@@ -207,6 +210,7 @@ impl ModelSpec {
             arm,
             kappa,
             thrust_bound,
+            euler_rates,
         }
     }
 }

@@ -44,7 +44,7 @@ fn square(field: &str, rows: &[Vec<f64>], n: usize) -> Check {
 
 /// A 6-DOF quadrotor's parameters: mass and inertia given (or Table 5.1's), every one > 0.
 fn validate_six_dof(p: &str, spec: ModelSpec) -> Check {
-    let ModelSpec::Quadrotor6Dof { mass, inertia, gravity, arm, kappa, thrust_bound } = spec else { return Ok(()) };
+    let ModelSpec::Quadrotor6Dof { mass, inertia, gravity, arm, kappa, thrust_bound, .. } = spec else { return Ok(()) };
     let table = "Table 5.1 gives UAVs 1..=4 only: set it for this agent";
     let mass = mass.ok_or_else(|| ScenarioError::invalid(format!("{p}.model.mass"), mass, table))?;
     let inertia = inertia.ok_or_else(|| ScenarioError::invalid(format!("{p}.model.inertia"), inertia, table))?;
