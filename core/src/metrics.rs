@@ -30,6 +30,13 @@ pub fn u_violation(u: &[f64], lo: &[f64], hi: &[f64]) -> f64 {
         .sqrt()
 }
 
+/// [`u_violation`] with Chapter 4's torque bound (4.2) too: the Euclidean norm of the box
+/// violation and of ‖u[1..4]‖ − `torque_bound` where positive.
+pub fn norm_violation(u: &[f64], lo: &[f64], hi: &[f64], torque_bound: f64) -> f64 {
+    let norm = u.get(1..4).map_or(0.0, |t| t.iter().map(|v| v * v).sum::<f64>().sqrt());
+    u_violation(u, lo, hi).hypot((norm - torque_bound).max(0.0))
+}
+
 /// ‖s‖²_Q + ‖u‖²_R with diagonal weights.
 pub fn stage_cost(s: &DVector<f64>, q: &[f64], u: &[f64], r: &[f64]) -> f64 {
     let sq: f64 = s.iter().zip(q).map(|(s, q)| q * s * s).sum();
@@ -78,6 +85,18 @@ pub fn percentile(samples: &[f64], p: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn chapter_4_s_torque_norm_bound_counts_inside_the_box() {
+        let (lo, hi) = ([23.68, -2.0, -2.0, -2.0], [27.68, 2.0, 2.0, 2.0]);
+        // Inside the box, outside ‖u_τ‖ ≤ 2: ‖(1.5, 1.5, 0)‖ − 2 = 0.1213.
+        let v = norm_violation(&[25.0, 1.5, 1.5, 0.0], &lo, &hi, 2.0);
+        assert!((v - (4.5f64.sqrt() - 2.0)).abs() < 1e-12 && u_violation(&[25.0, 1.5, 1.5, 0.0], &lo, &hi) == 0.0);
+        assert_eq!(norm_violation(&[25.0, 1.0, 1.0, 0.0], &lo, &hi, 2.0), 0.0);
+        // Both: the box's 0.32 and the norm's combine in quadrature.
+        let both = norm_violation(&[28.0, 2.0, 2.0, 0.0], &lo, &hi, 2.0);
+        assert!((both - 0.32f64.hypot(8f64.sqrt() - 2.0)).abs() < 1e-9, "{both}");
+    }
 
     #[test]
     fn violation_is_zero_inside_and_distance_outside() {

@@ -11,7 +11,7 @@ use std::path::Path;
 
 use nalgebra::{DMatrix, DVector};
 use swarm_core::leader::matrix_from_rows;
-use swarm_core::metrics::{dist, form_err, frobenius_dist, stage_cost, u_violation, ClosedLoopCost};
+use swarm_core::metrics::{dist, form_err, frobenius_dist, norm_violation, stage_cost, u_violation, ClosedLoopCost};
 use swarm_core::model::{Dynamics, PlantModel};
 use swarm_core::mpc::MpcStatus;
 use swarm_core::observer::matrix_from_row_major;
@@ -130,12 +130,12 @@ struct AgentTruth {
     displacement: DVector<f64>,
     /// Entries of x compared with ξ₀ + Δ_i (the whole state, or (ζ, v) of a 6-DOF vehicle).
     reference_dim: usize,
-    /// Chapter 6's sliding surface, for the closed-loop cost J; None for a model without the
-    /// form (6.1) (Chapter 5's 6-DOF vehicles: J is Chapter 6's metric).
+    /// Chapter 6's sliding surface for J; None without the form (6.1) (J is Chapter 6's metric).
     surface: Option<SlidingSurface>,
-    /// What the command adds to the outer model's u_F (m·g for a 6-DOF vehicle), taken off
-    /// before J weighs the input.
+    /// What the command adds to the outer model's u_F (m·g for a 6-DOF vehicle), off before J.
     thrust_offset: f64,
+    /// Chapter 4's ‖u_τ‖ ≤ τ̄ − ϑ̄_τ0 on u[1..4], counted in u_violation with the box.
+    torque_norm_bound: Option<f64>,
     /// A 6-DOF vehicle's parameters, faults and aggregates (its `SIX_DOF` columns).
     six_dof: Option<SixDofTruth>,
 }
@@ -164,8 +164,7 @@ pub struct Collector {
     pub lost: u64,
     /// The world's wall time per tick, µs.
     pub tick_wall_us: Vec<f64>,
-    /// Agents absent at the tick being added (process faults): they get no row, and a missing
-    /// row of theirs is not counted as lost. Set by the session before each `add`.
+    /// Agents absent at the tick being added (process faults): no row, none counted lost; set per `add`.
     pub absent: Vec<bool>,
     /// Rows skipped because the agent was absent.
     pub absent_rows: u64,
@@ -235,6 +234,7 @@ impl Collector {
                     reference_dim: plant.reference_dim(),
                     surface,
                     thrust_offset: a.model.outer_thrust_offset(),
+                    torque_norm_bound: scenario.chapter4.as_ref().map(|c| c.torque_bound - c.torque_bias_bound),
                     six_dof: SixDofTruth::new(scenario, i),
                 })
             })
@@ -323,7 +323,7 @@ impl Collector {
         let observer = est.observer_errors(xi0, &self.s0, &a.displacement);
         let [xi_err, s_err, delta_err] = observer.unwrap_or([0.0; 3]);
         let err = Errors { form_err: form_err(&x.rows(0, a.reference_dim).into_owned(), xi0, &a.displacement), xi_err, s_err, delta_err };
-        let viol = u_violation(u, &a.u_min, &a.u_max);
+        let viol = a.torque_norm_bound.map_or(u_violation(u, &a.u_min, &a.u_max), |b| norm_violation(u, &a.u_min, &a.u_max, b));
         self.ts.write_all(self.time.get(h.t))?;
         put_int(&mut self.ts, i + 1)?;
         put(&mut self.ts, Some(err.form_err))?;
