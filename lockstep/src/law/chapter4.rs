@@ -119,3 +119,7 @@ impl crate::rows::PayloadRow for FlightEstimate {
         Some([m[0], m[1], m[2], a[0], a[1], a[2]])
     }
 }
+
+#[cfg(test)]
+#[path = "chapter4_tests.rs"]
+mod tests;
