@@ -8,9 +8,11 @@
 //! Predictive Control Framework for UAV Systems* (2024).
 
 pub mod chapter3;
+pub mod chapter4;
 pub mod chapter5;
 pub mod chapter6;
 pub mod conditions;
+pub mod environment;
 pub mod faults;
 pub mod graph;
 pub mod integrate;

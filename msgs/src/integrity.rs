@@ -353,6 +353,7 @@ impl LinkHeader {
 }
 
 mod adaptive_estimate;
+mod flight_estimate;
 mod shared_plan;
 
 #[cfg(test)]

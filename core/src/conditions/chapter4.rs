@@ -106,3 +106,11 @@ pub fn conditions(g: &Gains, k: &Constants) -> Vec<Condition> {
     }
     out
 }
+
+/// A Chapter 4 scenario's (C1)–(C2): its c_ζ, c_η, ε, δ = `comm_dt` and N = `mpc_dt / comm_dt`.
+pub fn of_scenario(s: &crate::Scenario) -> Vec<Condition> {
+    let Some(c4) = &s.chapter4 else { return Vec::new() };
+    let t = &s.timing;
+    let g = Gains { c_zeta: c4.c_zeta, c_eta: c4.c_eta, eps: c4.epsilon, delta: t.comm_dt, n: (t.mpc_dt / t.comm_dt).round() };
+    conditions(&g, &SEED)
+}

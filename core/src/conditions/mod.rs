@@ -61,6 +61,7 @@ pub fn evaluate(scenario: &Scenario) -> Vec<Condition> {
     match scenario.law() {
         Law::Chapter5 => out.extend(chapter5::rule_5_49(scenario)),
         Law::Chapter3 => out.extend(chapter3::of_scenario(scenario)),
+        Law::Chapter4 => out.extend(chapter4::of_scenario(scenario)),
         Law::Chapter6 => {}
     }
     out

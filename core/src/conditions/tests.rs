@@ -71,3 +71,12 @@ fn ch3_numerical_gives_the_seeds_omega_uc_and_bar_theta_1_25_and_ch3_kinematic_f
     // Its ϑ⁰ = −0.3 breaks |ϑ⁰| ≤ 0.25 (spec §4.4).
     assert!(c.iter().filter(|c| c.name.starts_with("assumption_3_2_theta0")).all(|c| !c.holds), "{c:?}");
 }
+
+#[test]
+fn ch4_gives_c_zeta_min_6_8_and_both_conditions_hold() {
+    let s = Scenario::from_toml_str(include_str!("../../../configs/ch4.toml"), &[]).expect("ch4");
+    let c = evaluate(&s);
+    let min = c.iter().find(|c| c.name == "c2_c_zeta_min").expect("c_zeta,min");
+    assert!((6.7..6.9).contains(&min.bound) && min.holds, "{min:?}");
+    assert!(c.iter().all(|c| c.holds), "{c:?}");
+}

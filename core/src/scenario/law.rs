@@ -15,14 +15,20 @@ pub enum Law {
     Chapter5,
     /// Chapter 3's single-vehicle adaptive FT-LMPC (`swarm_core::chapter3::Chapter3Agent`).
     Chapter3,
+    /// Chapter 4's dual-rate law of one vehicle (`swarm_core::chapter4::Chapter4Agent`).
+    Chapter4,
 }
 
 impl Scenario {
-    /// The law the agents run: Chapter 3's when `[chapter3]` is present, Chapter 5's when `[chapter5]` is present with its default
-    /// `outer`, else Chapter 6's.
+    /// The law the agents run: Chapter 3's when `[chapter3]` is present, Chapter 4's when
+    /// `[chapter4]` is, Chapter 5's when `[chapter5]` is present with its default `outer`, else
+    /// Chapter 6's (validation refuses two of these tables together).
     pub fn law(&self) -> Law {
         if self.chapter3.is_some() {
             return Law::Chapter3;
+        }
+        if self.chapter4.is_some() {
+            return Law::Chapter4;
         }
         match &self.chapter5 {
             Some(c5) if c5.outer == OuterLaw::Chapter5 => Law::Chapter5,

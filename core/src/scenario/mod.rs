@@ -6,7 +6,9 @@
 //! so they are checked exactly like the file.
 
 mod chapter3_spec;
+mod chapter4_spec;
 mod chapter5_spec;
+mod disturbances;
 mod extends;
 mod faults;
 mod finite;
@@ -20,10 +22,13 @@ mod solver_spec;
 mod types;
 mod validate;
 mod validate_chapter3;
+mod validate_chapter4;
 mod validate_chapter5;
 mod validate_faults;
 pub use chapter3_spec::{Auxiliary, Chapter3Spec, FaultReading, InputFault};
+pub use chapter4_spec::{Chapter4Spec, InnerInit};
 pub use chapter5_spec::{AdaptationSpec, AssumedInputs, Chapter5Spec, OuterLaw};
+pub use disturbances::DisturbanceSpec;
 pub use extends::{ScenarioSource, MAX_EXTENDS_DEPTH};
 pub use faults::*;
 pub use generate::{formation_offsets, topology_edges};
@@ -227,7 +232,8 @@ impl Scenario {
     /// Whether the world waits for every agent's command at tick k: at MPC instants (between
     /// them each agent holds its input, (6.16), so the world knows it) and at the last tick.
     pub fn is_sync_tick(&self, k: u64) -> bool {
-        k.checked_rem(self.ticks_per_mpc().max(1)) == Some(0) || k >= self.ticks()
+        // Chapter 4's inner law commands a new torque every tick.
+        self.law() == Law::Chapter4 || k.checked_rem(self.ticks_per_mpc().max(1)) == Some(0) || k >= self.ticks()
     }
 
     /// MPC horizon steps N = T/δ.
@@ -253,6 +259,8 @@ mod extends_tests;
 #[cfg(test)]
 mod tests;
 
+#[cfg(test)]
+mod chapter4_tests;
 #[cfg(test)]
 mod chapter5_tests;
 

@@ -49,6 +49,12 @@ pub struct Scenario {
     /// Chapter 3's single-vehicle adaptive FT-LMPC; its presence selects that law (spec §4).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub chapter3: Option<super::Chapter3Spec>,
+    /// Chapter 4's dual-rate hierarchical FTMPC; its presence selects that law (spec §3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chapter4: Option<super::Chapter4Spec>,
+    /// What the environment does to the vehicles (gusts, mass loss). Default none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub disturbances: Vec<super::DisturbanceSpec>,
     /// Which estimators adapt. Default: all of them.
     #[serde(default, skip_serializing_if = "super::AdaptationSpec::is_default")]
     pub adaptation: super::AdaptationSpec,
@@ -109,6 +115,11 @@ pub struct LeaderSpec {
     /// than outputs). Default: the identity (the followers track ξ₀ itself). Chapter 3 only.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub output: Option<Vec<Vec<f64>>>,
+    /// A non-smooth reference (Chapter 4's Figure 4.8): rows (t, x, y, z) of a piecewise-linear
+    /// path, ξ₀ = (position, velocity of the segment) on the constant-velocity exosystem S₀.
+    /// Default none (ξ₀(t) = exp(S₀t)ξ₀(0)).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub waypoints: Vec<[f64; 4]>,
 }
 
 impl LeaderSpec {
@@ -161,6 +172,9 @@ pub enum ModelSpec {
         /// Vehicle thrust bound F̄ (5.2), N; each rotor is clipped to [0, F̄/4]. Default 28.8.
         #[serde(default = "d_thrust_bound")]
         thrust_bound: f64,
+        /// `full`: η̇ = W(η)ω (5.1c); `hover`: η̇ = ω, Chapter 4's (4.1b). Default `full`.
+        #[serde(default, skip_serializing_if = "crate::model::sixdof::EulerRates::is_default")]
+        euler_rates: crate::model::sixdof::EulerRates,
     },
 }
 
@@ -206,7 +220,7 @@ impl ModelSpec {
     /// This spec with the defaults that depend on the agent's number `agent` (from 1) filled in:
     /// a 6-DOF quadrotor's mass and inertia from Table 5.1 (agents 1..=4; others keep `None`).
     pub fn with_agent_defaults(self, agent: usize) -> ModelSpec {
-        let ModelSpec::Quadrotor6Dof { mass, inertia, gravity, arm, kappa, thrust_bound } = self else { return self };
+        let ModelSpec::Quadrotor6Dof { mass, inertia, gravity, arm, kappa, thrust_bound, euler_rates } = self else { return self };
         let table = crate::model::SixDof::table_5_1(agent);
         ModelSpec::Quadrotor6Dof {
             mass: mass.or(table.map(|t| t.mass)),
@@ -215,6 +229,7 @@ impl ModelSpec {
             arm,
             kappa,
             thrust_bound,
+            euler_rates,
         }
     }
 }

@@ -44,7 +44,7 @@ fn square(field: &str, rows: &[Vec<f64>], n: usize) -> Check {
 
 /// A 6-DOF quadrotor's parameters: mass and inertia given (or Table 5.1's), every one > 0.
 fn validate_six_dof(p: &str, spec: ModelSpec) -> Check {
-    let ModelSpec::Quadrotor6Dof { mass, inertia, gravity, arm, kappa, thrust_bound } = spec else { return Ok(()) };
+    let ModelSpec::Quadrotor6Dof { mass, inertia, gravity, arm, kappa, thrust_bound, .. } = spec else { return Ok(()) };
     let table = "Table 5.1 gives UAVs 1..=4 only: set it for this agent";
     let mass = mass.ok_or_else(|| ScenarioError::invalid(format!("{p}.model.mass"), mass, table))?;
     let inertia = inertia.ok_or_else(|| ScenarioError::invalid(format!("{p}.model.inertia"), inertia, table))?;
@@ -78,6 +78,7 @@ impl Scenario {
         match self.law() {
             super::Law::Chapter3 => self.validate_chapter3(),
             super::Law::Chapter5 => self.validate_chapter5(),
+            super::Law::Chapter4 => self.validate_chapter4(),
             super::Law::Chapter6 if self.chapter5.is_some() => {
                 self.validate_onboard_under_chapter6()?;
                 self.validate_chapter6()
@@ -112,12 +113,43 @@ impl Scenario {
             }
         }
         let nx = self.leader.reference_dim();
+        self.validate_waypoints()?;
         for (i, a) in self.agents.iter().enumerate() {
             self.validate_agent(i, a, nx)?;
         }
         self.validate_graph()?;
         self.validate_links()?;
+        self.validate_disturbances()?;
         self.validate_faults()
+    }
+
+    /// `[leader].waypoints`: rows (t, x, y, z) from t = 0, times increasing, on the constant-velocity
+    /// exosystem (ζ, v) with ξ₀(0) the path's first state.
+    fn validate_waypoints(&self) -> Check {
+        let (w, l) = (&self.leader.waypoints, &self.leader);
+        if w.is_empty() {
+            return Ok(());
+        }
+        let cv = (0..6).all(|r| (0..6).all(|c| l.s0.get(r).and_then(|row| row.get(c)) == Some(&if c == r + 3 { 1.0 } else { 0.0 })));
+        if !cv {
+            return Err(ScenarioError::invalid(
+                "leader.s0",
+                &l.s0,
+                "a waypoint path needs the constant-velocity exosystem [[0, I], [0, 0]] on (ζ, v)",
+            ));
+        }
+        if w.len() < 2 || w[0][0] != 0.0 || w.iter().flatten().any(|v| !v.is_finite()) || w.windows(2).any(|p| p[1][0] <= p[0][0]) {
+            return Err(ScenarioError::invalid(
+                "leader.waypoints",
+                w,
+                "needs ≥ 2 finite rows (t, x, y, z) from t = 0 with increasing times",
+            ));
+        }
+        let start = crate::leader::waypoint_state(w, 0.0).unwrap_or([f64::NAN; 6]);
+        if l.xi0.iter().zip(&start).any(|(a, b)| (a - b).abs() > 1e-9) {
+            return Err(ScenarioError::invalid("leader.xi0", &l.xi0, format!("must be the path's state at t = 0, {start:?}")));
+        }
+        Ok(())
     }
 
     /// What Chapter 6's law (the only law the schedulers run) needs: every agent of the form

@@ -10,6 +10,7 @@
 //! it knows and computes.
 
 pub mod chapter3;
+pub mod chapter4;
 pub mod chapter5;
 pub mod chapter6;
 
