@@ -55,7 +55,8 @@ fn within_command_bounds(rows: &Rows) {
     for (_, r) in rows {
         let tau = (r["u1"].powi(2) + r["u2"].powi(2) + r["u3"].powi(2)).sqrt();
         assert!((r["u0"] - HOVER).abs() <= 2.0 + 1e-9 && tau <= 2.0 + 1e-9, "t = {}: u_F = {}, ‖u_τ‖ = {tau}", r["t"], r["u0"]);
-        assert_eq!(r["u_violation"], 0.0, "t = {}", r["t"]);
+        // The radial scaling lands on ‖u_τ‖ = 2 to rounding (4.4e-16 seen).
+        assert!(r["u_violation"] <= 1e-12, "t = {}: u_violation {}", r["t"], r["u_violation"]);
     }
 }
 
