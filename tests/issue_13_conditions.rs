@@ -51,6 +51,20 @@ fn ch3_numerical_reproduces_bar_theta_1_25_and_the_seeds_tightened_set() {
 }
 
 #[test]
+fn ch4_reproduces_c_zeta_min_6_8_from_c2() {
+    let (code, all, err) = conditions(&["--graph", "configs/ch4.toml"]);
+    assert_eq!(code, Some(0), "{err}");
+    let min = named(&all, "c2_c_zeta_min");
+    let bound = min["bound"].as_f64().expect("bound");
+    assert!((6.7..6.9).contains(&bound), "{min}");
+    assert_eq!(min["holds"], true);
+    assert_eq!(named(&all, "c1")["holds"], true);
+    // Below the bound (C2) fails.
+    let (_, low, _) = conditions(&["--graph", "configs/ch4.toml", "--set", "chapter4.c_zeta=6.5", "--set", "chapter4.c_eta=6.5"]);
+    assert_eq!(named(&low, "c2")["holds"], false);
+}
+
+#[test]
 fn a_bad_scenario_is_refused_naming_the_field() {
     let (code, _, err) = conditions(&["--graph", "configs/ch5.toml", "--set", "chapter5.c_eta=[20.0, -1.0, 20.0, 21.0]"]);
     assert_eq!(code, Some(2));

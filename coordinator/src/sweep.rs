@@ -1,6 +1,6 @@
 //! `coordinator sweep`: raises one actuator-fault dimension at a time (loss of effectiveness,
-//! thrust jump, roll-torque jump) on top of the rest of a scenario's actuator fault, until the
-//! faulted vehicle stops tracking by a stated criterion, and bisects the limit. Every
+//! thrust jump, roll-torque jump) from the scenario's own fault, the rest of that fault kept,
+//! until the faulted vehicle stops tracking by a stated criterion, and bisects the limit. Every
 //! (dimension, adaptation) pair is an independent bisection; they share `--jobs` worker threads,
 //! each probe a one-process run with one agent thread.
 
@@ -64,7 +64,9 @@ pub struct Limit {
     pub dimension: Dimension,
     /// `adaptation.enabled`.
     pub adaptation: bool,
-    /// Largest magnitude that tracked (None: not even the bracket's bottom).
+    /// Where the sweep started: the scenario's own magnitude.
+    pub start: f64,
+    /// Largest magnitude that tracked (None: not even the scenario's own fault).
     pub tracked_up_to: Option<f64>,
     /// Smallest magnitude that failed (None: the bracket's top still tracked).
     pub failed_from: Option<f64>,
@@ -121,7 +123,7 @@ pub fn run(args: &SweepArgs) -> Result<(SweepReport, String), String> {
         for _ in 0..args.jobs {
             s.spawn(|| loop {
                 let Some((n, (dim, adapt))) = queue.lock().ok().and_then(|mut q| q.pop_front()) else { return };
-                let bar = bars.add(bar_for(dim, adapt));
+                let bar = bars.add(bar_for(dim, adapt, base.magnitude(dim)));
                 let limit = bisect(args, scenario.declared_agents(), &base, &crit, dim, adapt, &probes_dir, &bar);
                 bar.finish();
                 if let Ok(mut d) = done.lock() {
@@ -149,8 +151,8 @@ pub fn run(args: &SweepArgs) -> Result<(SweepReport, String), String> {
     Ok((report, table))
 }
 
-fn bar_for(dim: Dimension, adapt: bool) -> ProgressBar {
-    let (lo, hi, tol) = dim.bracket();
+fn bar_for(dim: Dimension, adapt: bool, lo: f64) -> ProgressBar {
+    let (hi, tol) = dim.bracket();
     let steps = 2 + ((hi - lo) / tol).log2().ceil() as u64;
     let bar = ProgressBar::new(steps);
     let style = ProgressStyle::with_template("{prefix:>22} [{bar:30}] {pos}/{len} {msg}").unwrap_or_else(|_| ProgressStyle::default_bar());
@@ -171,7 +173,8 @@ fn bisect(
     dir: &std::path::Path,
     bar: &ProgressBar,
 ) -> Limit {
-    let (mut lo, mut hi, tol) = dim.bracket();
+    let (mut hi, tol) = dim.bracket();
+    let mut lo = base.magnitude(dim);
     let mut probes = Vec::new();
     let at = |x: f64, probes: &mut Vec<Probe>| {
         let mut set = args.set.clone();
@@ -186,10 +189,10 @@ fn bisect(
         ok
     };
     if !at(lo, &mut probes) {
-        return Limit { dimension: dim, adaptation: adapt, tracked_up_to: None, failed_from: Some(lo), probes };
+        return Limit { dimension: dim, adaptation: adapt, start: base.magnitude(dim), tracked_up_to: None, failed_from: Some(lo), probes };
     }
     if at(hi, &mut probes) {
-        return Limit { dimension: dim, adaptation: adapt, tracked_up_to: Some(hi), failed_from: None, probes };
+        return Limit { dimension: dim, adaptation: adapt, start: base.magnitude(dim), tracked_up_to: Some(hi), failed_from: None, probes };
     }
     while hi - lo > tol {
         let mid = 0.5 * (lo + hi);
@@ -199,5 +202,5 @@ fn bisect(
             hi = mid;
         }
     }
-    Limit { dimension: dim, adaptation: adapt, tracked_up_to: Some(lo), failed_from: Some(hi), probes }
+    Limit { dimension: dim, adaptation: adapt, start: base.magnitude(dim), tracked_up_to: Some(lo), failed_from: Some(hi), probes }
 }

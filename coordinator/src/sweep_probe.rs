@@ -18,18 +18,19 @@ pub enum Dimension {
     Loe,
     /// A total thrust jump, N, spread evenly over the four rotors (the fault's loss kept).
     Thrust,
-    /// A roll-torque jump, N·m: rotor biases M⁻¹(0, τ, 0, 0) with no net thrust, pitch or yaw
-    /// (the fault's loss kept).
+    /// A roll-torque jump, N·m: the fault's biases plus M⁻¹(0, Δτ, 0, 0), no net thrust, pitch or
+    /// yaw added, so the bias's roll torque is τ (the fault's loss kept).
     Torque,
 }
 
 impl Dimension {
-    /// The bracket [lo, hi] and the bisection tolerance.
-    pub fn bracket(&self) -> (f64, f64, f64) {
+    /// The top of the bracket and the bisection tolerance (the bottom is the scenario's own
+    /// magnitude, [`BaseFault::magnitude`]).
+    pub fn bracket(&self) -> (f64, f64) {
         match self {
-            Dimension::Loe => (0.0, 0.9, 0.0025),
-            Dimension::Thrust => (0.0, 12.0, 0.02),
-            Dimension::Torque => (0.0, 6.0, 0.01),
+            Dimension::Loe => (0.9, 0.0025),
+            Dimension::Thrust => (12.0, 0.02),
+            Dimension::Torque => (6.0, 0.01),
         }
     }
 
@@ -80,7 +81,20 @@ impl BaseFault {
         match dim {
             Dimension::Loe => ([x; 4], self.bias),
             Dimension::Thrust => (self.loss, [x / 4.0; 4]),
-            Dimension::Torque => (self.loss, self.mixer.rotor_thrusts(&[0.0, x, 0.0, 0.0])),
+            Dimension::Torque => {
+                let extra = self.mixer.rotor_thrusts(&[0.0, x - self.magnitude(Dimension::Torque), 0.0, 0.0]);
+                (self.loss, std::array::from_fn(|j| self.bias[j] + extra[j]))
+            }
+        }
+    }
+
+    /// The scenario's own magnitude of `dim`, where a sweep starts: the mean loss, the total bias,
+    /// or the roll torque of the bias (not below 0).
+    pub fn magnitude(&self, dim: Dimension) -> f64 {
+        match dim {
+            Dimension::Loe => self.loss.iter().sum::<f64>() / 4.0,
+            Dimension::Thrust => self.bias.iter().sum(),
+            Dimension::Torque => self.mixer.wrench(&self.bias)[1].max(0.0),
         }
     }
 

@@ -18,7 +18,7 @@ pub fn table(r: &SweepReport) -> String {
         "{}: agent {}'s fault (loss {:?}, bias {:?} N); fails when its error over the last {} s exceeds {} m, or a value is non-finite\n",
         r.scenario, r.agent, r.base_loss, r.base_bias, r.criterion.window, r.criterion.threshold
     );
-    out.push_str("dimension  adaptation  tracks up to      fails from       as m/ϑ rise   seed (Ch. 4)  probes\n");
+    out.push_str("dimension  adaptation  from (scenario)  tracks up to      fails from       as m/ϑ rise   seed (Ch. 4)  probes\n");
     for l in &r.limits {
         let f = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.4}"));
         let rise = match (l.dimension, l.tracked_up_to) {
@@ -27,9 +27,10 @@ pub fn table(r: &SweepReport) -> String {
             _ => "".into(),
         };
         out.push_str(&format!(
-            "{:<9}  {:<10}  {:<15}  {:<15}  {:<12}  {:<12}  {}\n",
+            "{:<9}  {:<10}  {:<15}  {:<15}  {:<15}  {:<12}  {:<12}  {}\n",
             format!("{:?}", l.dimension).to_lowercase(),
             l.adaptation,
+            format!("{:.4} {}", l.start, l.dimension.unit()),
             format!("{} {}", f(l.tracked_up_to), l.dimension.unit()),
             format!("{} {}", f(l.failed_from), l.dimension.unit()),
             rise,

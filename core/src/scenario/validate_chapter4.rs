@@ -106,3 +106,34 @@ impl Scenario {
         Ok(())
     }
 }
+
+impl Scenario {
+    /// `[leader].waypoints`: rows (t, x, y, z) from t = 0, times increasing, on the constant-velocity
+    /// exosystem (ζ, v) with ξ₀(0) the path's first state.
+    pub(super) fn validate_waypoints(&self) -> Check {
+        let (w, l) = (&self.leader.waypoints, &self.leader);
+        if w.is_empty() {
+            return Ok(());
+        }
+        let cv = (0..6).all(|r| (0..6).all(|c| l.s0.get(r).and_then(|row| row.get(c)) == Some(&if c == r + 3 { 1.0 } else { 0.0 })));
+        if !cv {
+            return Err(ScenarioError::invalid(
+                "leader.s0",
+                &l.s0,
+                "a waypoint path needs the constant-velocity exosystem [[0, I], [0, 0]] on (ζ, v)",
+            ));
+        }
+        if w.len() < 2 || w[0][0] != 0.0 || w.iter().flatten().any(|v| !v.is_finite()) || w.windows(2).any(|p| p[1][0] <= p[0][0]) {
+            return Err(ScenarioError::invalid(
+                "leader.waypoints",
+                w,
+                "needs ≥ 2 finite rows (t, x, y, z) from t = 0 with increasing times",
+            ));
+        }
+        let start = crate::leader::waypoint_state(w, 0.0).unwrap_or([f64::NAN; 6]);
+        if l.xi0.iter().zip(&start).any(|(a, b)| (a - b).abs() > 1e-9) {
+            return Err(ScenarioError::invalid("leader.xi0", &l.xi0, format!("must be the path's state at t = 0, {start:?}")));
+        }
+        Ok(())
+    }
+}
