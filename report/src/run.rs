@@ -27,9 +27,17 @@ pub struct AgentTrace {
     /// The 6-DOF columns, `six_dof[c][k]` for column `timeseries::SIX_DOF[c]`; empty when the
     /// run's `timeseries.csv` has none (a Chapter 6 run).
     pub six_dof: Vec<Vec<f64>>,
+    /// Chapter 3's columns, `chapter3[c][k]` for `timeseries::CHAPTER3[c]`; empty without them.
+    pub chapter3: Vec<Vec<f64>>,
 }
 
 impl AgentTrace {
+    /// Chapter 3's column `name` (one of `timeseries::CHAPTER3`), None without those columns.
+    pub fn ch3(&self, name: &str) -> Option<&[f64]> {
+        let c = timeseries::CHAPTER3.iter().position(|n| *n == name)?;
+        self.chapter3.get(c).map(Vec::as_slice)
+    }
+
     /// The 6-DOF column `name` (one of `timeseries::SIX_DOF`), None without the 6-DOF columns.
     pub fn six(&self, name: &str) -> Option<&[f64]> {
         let c = timeseries::SIX_DOF.iter().position(|n| *n == name)?;
@@ -86,7 +94,12 @@ impl Run {
         self.agents.len()
     }
 
-    /// Whether `timeseries.csv` has the 6-DOF columns (a Chapter 5 run).
+    /// Whether every agent has Chapter 3's columns (a Chapter 3 run).
+    pub fn has_chapter3(&self) -> bool {
+        self.agents.iter().all(|a| !a.chapter3.is_empty())
+    }
+
+    /// Whether every agent has the 6-DOF columns.
     pub fn has_six_dof(&self) -> bool {
         self.agents.iter().all(|a| !a.six_dof.is_empty())
     }
@@ -168,9 +181,19 @@ fn read_timeseries(path: &Path, s: &Scenario) -> Result<Vec<AgentTrace>, ReportE
     } else {
         Vec::new()
     };
+    let ch3 = if table.has(timeseries::CHAPTER3[0]) {
+        timeseries::CHAPTER3.iter().map(|name| column(name)).collect::<Result<Vec<_>, _>>()?
+    } else {
+        Vec::new()
+    };
     let m = s.n_agents();
-    let empty =
-        AgentTrace { x: vec![Vec::new(); nx], u: vec![Vec::new(); nu], six_dof: vec![Vec::new(); six.len()], ..AgentTrace::default() };
+    let empty = AgentTrace {
+        x: vec![Vec::new(); nx],
+        u: vec![Vec::new(); nu],
+        six_dof: vec![Vec::new(); six.len()],
+        chapter3: vec![Vec::new(); ch3.len()],
+        ..AgentTrace::default()
+    };
     let mut traces = vec![empty; m];
     for (row, &i) in agent.iter().enumerate() {
         let Some(tr) = (i >= 1).then(|| traces.get_mut(i - 1)).flatten() else {
@@ -188,6 +211,7 @@ fn read_timeseries(path: &Path, s: &Scenario) -> Result<Vec<AgentTrace>, ReportE
         xs.iter().zip(tr.x.iter_mut()).for_each(|(col, dst)| dst.push(col[row]));
         us.iter().zip(tr.u.iter_mut()).for_each(|(col, dst)| dst.push(col[row]));
         six.iter().zip(tr.six_dof.iter_mut()).for_each(|(col, dst)| dst.push(col[row]));
+        ch3.iter().zip(tr.chapter3.iter_mut()).for_each(|(col, dst)| dst.push(col[row]));
     }
     if let Some(i) = traces.iter().position(|tr| tr.t.is_empty()) {
         return Err(ReportError::Inconsistent { path: path.to_path_buf(), reason: format!("no rows for agent {}", i + 1) });

@@ -1,6 +1,7 @@
 //! The report's figures, built from one run or several overlaid ones: colour per agent always,
 //! stroke per run when there is more than one.
 
+mod chapter3;
 mod errors;
 mod links;
 mod six_dof;
@@ -20,12 +21,14 @@ pub const TIME: &str = "t [s]";
 
 /// Every figure of the report, in reading order: link weights, outputs, paths (3-D outputs),
 /// formation error, estimation errors, inputs, MPC; then, for a 6-DOF run, Chapter 5's paths,
-/// position errors, attitude, thrust and estimates.
+/// position errors, attitude, thrust and estimates; for a Chapter 3 run, its tracking error,
+/// inputs against their sets and estimates.
 pub fn all(runs: &[Analysed]) -> Vec<Figure> {
     let mut out = vec![links::weights(runs), state::outputs(runs)];
     out.extend(state::paths(runs));
     out.extend([errors::formation(runs), errors::estimation(runs), state::inputs(runs), solver::mpc(runs)]);
     out.extend(six_dof::all(runs));
+    out.extend(chapter3::all(runs));
     out
 }
 
