@@ -58,7 +58,7 @@ pub mod timeseries {
     /// The columns a swarm of 6-DOF quadrotors (Chapter 5) adds after the inputs, in file
     /// order. The attitude and rates are x6..x11, the desired angles (φᵈ, θᵈ, ψᵈ) u1..u3.
     /// `_true`: the parameter's true value under the actuator fault in force (spec §2.4, §2.7).
-    pub const SIX_DOF: [&str; 30] = [
+    pub const SIX_DOF: [&str; 33] = [
         "pos_err", // ‖ζᵢ − ζ₀ − Δᵢ₀‖, m
         "thrust",  // total thrust the rotors delivered, N
         "rotor1",  // rotor thrusts after fault and clip, N
@@ -66,7 +66,10 @@ pub mod timeseries {
         "rotor3",
         "rotor4",
         "rotor_sat_s", // time any rotor has spent at its clip since t = 0, s
-        "theta_zeta",  // ϑ̂_ζ (5.22a) and ϑ_ζ = m/ϑ_cl
+        "tau_x",       // torques the rotors delivered (τ_φ, τ_θ, τ_ψ), N·m
+        "tau_y",
+        "tau_z",
+        "theta_zeta", // ϑ̂_ζ (5.22a) and ϑ_ζ = m/ϑ_cl
         "theta_zeta_true",
         "theta0_zeta_x", // ϑ̂⁰_ζ (5.22b), m/s²
         "theta0_zeta_y",

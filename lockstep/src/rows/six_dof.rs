@@ -15,7 +15,7 @@ use swarm_core::model::sixdof::thrust_axis;
 use swarm_core::rotor::{Mixer, RotorFault};
 use swarm_core::scenario::ModelSpec;
 use swarm_core::Scenario;
-use swarm_msgs::{Measurement, ONBOARD_RATE_ADD, ONBOARD_RATE_MULT, ONBOARD_ROTORS, ONBOARD_SAT_TIME, ONBOARD_THRUST};
+use swarm_msgs::{Measurement, ONBOARD_RATE_ADD, ONBOARD_RATE_MULT, ONBOARD_ROTORS, ONBOARD_SAT_TIME, ONBOARD_THRUST, ONBOARD_TORQUE};
 
 /// ‖ζᵢ − ζ₀ − Δᵢ₀‖ band that counts as recovered after an actuator fault, m.
 pub const RETURN_BAND: f64 = 0.1;
@@ -122,6 +122,7 @@ impl SixDofTruth {
         let mut cells = vec![Some(pos_err), Some(ob[ONBOARD_THRUST])];
         cells.extend(ob[ONBOARD_ROTORS].iter().map(|v| Some(*v)));
         cells.push(Some(ob[ONBOARD_SAT_TIME]));
+        cells.extend(ob[ONBOARD_TORQUE].iter().map(|v| Some(*v)));
         let outer = outer.map_or([None; 7], |o| o.map(Some));
         cells.push(outer[0]);
         cells.push(Some(mass / cl));

@@ -182,7 +182,8 @@ fn rotor_bound(a: &Analysed) -> (f64, bool) {
     (named.unwrap_or(DEFAULT_THRUST_BOUND) / 4.0, named.is_some())
 }
 
-/// Total thrust and rotors 1–4 of every UAV with the rotor bound F̄/4 (Figure 5.7).
+/// Total thrust, rotors 1–4 with the rotor bound F̄/4 and the delivered torques of every UAV
+/// (Figure 5.7).
 fn thrust(runs: &[Analysed]) -> Figure {
     let (bound, named) = rotor_bound(&runs[0]);
     let (t0, t1) = {
@@ -208,9 +209,14 @@ fn thrust(runs: &[Analysed]) -> Figure {
         panels.push(p);
     }
     panels[1].y_label = "thrust [N]".into();
+    for (axis, name) in ["φ", "θ", "ψ"].iter().zip(["tau_x", "tau_y", "tau_z"]) {
+        let mut p = per_agent(runs, &format!("Delivered torque τ_{axis}"), name);
+        p.y_label = format!("{name} [N·m]");
+        panels.push(p);
+    }
     let source = if named { "the scenario's thrust_bound/4" } else { "the seed's 28.8 N / 4, the scenario names none" };
     let caption = format!(
-        "UAV 1's commanded thrust against the delivered one (Figure 5.7, left and right), then the total thrust and the four rotor thrusts of every UAV after the fault and the clip; dashed lines are 0 and F̄/4 = {bound} N ({source}) (Figure 5.7)."
+        "UAV 1's commanded thrust against the delivered one (Figure 5.7, left and right), then the total thrust, the four rotor thrusts and the three delivered torques of every UAV after the fault and the clip; dashed lines are 0 and F̄/4 = {bound} N ({source}) (Figure 5.7)."
     );
     let entry = LegendEntry { label: format!("0, F̄/4 = {bound} N"), color: palette::BOUND, mark: Mark::Line(Stroke::Dashed) };
     figure("thrust", format!("Thrust and rotor thrusts — {}", runs_title(runs)), &caption, legend(runs, &[entry]), panels, 1)
