@@ -41,6 +41,15 @@ fn every_limit_of_ch4_is_bracketed_within_its_tolerance_and_adaptation_raises_on
     // only the torque limit.
     assert!(found[&("torque".to_string(), true)] > found[&("torque".to_string(), false)] + 0.1, "{found:?}");
     assert!(!out.join("probes").exists(), "the probes' directories are removed");
+    // A second sweep into the same folder does not overwrite the first one's report.
+    let first = std::fs::read(out.join("sweep.json")).expect("sweep.json");
+    let again = run(
+        coordinator(&["sweep", "--graph", "configs/ch4.toml", "--dimensions", "torque", "--out", &out_s, "--quiet"]),
+        Duration::from_secs(60),
+    );
+    assert_eq!(again.status.code(), Some(2));
+    assert!(text(&again.stderr).contains("--force"), "{}", text(&again.stderr));
+    assert_eq!(std::fs::read(out.join("sweep.json")).expect("sweep.json"), first);
     let _ = std::fs::remove_dir_all(out);
 }
 

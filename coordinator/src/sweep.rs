@@ -50,6 +50,9 @@ pub struct SweepArgs {
     /// No progress bars.
     #[arg(long)]
     pub quiet: bool,
+    /// Replace an earlier sweep's sweep.json in --out.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// One core per job by default.
@@ -103,6 +106,10 @@ pub fn run(args: &SweepArgs) -> Result<(SweepReport, String), String> {
     if !(args.threshold > 0.0 && args.window > 0.0 && args.jobs > 0) {
         return Err("--threshold and --window must be > 0 and --jobs ≥ 1".into());
     }
+    let report_path = args.out.join("sweep.json");
+    if report_path.exists() && !args.force {
+        return Err(format!("{} exists (an earlier sweep): choose another --out, or pass --force to replace it", report_path.display()));
+    }
     let probes_dir = args.out.join("probes");
     if probes_dir.exists() {
         return Err(format!(
@@ -145,8 +152,7 @@ pub fn run(args: &SweepArgs) -> Result<(SweepReport, String), String> {
         wall_s: start.elapsed().as_secs_f64(),
     };
     let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
-    let path = args.out.join("sweep.json");
-    std::fs::write(&path, json + "\n").map_err(|e| format!("{}: {e}", path.display()))?;
+    std::fs::write(&report_path, json + "\n").map_err(|e| format!("{}: {e}", report_path.display()))?;
     let table = crate::sweep_table::table(&report);
     Ok((report, table))
 }
