@@ -181,31 +181,11 @@ pub fn check_disk(scenario: &Scenario, out_dir: &Path) -> Result<(), CoordError>
     Ok(())
 }
 
-/// Iterations of the Schur decomposition before giving up.
-const SCHUR_ITERATIONS: usize = 10_000;
-
-/// Eigenvalues (re, im) of L + B. A triangular L + B (every generated tree: in-neighbours have
-/// smaller ids) has its diagonal as spectrum; that case is answered directly, because it is
-/// defective (repeated eigenvalue 1) and an unbounded QR iteration may not converge on it
-/// (`Graph::spectrum` spun for minutes at N = 30). Otherwise a bounded Schur decomposition;
-/// None if it does not converge.
-pub fn spectrum(graph: &Graph) -> Option<Vec<(f64, f64)>> {
-    let lb = graph.laplacian_plus_pinning();
-    let n = lb.nrows();
-    let lower = (0..n).all(|i| (i + 1..n).all(|j| lb[(i, j)] == 0.0));
-    let upper = (0..n).all(|i| (0..i).all(|j| lb[(i, j)] == 0.0));
-    if lower || upper {
-        return Some((0..n).map(|i| (lb[(i, i)], 0.0)).collect());
-    }
-    let schur = nalgebra::linalg::Schur::try_new(lb, 1e-12, SCHUR_ITERATIONS)?;
-    Some(schur.complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect())
-}
-
 /// Graph facts for the run header and `summary.json`: size and the spectrum of L + B
 /// (Lemma 2.5: the observer needs every eigenvalue in the open right half-plane).
 pub fn graph_report(scenario: &Scenario) -> Value {
     let graph = Graph::from_spec(&scenario.graph);
-    let Some(spectrum) = spectrum(&graph) else {
+    let Some(spectrum) = graph.spectrum() else {
         return json!({ "agents": scenario.n_agents(), "edges": graph.edges().len(), "generated": scenario.generate.is_some(), "spectrum_L_plus_B": "not converged" });
     };
     let min_re = spectrum.iter().map(|e| e.0).fold(f64::INFINITY, f64::min);

@@ -7,30 +7,15 @@
 use swarm_core::agent::{AgentError, ControlOutput, ObserveReport, PinSample};
 use swarm_core::chapter4::Chapter4Agent;
 use swarm_core::Scenario;
-use swarm_msgs::codec::{self, CodecError};
 use swarm_msgs::{FlightEstimate, Reject, FLAG_ISOLATED};
 
 use super::{ControlLaw, NeighbourPayload};
 
 impl NeighbourPayload for FlightEstimate {
-    fn tick(&self) -> u64 {
-        self.tick
-    }
-
-    fn seq(&self) -> u64 {
-        self.seq
-    }
+    wire_payload_methods!(FlightEstimate);
 
     fn check(&self, from: usize, _nx: usize, last_seq: Option<u64>) -> Result<(), Reject> {
         FlightEstimate::check(self, from, last_seq)
-    }
-
-    fn encode(&self) -> Result<Vec<u8>, CodecError> {
-        codec::encode(self)
-    }
-
-    fn decode(bytes: &[u8]) -> Result<Self, CodecError> {
-        codec::decode::<FlightEstimate>(bytes)
     }
 }
 

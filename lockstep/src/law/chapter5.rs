@@ -7,34 +7,19 @@
 use swarm_core::agent::{AgentError, ControlOutput, ObserveReport, PinSample};
 use swarm_core::chapter5::{Chapter5Agent, ReceivedPlan};
 use swarm_core::Scenario;
-use swarm_msgs::codec::{self, CodecError};
 use swarm_msgs::{Measurement, Reject, SharedPlan, FLAG_ISOLATED};
 
 use super::{ControlLaw, NeighbourPayload};
 
 impl NeighbourPayload for SharedPlan {
+    wire_payload_methods!(SharedPlan);
+
     /// The receiver fills in the sender's state at t_k (`assembled`).
     const ASSEMBLED: bool = true;
-
-    fn tick(&self) -> u64 {
-        self.tick
-    }
-
-    fn seq(&self) -> u64 {
-        self.seq
-    }
 
     /// `nx` is the receiver's vehicle's; the message's state part is (ζ, v) whatever it is.
     fn check(&self, from: usize, _nx: usize, last_seq: Option<u64>) -> Result<(), Reject> {
         SharedPlan::check(self, from, last_seq)
-    }
-
-    fn encode(&self) -> Result<Vec<u8>, CodecError> {
-        codec::encode(self)
-    }
-
-    fn decode(bytes: &[u8]) -> Result<Self, CodecError> {
-        codec::decode::<SharedPlan>(bytes)
     }
 
     /// ζⱼ(t_k), vⱼ(t_k) from the sender's measurement (x = (ζ, v, η, ω)), re-sealed so the link

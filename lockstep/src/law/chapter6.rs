@@ -5,30 +5,15 @@
 use swarm_core::agent::{AgentCore, AgentError, ControlOutput, NeighbourSample, ObserveReport, PinSample};
 use swarm_core::model::Dynamics;
 use swarm_core::Scenario;
-use swarm_msgs::codec::{self, CodecError};
 use swarm_msgs::{pack, Estimate, Reject, FLAG_ISOLATED, MAX_X};
 
 use super::{ControlLaw, NeighbourPayload};
 
 impl NeighbourPayload for Estimate {
-    fn tick(&self) -> u64 {
-        self.tick
-    }
-
-    fn seq(&self) -> u64 {
-        self.seq
-    }
+    wire_payload_methods!(Estimate);
 
     fn check(&self, from: usize, nx: usize, last_seq: Option<u64>) -> Result<(), Reject> {
         Estimate::check(self, from, nx, last_seq)
-    }
-
-    fn encode(&self) -> Result<Vec<u8>, CodecError> {
-        codec::encode(self)
-    }
-
-    fn decode(bytes: &[u8]) -> Result<Self, CodecError> {
-        codec::decode::<Estimate>(bytes)
     }
 }
 

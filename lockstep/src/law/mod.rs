@@ -1,13 +1,38 @@
 //! The agent's control law as the agent step drives it, and the payload it exchanges with its
 //! neighbours. One file per law: Chapter 6's adaptive observer + LMPC ([`chapter6`],
-//! `swarm_core::agent::AgentCore`, whose payload is the wire `Estimate`) and Chapter 5's outer
+//! `swarm_core::agent::AgentCore`, whose payload is the wire `Estimate`), Chapter 5's outer
 //! translation layer ([`chapter5`], `swarm_core::chapter5::Chapter5Agent`, whose payload is the
-//! wire `SharedPlan`, assembled with its sender's measurement at t_k).
+//! wire `SharedPlan`, assembled with its sender's measurement at t_k), and the single-vehicle
+//! laws of Chapter 3 ([`chapter3`], `AdaptiveEstimate`) and Chapter 4 ([`chapter4`],
+//! `FlightEstimate`).
 //!
 //! The agent step owns what every law shares: the in-edges' link faults and integrity filter,
 //! the leader sample over the pinning edge (brought forward with the leader model), the timing
 //! of the solve, and the wire messages of the command and the assumed plan. The law owns what
 //! it knows and computes.
+
+/// The `NeighbourPayload` methods every `swarm_msgs` wire payload writes the same way: `tick` and
+/// `seq` are its fields, `encode`/`decode` the codec chokepoint. Each law's file adds its
+/// integrity filter (`check`) and anything else it overrides.
+macro_rules! wire_payload_methods {
+    ($payload:ty) => {
+        fn tick(&self) -> u64 {
+            self.tick
+        }
+
+        fn seq(&self) -> u64 {
+            self.seq
+        }
+
+        fn encode(&self) -> Result<Vec<u8>, swarm_msgs::codec::CodecError> {
+            swarm_msgs::codec::encode(self)
+        }
+
+        fn decode(bytes: &[u8]) -> Result<Self, swarm_msgs::codec::CodecError> {
+            swarm_msgs::codec::decode::<$payload>(bytes)
+        }
+    };
+}
 
 pub mod chapter3;
 pub mod chapter4;
