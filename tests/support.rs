@@ -19,6 +19,8 @@ pub fn bin_dir() -> PathBuf {
             // --workspace: the same feature set as `cargo build --release --workspace`, so the
             // artifacts are shared instead of rebuilt.
             .args(["build", "--release", "--workspace", "--bins"])
+            // The Zenoh tests (`--features zenoh`) need the transport in the one binary.
+            .args(if cfg!(feature = "zenoh") { &["--features", "zenoh"][..] } else { &[][..] })
             .current_dir(root)
             .status()
             .expect("run cargo build");

@@ -39,6 +39,8 @@ pub struct AgentArgs {
     /// A restarted agent: the first tick it serves (it seeds its estimates from its
     /// in-neighbours' first samples and takes its vehicle over from the world).
     pub rejoin: Option<u64>,
+    /// The run's Zenoh router (`--transport zenoh`); `None`: shared memory.
+    pub zenoh: Option<String>,
 }
 
 #[derive(Debug, Error)]
@@ -90,19 +92,81 @@ where
     C::Payload: Wire,
 {
     let parsed = start.elapsed();
-    let mut law = C::build(scenario, args.id)?;
+    let law = C::build(scenario, args.id)?;
     let built = start.elapsed();
+    tracing::debug!(agent = args.id, ?parsed, ?built, "scenario read, law built");
     let graph = Graph::from_spec(&scenario.graph);
     let edges = InEdges::new(&graph, args.id);
-    let node = swarm_transport::Iox::<iceoryx2::prelude::ipc::Service>::open(&args.prefix, &args.root, &format!("agent-{}", args.id))?;
-    let mut transport = AgentPorts::<_, C::Payload>::open(node, scenario, &graph, args)?;
-    tracing::debug!(agent = args.id, ?parsed, ?built, connected = ?start.elapsed(), "start-up");
-    let mut step = AgentStep::<C>::new(scenario, &graph, args.id, args.rejoin.is_some());
+    let name = format!("agent-{}", args.id);
+    match &args.zenoh {
+        None => {
+            let node = swarm_transport::Iox::<iceoryx2::prelude::ipc::Service>::open(&args.prefix, &args.root, &name)?;
+            serve(AgentPorts::<_, C::Payload>::open(node, scenario, &graph, args)?, law, scenario, &graph, &edges, args, start)
+        }
+        Some(router) => serve_over_zenoh::<C>(router, &name, law, scenario, &graph, &edges, args, start),
+    }
+}
+
+#[cfg(feature = "zenoh")]
+#[allow(clippy::too_many_arguments)]
+fn serve_over_zenoh<C>(
+    router: &str,
+    name: &str,
+    law: C,
+    scenario: &Scenario,
+    graph: &Graph,
+    edges: &InEdges,
+    args: &AgentArgs,
+    start: Instant,
+) -> Result<u64, AgentProcessError>
+where
+    C: ControlLaw,
+    C::Payload: Wire,
+{
+    let node = swarm_transport_zenoh::Zenoh::client(&args.prefix, name, router)?;
+    serve(AgentPorts::<_, C::Payload>::open(node, scenario, graph, args)?, law, scenario, graph, edges, args, start)
+}
+
+#[cfg(not(feature = "zenoh"))]
+#[allow(clippy::too_many_arguments)]
+fn serve_over_zenoh<C>(
+    _: &str,
+    _: &str,
+    _: C,
+    _: &Scenario,
+    _: &Graph,
+    _: &InEdges,
+    _: &AgentArgs,
+    _: Instant,
+) -> Result<u64, AgentProcessError>
+where
+    C: ControlLaw,
+{
+    Err(RuntimeError::ipc("--zenoh", swarm_transport::NO_ZENOH).into())
+}
+
+/// The lockstep of one agent over its ports, until the world's shutdown header.
+fn serve<T, C>(
+    mut transport: AgentPorts<T, C::Payload>,
+    mut law: C,
+    scenario: &Scenario,
+    graph: &Graph,
+    edges: &InEdges,
+    args: &AgentArgs,
+    start: Instant,
+) -> Result<u64, AgentProcessError>
+where
+    T: swarm_transport::Transport,
+    C: ControlLaw,
+    C::Payload: Wire,
+{
+    tracing::debug!(agent = args.id, connected = ?start.elapsed(), "start-up");
+    let mut step = AgentStep::<C>::new(scenario, graph, args.id, args.rejoin.is_some());
     if args.rejoin.is_none() {
         transport.publish_estimate(&law.payload(0, 0.0, false))?;
     }
     transport.serve(args.rejoin.unwrap_or(0), |input, payload| {
-        let out = step.step(&mut law, &edges, input, payload, &WallClock);
+        let out = step.step(&mut law, edges, input, payload, &WallClock);
         (out, step.health(), step.isolated_ticks)
     })
 }

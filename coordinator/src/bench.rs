@@ -118,6 +118,7 @@ fn run_args(b: &BenchArgs, n: usize, out: PathBuf, prefix: String, in_process: b
         prefix: Some(prefix),
         in_process,
         threads: None,
+        transport: crate::cli::TransportKind::Shm,
     }
 }
 

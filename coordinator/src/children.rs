@@ -79,6 +79,8 @@ pub struct ChildEnv {
     /// The run's lock (`swarm_msgs::RunLock::raw_fd`): every child keeps it open, so the prefix
     /// stays taken until the last process of the run is gone.
     pub lock_fd: i32,
+    /// The run's Zenoh router, for `--transport zenoh` (`None`: shared memory).
+    pub zenoh: Option<String>,
 }
 
 impl ChildEnv {
@@ -92,6 +94,9 @@ impl ChildEnv {
         use std::os::unix::process::CommandExt;
         let (mut cmd, shown) = self.launcher.command(role);
         cmd.arg("--scenario").arg(&self.scenario).arg("--prefix").arg(&self.prefix).arg("--root").arg(&self.root);
+        if let Some(router) = &self.zenoh {
+            cmd.arg("--zenoh").arg(router);
+        }
         cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::inherit());
         let (fd, parent) = (self.lock_fd, std::process::id() as libc::pid_t);
         // SAFETY: the closure runs between fork and exec and calls only async-signal-safe

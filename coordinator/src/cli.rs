@@ -68,6 +68,9 @@ pub enum Command {
         /// The run's private iceoryx2 root.
         #[arg(long)]
         root: PathBuf,
+        /// The run's Zenoh router (`--transport zenoh`).
+        #[arg(long, value_name = "ENDPOINT")]
+        zenoh: Option<String>,
     },
     /// An agent process (started by the coordinator itself).
     #[command(hide = true)]
@@ -79,6 +82,9 @@ pub enum Command {
         /// The run's private iceoryx2 root.
         #[arg(long)]
         root: PathBuf,
+        /// The run's Zenoh router (`--transport zenoh`).
+        #[arg(long, value_name = "ENDPOINT")]
+        zenoh: Option<String>,
         #[arg(long)]
         id: usize,
         /// Restarted agent (process fault): the first tick it serves.
@@ -131,6 +137,22 @@ pub struct RunArgs {
     /// Agent threads of --in-process (agents dealt round-robin; default: one per core).
     #[arg(long, value_name = "N", requires = "in_process", value_parser = clap::value_parser!(usize))]
     pub threads: Option<usize>,
+    /// How the processes talk: `shm`, iceoryx2 shared memory; `zenoh`, a Zenoh router in the
+    /// coordinator with every child its client over loopback TCP (same bytes; needs a build
+    /// with `--features zenoh`).
+    #[arg(long, value_enum, default_value_t = TransportKind::Shm, conflicts_with = "in_process")]
+    pub transport: TransportKind,
+}
+
+/// How the processes of a run talk to each other.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TransportKind {
+    /// iceoryx2 zero-copy shared memory (one machine).
+    #[default]
+    Shm,
+    /// Zenoh over TCP (any machines; here loopback).
+    Zenoh,
 }
 
 /// `--set PATH=VALUE` arguments as (path, value) pairs.

@@ -22,6 +22,7 @@ pub mod summary;
 pub mod sweep;
 mod sweep_probe;
 mod sweep_table;
+mod zenoh_router;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -40,7 +41,7 @@ use setup::Prepared;
 use swarm_lockstep::law::NeighbourPayload;
 use swarm_lockstep::rows::Collector;
 use swarm_lockstep::rows::PayloadRow;
-use swarm_transport::{Iox, Wire};
+use swarm_transport::{Iox, Transport, Wire};
 
 /// Why a run did not complete.
 #[derive(Debug, Error)]
@@ -124,10 +125,10 @@ fn write_atomic(path: &Path, text: &str) -> Result<(), CoordError> {
 }
 
 /// Runs the lockstep with the children started; stops them on any failure.
-fn supervise<P: Wire + PayloadRow + NeighbourPayload>(
+fn supervise<T: Transport, P: Wire + PayloadRow + NeighbourPayload>(
     p: &Prepared,
     env: &ChildEnv,
-    session: &mut Session<Iox<ipc::Service>, P>,
+    session: &mut Session<T, P>,
     collector: &mut Collector,
     quiet: bool,
 ) -> Result<(Children, f64), CoordError> {
@@ -206,21 +207,42 @@ fn run_prepared(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome,
     }
 }
 
+/// The run over the transport `--transport` names (the session is opened before any child).
 fn run_prepared_with<P: Wire + PayloadRow + NeighbourPayload>(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome, CoordError> {
-    let mut collector = Collector::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?;
-    let mut session = Session::<Iox<ipc::Service>, P>::open(&p.scenario, &p.prefix, lock.root())?;
-    let restricted = lock.restrict_modes();
-    tracing::debug!(restricted, "segments made private");
-    let env = ChildEnv {
+    let mut env = ChildEnv {
         launcher: p.launcher.clone(),
         scenario: p.scenario_path.clone(),
         prefix: p.prefix.clone(),
         root: lock.root().to_path_buf(),
         lock_fd: lock.raw_fd(),
+        zenoh: None,
     };
+    match p.transport {
+        cli::TransportKind::Shm => {
+            let session = Session::<Iox<ipc::Service>, P>::open(&p.scenario, &p.prefix, lock.root())?;
+            let restricted = lock.restrict_modes();
+            tracing::debug!(restricted, "segments made private");
+            run_session(p, &env, session, quiet)
+        }
+        cli::TransportKind::Zenoh => {
+            let (transport, router) = zenoh_router::open(&p.prefix)?;
+            env.zenoh = Some(router);
+            run_session(p, &env, Session::<_, P>::open_with(transport, &p.scenario)?, quiet)
+        }
+    }
+}
+
+/// Supervises the children over the opened session, then writes every output of the run.
+fn run_session<T: Transport, P: Wire + PayloadRow + NeighbourPayload>(
+    p: &Prepared,
+    env: &ChildEnv,
+    mut session: Session<T, P>,
+    quiet: bool,
+) -> Result<RunOutcome, CoordError> {
+    let mut collector = Collector::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?;
     session.health = Some(swarm_lockstep::health::HealthLog::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?);
     let started = Instant::now();
-    let outcome = supervise(p, &env, &mut session, &mut collector, quiet);
+    let outcome = supervise(p, env, &mut session, &mut collector, quiet);
     session.cleanup_dead_nodes();
     let counters = session.counters;
     let mut health_log = session.take_health();

@@ -74,16 +74,16 @@ fn main() -> ExitCode {
             }
         },
         Some(Command::Clean) => clean(),
-        Some(Command::World { scenario, prefix, root }) => {
+        Some(Command::World { scenario, prefix, root, zenoh }) => {
             let _span = tracing::info_span!("world").entered();
-            match world::run(&world::WorldArgs { scenario, prefix, root }) {
+            match world::run(&world::WorldArgs { scenario, prefix, root, zenoh }) {
                 Ok(_) => ExitCode::SUCCESS,
                 Err(e) => child_exit("world", e.exit_code() as u8, &e),
             }
         }
-        Some(Command::Agent { scenario, prefix, root, id, rejoin }) => {
+        Some(Command::Agent { scenario, prefix, root, zenoh, id, rejoin }) => {
             let _span = tracing::info_span!("agent", id).entered();
-            match agent::run(&agent::AgentArgs { scenario, prefix, root, id, rejoin }) {
+            match agent::run(&agent::AgentArgs { scenario, prefix, root, id, rejoin, zenoh }) {
                 Ok(_) => ExitCode::SUCCESS,
                 Err(e) => child_exit(&format!("agent {id}"), e.exit_code() as u8, &e),
             }

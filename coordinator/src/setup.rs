@@ -26,6 +26,8 @@ pub struct Prepared {
     pub launcher: Launcher,
     /// What the pre-flight found (multi-process runs; None in-process).
     pub preflight: Option<Preflight>,
+    /// How the processes talk.
+    pub transport: crate::cli::TransportKind,
 }
 
 /// Parses and validates the scenario (core validation + wire capacities + --agents), checks the
@@ -53,6 +55,9 @@ pub fn validate(cli: &RunArgs) -> Result<(Scenario, String, Launcher, Option<Pre
     }
     if !cli.in_process {
         crate::memory::check_agent_count(agents)?;
+    }
+    if cli.transport == crate::cli::TransportKind::Zenoh && !cfg!(feature = "zenoh") {
+        return Err(CoordError::BadInput(format!("--transport zenoh: {}", swarm_transport::NO_ZENOH)));
     }
     let scenario = parsed.resolve().map_err(|e| bad(source.in_file(e)))?;
     check_wire_capacity(&scenario)?;
@@ -116,7 +121,7 @@ pub fn write_inputs(
     let scenario_path = out_dir.join("scenario.resolved.json");
     std::fs::write(&scenario_path, scenario.to_json()).map_err(|e| CoordError::io(&scenario_path, e))?;
     let scenario_path = scenario_path.canonicalize().map_err(|e| CoordError::io(&scenario_path, e))?;
-    Ok(Prepared { scenario, out_dir, out, scenario_path, prefix, launcher, preflight })
+    Ok(Prepared { scenario, out_dir, out, scenario_path, prefix, launcher, preflight, transport: cli.transport })
 }
 
 /// Checks, writing nothing, that `dir` is an existing directory we may write into or can be

@@ -145,6 +145,7 @@ pub fn probe(graph: &Path, agents: usize, set: &[String], dir: PathBuf, crit: &C
         prefix: None,
         in_process: true,
         threads: Some(1),
+        transport: crate::cli::TransportKind::Shm,
     };
     let run_error = match crate::inprocess::run(&args) {
         Ok(o) if matches!(o.summary.end.outcome(), Outcome::Completed | Outcome::Degraded) => None,

@@ -85,7 +85,7 @@ impl Estimate {
 }
 
 /// Assumed trajectory of agent `agent` after an MPC instant, valid from t_tick.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]
 #[type_name("swarm.AssumedPlan.v1")]
 pub struct AssumedPlan {

@@ -10,7 +10,7 @@ use iceoryx2::prelude::*;
 use crate::integrity::{Fnv64, PROTOCOL_VERSION};
 
 /// Header of one agent's health report after tick `tick`.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]
 #[type_name("swarm.HealthHeader.v4")]
 pub struct HealthHeader {
@@ -36,7 +36,7 @@ pub struct HealthHeader {
 
 /// What one agent's tick cost: its MPC solve and its message counters (telemetry, never an
 /// input of another process).
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]
 #[type_name("swarm.TickStats.v1")]
 pub struct TickStats {
@@ -59,7 +59,7 @@ pub struct TickStats {
 }
 
 /// Counters of one in-edge `from → to` at the receiver (cumulative).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]
 #[type_name("swarm.EdgeHealth.v3")]
 pub struct EdgeHealth {

@@ -39,6 +39,9 @@ pub enum CodecError {
     /// Bytes left over after the body (count given).
     #[error("{0} trailing bytes after the body")]
     Trailing(usize),
+    /// A sealed frame whose checksum does not match its bytes (a frame damaged on the way).
+    #[error("frame checksum mismatch")]
+    Checksum,
 }
 
 fn config() -> impl bincode::config::Config {
@@ -72,6 +75,30 @@ pub fn decode<T: bincode::Decode<()>>(bytes: &[u8]) -> Result<T, CodecError> {
         return Err(CodecError::Trailing(body.len() - read));
     }
     Ok(value)
+}
+
+/// Bytes of the checksum that ends a sealed frame.
+pub const SEAL_LEN: usize = 8;
+
+/// [`encode`], followed by the [`Fnv64`](crate::integrity::Fnv64) sum of the frame (8 bytes LE):
+/// what crosses a network, where a damaged frame must be told from a valid one before decoding.
+pub fn encode_sealed<T: bincode::Encode>(value: &T) -> Result<Vec<u8>, CodecError> {
+    let mut out = encode(value)?;
+    let sum = crate::integrity::Fnv64::default().bytes(&out).finish();
+    out.extend_from_slice(&sum.to_le_bytes());
+    Ok(out)
+}
+
+/// Parses a frame written by [`encode_sealed`]: the checksum first, then [`decode`].
+pub fn decode_sealed<T: bincode::Decode<()>>(bytes: &[u8]) -> Result<T, CodecError> {
+    let Some(split) = bytes.len().checked_sub(SEAL_LEN) else { return Err(CodecError::Short(bytes.len())) };
+    let (frame, seal) = bytes.split_at(split);
+    let mut sum = [0u8; SEAL_LEN];
+    sum.copy_from_slice(seal);
+    if crate::integrity::Fnv64::default().bytes(frame).finish() != u64::from_le_bytes(sum) {
+        return Err(CodecError::Checksum);
+    }
+    decode(frame)
 }
 
 #[cfg(test)]
@@ -114,5 +141,18 @@ mod tests {
             decode::<(TickHeader, Vec<Measurement>)>(&encode(&(h, vec![Measurement::default()])).expect("enc")),
             Ok((h, vec![Measurement::default()]))
         );
+    }
+
+    #[test]
+    fn sealed_frames_reject_any_flipped_bit() {
+        let h = TickHeader { tick: 7, ..TickHeader::default() };
+        let bytes = encode_sealed(&(h, vec![Measurement::default(); 2])).expect("encode");
+        assert_eq!(decode_sealed::<(TickHeader, Vec<Measurement>)>(&bytes), Ok((h, vec![Measurement::default(); 2])));
+        for i in [0, 4, HEADER_LEN, bytes.len() / 2, bytes.len() - 1] {
+            let mut bad = bytes.clone();
+            bad[i] ^= 0x10;
+            assert_eq!(decode_sealed::<(TickHeader, Vec<Measurement>)>(&bad), Err(CodecError::Checksum), "bit at byte {i}");
+        }
+        assert_eq!(decode_sealed::<TickHeader>(&bytes[..5]), Err(CodecError::Short(5)));
     }
 }

@@ -10,7 +10,7 @@
 use iceoryx2::prelude::*;
 
 /// Header of the weight vector of tick `tick`.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]
 #[type_name("swarm.LinkHeader.v4")]
 pub struct LinkHeader {
@@ -34,7 +34,7 @@ pub struct LinkHeader {
 
 /// Header of the roster of tick `tick`: payload `[u32]`, one incarnation per agent (index =
 /// id − 1), 0 = absent.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]
 #[type_name("swarm.RosterHeader.v1")]
 pub struct RosterHeader {

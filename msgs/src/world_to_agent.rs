@@ -93,7 +93,7 @@ pub struct Measurement {
 /// deadline although nothing it waits for was missing). Payload `[u32]`, one entry per agent
 /// (index = id − 1): the incarnation given up, 0 = none. Agents stop waiting for a given-up
 /// neighbour's estimates; the coordinator treats its missing rows as absent.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]
 #[type_name("swarm.VerdictHeader.v1")]
 pub struct VerdictHeader {

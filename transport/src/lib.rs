@@ -28,13 +28,17 @@ pub use channels::{lookahead_for, Channel, EventChannel, Topology, LOOKAHEAD};
 pub use iox::Iox;
 pub use swarm_msgs::RuntimeError;
 
+/// Why a build without the `zenoh` feature refuses `--transport zenoh`.
+pub const NO_ZENOH: &str = "this build has no Zenoh transport: build with `cargo build --release --features zenoh`";
+
 /// Plain data that can travel as bytes: `#[repr(C)]`, `Copy`, marked zero-copy safe, with a
-/// default (what a loaned header starts as).
-pub trait Wire: Copy + Debug + Default + Send + ZeroCopySend + 'static {}
-impl<T: Copy + Debug + Default + Send + ZeroCopySend + 'static> Wire for T {}
+/// default (what a loaned header starts as), and encodable by the codec chokepoint
+/// (`swarm_msgs::codec`) for the transports that cannot share memory.
+pub trait Wire: Copy + Debug + Default + Send + ZeroCopySend + bincode::Encode + bincode::Decode<()> + 'static {}
+impl<T: Copy + Debug + Default + Send + ZeroCopySend + bincode::Encode + bincode::Decode<()> + 'static> Wire for T {}
 
 /// The items of a message that is a header alone (every slice of them is empty).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]
 #[type_name("swarm.NoItems.v1")]
 pub struct NoItems;

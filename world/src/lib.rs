@@ -246,8 +246,20 @@ impl World {
 pub fn run(args: &WorldArgs) -> Result<WorldReport, WorldError> {
     swarm_msgs::signals::install()?;
     let scenario = load_scenario(&args.scenario)?;
-    let transport = Iox::<ipc::Service>::open(&args.prefix, &args.root, "world")?;
-    run_with(&transport, scenario)
+    match &args.zenoh {
+        None => run_with(&Iox::<ipc::Service>::open(&args.prefix, &args.root, "world")?, scenario),
+        Some(router) => run_over_zenoh(&args.prefix, router, scenario),
+    }
+}
+
+#[cfg(feature = "zenoh")]
+fn run_over_zenoh(prefix: &str, router: &str, scenario: Scenario) -> Result<WorldReport, WorldError> {
+    run_with(&swarm_transport_zenoh::Zenoh::client(prefix, "world", router)?, scenario)
+}
+
+#[cfg(not(feature = "zenoh"))]
+fn run_over_zenoh(_: &str, _: &str, _: Scenario) -> Result<WorldReport, WorldError> {
+    Err(RuntimeError::ipc("--zenoh", swarm_transport::NO_ZENOH).into())
 }
 
 /// Runs the world of `scenario` over `transport`.

@@ -15,6 +15,8 @@ pub struct WorldArgs {
     pub prefix: String,
     /// The run's private iceoryx2 root.
     pub root: PathBuf,
+    /// The run's Zenoh router (`--transport zenoh`); `None`: shared memory.
+    pub zenoh: Option<String>,
 }
 
 #[derive(Debug, Error)]
