@@ -17,7 +17,21 @@ use support::*;
 fn outputs(graph: &str, agents: &str, transport: &str, extra: &[&str]) -> Vec<u8> {
     let (out, prefix) = unique("zen");
     let out_s = out.to_string_lossy().into_owned();
-    let mut args = vec!["--agents", agents, "--graph", graph, "--seed", "3", "--quiet", "--out", &out_s, "--prefix", &prefix, "--transport", transport];
+    let mut args = vec![
+        "--agents",
+        agents,
+        "--graph",
+        graph,
+        "--seed",
+        "3",
+        "--quiet",
+        "--out",
+        &out_s,
+        "--prefix",
+        &prefix,
+        "--transport",
+        transport,
+    ];
     args.extend_from_slice(extra);
     let output = run(coordinator(&args), Duration::from_secs(300));
     let code = output.status.code();

@@ -119,6 +119,7 @@ fn run_args(b: &BenchArgs, n: usize, out: PathBuf, prefix: String, in_process: b
         in_process,
         threads: None,
         transport: crate::cli::TransportKind::Shm,
+        hosts: None,
     }
 }
 

@@ -2,7 +2,9 @@
 
 use std::os::unix::process::ExitStatusExt;
 use std::path::PathBuf;
-use std::process::{Child, ExitStatus, Stdio};
+use std::process::{ExitStatus, Stdio};
+
+pub use crate::child_handle::{Handle, RemoteProc, RemoteSpawner};
 use std::time::{Duration, Instant};
 
 /// Which process a child is.
@@ -25,20 +27,26 @@ impl std::fmt::Display for Role {
 #[derive(Debug)]
 pub struct Proc {
     pub role: Role,
-    pub child: Child,
+    pub child: Handle,
     pub status: Option<ExitStatus>,
     /// Ended on purpose by a process fault of the scenario (its exit status is no failure).
     pub retired: bool,
+    /// Lost with its host (`--hosts`): the host stopped answering.
+    pub lost: bool,
 }
 
 impl Proc {
+    fn new(role: Role, child: Handle) -> Self {
+        Proc { role, child, status: None, retired: false, lost: false }
+    }
+
     pub fn pid(&self) -> u32 {
         self.child.id()
     }
 
-    /// "agent 3 (pid 1234)".
+    /// "agent 3 (pid 1234)", "agent 3 (pid 1234 on b)".
     pub fn label(&self) -> String {
-        format!("{} (pid {})", self.role, self.pid())
+        format!("{} ({})", self.role, self.child.where_())
     }
 }
 
@@ -67,6 +75,24 @@ impl Launcher {
     }
 }
 
+impl ChildEnv {
+    /// Starts `role` (`rejoin`: a restarted agent's first tick) where `--hosts` places it.
+    pub fn start(&self, role: Role, rejoin: Option<u64>) -> std::io::Result<Handle> {
+        if let Some(remote) = self.remote.as_ref().filter(|r| r.places(role)) {
+            return remote.spawn(role, rejoin).map(Handle::Remote);
+        }
+        let (mut cmd, shown) = self.command(if role == Role::World { "world" } else { "agent" });
+        if let Role::Agent(i) = role {
+            cmd.arg("--id").arg(i.to_string());
+        }
+        if let Some(k) = rejoin {
+            cmd.arg("--rejoin").arg(k.to_string());
+        }
+        let verb = if rejoin.is_some() { "restart" } else { "start" };
+        cmd.spawn().map(Handle::Local).map_err(|e| std::io::Error::new(e.kind(), format!("cannot {verb} {shown}: {e}")))
+    }
+}
+
 /// What every child of a run is started with.
 #[derive(Debug, Clone)]
 pub struct ChildEnv {
@@ -81,6 +107,8 @@ pub struct ChildEnv {
     pub lock_fd: i32,
     /// The run's Zenoh router, for `--transport zenoh` (`None`: shared memory).
     pub zenoh: Option<String>,
+    /// Who starts the processes `--hosts` places on other hosts.
+    pub remote: Option<std::sync::Arc<dyn RemoteSpawner>>,
 }
 
 impl ChildEnv {
@@ -90,7 +118,7 @@ impl ChildEnv {
     /// leaves no chance to stop the children); a child whose coordinator died before that
     /// request exits at once.
     #[allow(unsafe_code)]
-    fn command(&self, role: &str) -> (std::process::Command, String) {
+    pub(crate) fn command(&self, role: &str) -> (std::process::Command, String) {
         use std::os::unix::process::CommandExt;
         let (mut cmd, shown) = self.launcher.command(role);
         cmd.arg("--scenario").arg(&self.scenario).arg("--prefix").arg(&self.prefix).arg("--root").arg(&self.root);
@@ -168,16 +196,12 @@ impl Children {
     /// Spawns the world and M agents of the run.
     pub fn spawn(env: &ChildEnv, m: usize) -> std::io::Result<Self> {
         let mut children = Children { procs: Vec::new(), respawn: Some(env.clone()) };
-        let (mut world, shown) = env.command("world");
-        let world = world.spawn().map_err(|e| std::io::Error::new(e.kind(), format!("cannot start {shown}: {e}")));
-        children.procs.push(Proc { role: Role::World, child: world?, status: None, retired: false });
-        for i in 1..=m {
-            let (mut cmd, shown) = env.command("agent");
-            match cmd.arg("--id").arg(i.to_string()).spawn() {
-                Ok(child) => children.procs.push(Proc { role: Role::Agent(i), child, status: None, retired: false }),
+        for role in std::iter::once(Role::World).chain((1..=m).map(Role::Agent)) {
+            match env.start(role, None) {
+                Ok(child) => children.procs.push(Proc::new(role, child)),
                 Err(e) => {
                     children.stop(Duration::from_millis(200));
-                    return Err(std::io::Error::new(e.kind(), format!("cannot start {shown}: {e}")));
+                    return Err(e);
                 }
             }
         }
@@ -193,8 +217,7 @@ impl Children {
     pub fn kill_agent(&mut self, i: usize) -> bool {
         let Some(n) = self.agent(i) else { return false };
         let p = &mut self.procs[n];
-        let _ = p.child.kill();
-        p.status = p.child.wait().ok();
+        p.status = p.child.kill_and_reap();
         p.retired = true;
         true
     }
@@ -202,17 +225,15 @@ impl Children {
     /// Process fault: SIGSTOP agent `i` (it hangs until someone kills it).
     pub fn stop_agent(&mut self, i: usize) -> bool {
         let Some(n) = self.agent(i) else { return false };
-        send_signal(self.procs[n].pid(), libc::SIGSTOP);
+        self.procs[n].child.signal(libc::SIGSTOP);
         true
     }
 
     /// Process fault: starts agent `i` again, serving from tick `first_tick` (`--rejoin`).
     pub fn respawn_agent(&mut self, i: usize, first_tick: u64) -> std::io::Result<()> {
         let Some(env) = &self.respawn else { return Err(std::io::Error::other("nothing to respawn from")) };
-        let (mut cmd, shown) = env.command("agent");
-        cmd.arg("--id").arg(i.to_string()).arg("--rejoin").arg(first_tick.to_string());
-        let child = cmd.spawn().map_err(|e| std::io::Error::new(e.kind(), format!("cannot restart {shown}: {e}")))?;
-        self.procs.push(Proc { role: Role::Agent(i), child, status: None, retired: false });
+        let child = env.start(Role::Agent(i), Some(first_tick))?;
+        self.procs.push(Proc::new(Role::Agent(i), child));
         Ok(())
     }
 
@@ -220,8 +241,9 @@ impl Children {
     pub fn poll(&mut self) -> Option<usize> {
         for (i, p) in self.procs.iter_mut().enumerate() {
             if p.status.is_none() {
-                if let Ok(Some(st)) = p.child.try_wait() {
+                if let Some((st, lost)) = p.child.try_wait() {
                     p.status = Some(st);
+                    p.lost = lost;
                     return Some(i);
                 }
             }
@@ -267,15 +289,14 @@ impl Children {
     pub fn stop(&mut self, grace: Duration) {
         for p in self.procs.iter().filter(|p| p.status.is_none()) {
             // A stopped (hung) child cannot act on SIGTERM until it is continued.
-            send_signal(p.pid(), libc::SIGCONT);
-            send_signal(p.pid(), libc::SIGTERM);
+            p.child.signal(libc::SIGCONT);
+            p.child.signal(libc::SIGTERM);
         }
         if self.wait_all(grace) {
             return;
         }
         for p in self.procs.iter_mut().filter(|p| p.status.is_none()) {
-            let _ = p.child.kill();
-            p.status = p.child.wait().ok();
+            p.status = p.child.kill_and_reap();
         }
     }
 

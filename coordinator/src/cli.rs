@@ -58,6 +58,9 @@ pub enum Command {
     /// List this user's runs in shared memory and remove what dead ones left (segments, the
     /// private iceoryx2 root, the prefix lock); live runs are listed and left alone.
     Clean,
+    /// One host's launcher for runs placed with --hosts: starts, signals and reaps its share of
+    /// their processes, and stops them when their coordinator is gone (needs --features zenoh).
+    Launcher(LauncherArgs),
     /// The world process (started by the coordinator itself).
     #[command(hide = true)]
     World {
@@ -142,6 +145,22 @@ pub struct RunArgs {
     /// with `--features zenoh`).
     #[arg(long, value_enum, default_value_t = TransportKind::Shm, conflicts_with = "in_process")]
     pub transport: TransportKind,
+    /// Place agents (and the world) on other hosts, each running `coordinator launcher`: a
+    /// TOML file of `router = "tcp/ADDR:PORT"` and `[[host]]` tables (name, launcher, agents,
+    /// world); every process then talks over Zenoh. Needs `--features zenoh`.
+    #[arg(long, value_name = "FILE", conflicts_with = "in_process")]
+    pub hosts: Option<PathBuf>,
+}
+
+/// Command line of `coordinator launcher`.
+#[derive(Debug, Clone, Args)]
+pub struct LauncherArgs {
+    /// The endpoint to listen on for the coordinator's router, e.g. tcp/10.77.0.2:7450.
+    #[arg(long, value_name = "ENDPOINT")]
+    pub listen: String,
+    /// This host's name, as `[[host]].name` in the coordinator's --hosts file.
+    #[arg(long)]
+    pub name: String,
 }
 
 /// How the processes of a run talk to each other.

@@ -6,16 +6,23 @@
 pub mod bench;
 pub mod bench_plot;
 pub mod bench_report;
+pub mod child_handle;
 pub mod children;
 pub mod clean;
 pub mod cli;
 pub mod conditions;
+pub mod hosts;
 pub mod inprocess;
+pub mod launch_protocol;
+#[cfg(feature = "zenoh")]
+pub mod launcher;
 pub mod limits;
 pub mod memory;
 pub mod out_dir;
 pub mod probe;
 pub mod process_faults;
+#[cfg(feature = "zenoh")]
+pub mod remote;
 pub mod session;
 pub mod setup;
 pub mod summary;
@@ -216,6 +223,7 @@ fn run_prepared_with<P: Wire + PayloadRow + NeighbourPayload>(p: &Prepared, lock
         root: lock.root().to_path_buf(),
         lock_fd: lock.raw_fd(),
         zenoh: None,
+        remote: None,
     };
     match p.transport {
         cli::TransportKind::Shm => {
@@ -225,8 +233,9 @@ fn run_prepared_with<P: Wire + PayloadRow + NeighbourPayload>(p: &Prepared, lock
             run_session(p, &env, session, quiet)
         }
         cli::TransportKind::Zenoh => {
-            let (transport, router) = zenoh_router::open(&p.prefix)?;
+            let (transport, router, remote) = zenoh_router::open(p)?;
             env.zenoh = Some(router);
+            env.remote = remote;
             run_session(p, &env, Session::<_, P>::open_with(transport, &p.scenario)?, quiet)
         }
     }

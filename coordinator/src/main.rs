@@ -74,6 +74,7 @@ fn main() -> ExitCode {
             }
         },
         Some(Command::Clean) => clean(),
+        Some(Command::Launcher(args)) => launcher(&args),
         Some(Command::World { scenario, prefix, root, zenoh }) => {
             let _span = tracing::info_span!("world").entered();
             match world::run(&world::WorldArgs { scenario, prefix, root, zenoh }) {
@@ -89,6 +90,24 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+#[cfg(feature = "zenoh")]
+fn launcher(args: &coordinator::cli::LauncherArgs) -> ExitCode {
+    let _span = tracing::info_span!("launcher", name = %args.name).entered();
+    match coordinator::launcher::run(args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("coordinator launcher: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
+
+#[cfg(not(feature = "zenoh"))]
+fn launcher(_: &coordinator::cli::LauncherArgs) -> ExitCode {
+    eprintln!("coordinator launcher: {}", swarm_transport::NO_ZENOH);
+    ExitCode::from(2)
 }
 
 fn run(cli: &Cli) -> ExitCode {

@@ -28,6 +28,8 @@ pub struct Prepared {
     pub preflight: Option<Preflight>,
     /// How the processes talk.
     pub transport: crate::cli::TransportKind,
+    /// Where they run (`--hosts`; checked by `validate`).
+    pub hosts: Option<crate::hosts::Hosts>,
 }
 
 /// Parses and validates the scenario (core validation + wire capacities + --agents), checks the
@@ -56,8 +58,12 @@ pub fn validate(cli: &RunArgs) -> Result<(Scenario, String, Launcher, Option<Pre
     if !cli.in_process {
         crate::memory::check_agent_count(agents)?;
     }
-    if cli.transport == crate::cli::TransportKind::Zenoh && !cfg!(feature = "zenoh") {
-        return Err(CoordError::BadInput(format!("--transport zenoh: {}", swarm_transport::NO_ZENOH)));
+    if (cli.transport == crate::cli::TransportKind::Zenoh || cli.hosts.is_some()) && !cfg!(feature = "zenoh") {
+        let flag = if cli.hosts.is_some() { "--hosts" } else { "--transport zenoh" };
+        return Err(CoordError::BadInput(format!("{flag}: {}", swarm_transport::NO_ZENOH)));
+    }
+    if let Some(path) = &cli.hosts {
+        crate::hosts::Hosts::read(path, agents)?;
     }
     let scenario = parsed.resolve().map_err(|e| bad(source.in_file(e)))?;
     check_wire_capacity(&scenario)?;
@@ -121,7 +127,9 @@ pub fn write_inputs(
     let scenario_path = out_dir.join("scenario.resolved.json");
     std::fs::write(&scenario_path, scenario.to_json()).map_err(|e| CoordError::io(&scenario_path, e))?;
     let scenario_path = scenario_path.canonicalize().map_err(|e| CoordError::io(&scenario_path, e))?;
-    Ok(Prepared { scenario, out_dir, out, scenario_path, prefix, launcher, preflight, transport: cli.transport })
+    let hosts = cli.hosts.as_deref().map(|h| crate::hosts::Hosts::read(h, scenario.n_agents())).transpose()?;
+    let transport = if hosts.is_some() { crate::cli::TransportKind::Zenoh } else { cli.transport };
+    Ok(Prepared { scenario, out_dir, out, scenario_path, prefix, launcher, preflight, transport, hosts })
 }
 
 /// Checks, writing nothing, that `dir` is an existing directory we may write into or can be

@@ -146,6 +146,7 @@ pub fn probe(graph: &Path, agents: usize, set: &[String], dir: PathBuf, crit: &C
         in_process: true,
         threads: Some(1),
         transport: crate::cli::TransportKind::Shm,
+        hosts: None,
     };
     let run_error = match crate::inprocess::run(&args) {
         Ok(o) if matches!(o.summary.end.outcome(), Outcome::Completed | Outcome::Degraded) => None,

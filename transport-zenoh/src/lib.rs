@@ -6,8 +6,10 @@
 //!   [`swarm_transport::Topology`], as key expressions under the run's root ([`keys`]).
 //! * A message is one sealed codec frame (`swarm_msgs::codec::encode_sealed`: magic, version,
 //!   bincode body, checksum): a frame damaged on the way is dropped and counted, never decoded.
-//! * Puts never drop (congestion control `Block`): the lockstep bounds what is in flight, as it
-//!   bounds the iceoryx2 buffers, so the run's bytes do not depend on the transport.
+//! * Puts never block (congestion control `Drop`, the largest queues): the lockstep bounds what
+//!   is in flight far below a link's queue, as it bounds the iceoryx2 buffers, so a healthy run
+//!   loses nothing and its bytes do not depend on the transport; only a link to a peer that is
+//!   gone fills up, and it must not stall everyone else's traffic.
 //! * One router, in the coordinator; every other process is a client of it. All traffic of a
 //!   run then crosses one hop in the order it was sent, so a message that caused another is
 //!   always delivered first (as with shared memory).
@@ -32,6 +34,8 @@ pub mod wait;
 pub use keys::Keys;
 pub use ports::{ZenohListener, ZenohNotifier, ZenohPublisher, ZenohSubscriber};
 pub use wait::{Doorbell, ZenohWaiter};
+/// The Zenoh crate this transport is built on (for its users' control traffic, e.g. the launchers).
+pub use zenoh;
 
 use keys::Role;
 use presence::Presence;
@@ -43,10 +47,18 @@ pub const LEASE_MS: u64 = 1000;
 /// Where a process's session sits in the run.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Place {
-    /// The run's router, listening on these endpoints.
-    Router(Vec<String>),
+    /// The run's router, listening on `listen` and connecting to `connect` (the hosts'
+    /// launchers, so that it can reach them).
+    Router {
+        /// Endpoints it listens on.
+        listen: Vec<String>,
+        /// Endpoints it connects to.
+        connect: Vec<String>,
+    },
     /// A client of the router at these endpoints.
     Client(Vec<String>),
+    /// A peer listening on these endpoints for the router to connect to (a host's launcher).
+    Peer(Vec<String>),
 }
 
 /// One process's Zenoh session in a run.
@@ -68,22 +80,35 @@ fn json_list(v: &[String]) -> String {
     format!("[{}]", quoted.join(","))
 }
 
-fn config(place: &Place) -> Result<zenoh::Config, RuntimeError> {
+/// The session configuration of `place`: no scouting (the endpoints are given), a short lease.
+pub fn config(place: &Place) -> Result<zenoh::Config, RuntimeError> {
     let mut c = zenoh::Config::default();
     let set = |c: &mut zenoh::Config, k: &str, v: &str| c.insert_json5(k, v).map_err(|e| RuntimeError::ipc(format!("zenoh config {k}"), e));
     set(&mut c, "scouting/multicast/enabled", "false")?;
-    set(&mut c, "scouting/gossip/enabled", "false")?;
     set(&mut c, "transport/link/tx/lease", &LEASE_MS.to_string())?;
+    // The largest queues Zenoh allows: the lockstep bounds what is in flight far below them, so
+    // only a link whose peer is gone ever fills up (see `ports`).
+    set(
+        &mut c,
+        "transport/link/tx/queue/size",
+        "{control: 2, real_time: 2, interactive_high: 2, interactive_low: 2, data_high: 16, data: 16, data_low: 16, background: 4}",
+    )?;
     match place {
-        Place::Router(listen) => {
+        Place::Router { listen, connect } => {
             set(&mut c, "mode", r#""router""#)?;
             set(&mut c, "listen/endpoints", &json_list(listen))?;
+            set(&mut c, "connect/endpoints", &json_list(connect))?;
         }
         Place::Client(connect) => {
             set(&mut c, "mode", r#""client""#)?;
+            set(&mut c, "scouting/gossip/enabled", "false")?;
             set(&mut c, "listen/endpoints", "[]")?;
             set(&mut c, "connect/endpoints", &json_list(connect))?;
             set(&mut c, "connect/timeout_ms", "10000")?;
+        }
+        Place::Peer(listen) => {
+            set(&mut c, "mode", r#""peer""#)?;
+            set(&mut c, "listen/endpoints", &json_list(listen))?;
         }
     }
     Ok(c)
@@ -132,12 +157,17 @@ impl Zenoh {
                 .map_err(|e| RuntimeError::ipc("a free loopback port", e))?
                 .port();
             let endpoint = format!("tcp/127.0.0.1:{port}");
-            match Zenoh::open(run, name, &Place::Router(vec![endpoint.clone()])) {
+            match Zenoh::open(run, name, &Place::Router { listen: vec![endpoint.clone()], connect: Vec::new() }) {
                 Ok(z) => return Ok((z, endpoint)),
                 Err(e) => last = Some(e),
             }
         }
         Err(last.unwrap_or_else(|| RuntimeError::ipc("zenoh router", "no free port")))
+    }
+
+    /// The Zenoh session (for the coordinator's control traffic with the hosts' launchers).
+    pub fn session(&self) -> &Session {
+        &self.session
     }
 
     fn token(&self, role: Role, name: &str) -> Result<LivelinessToken, RuntimeError> {

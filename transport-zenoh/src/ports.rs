@@ -23,15 +23,13 @@ fn zerr(what: &str, name: &str, e: impl std::fmt::Debug) -> RuntimeError {
     RuntimeError::ipc(format!("zenoh {name} {what}"), e)
 }
 
-/// A publisher that never drops (the lockstep bounds what is in flight) and skips batching
-/// (every message is on someone's critical path).
+/// A publisher that never blocks: a put that finds its link full (after Zenoh's short wait) is
+/// dropped. The lockstep bounds what is in flight far below a link's queue and socket buffers,
+/// so in a healthy run nothing is dropped; a full link is a peer that is gone (its host cut
+/// off), and blocking on it would stall every other process's traffic behind it. A message
+/// dropped for a live peer shows as a missing tick, which the lockstep's deadline handles.
 fn publisher(z: &Zenoh, key: String, name: &str) -> Result<Publisher<'static>, RuntimeError> {
-    z.session
-        .declare_publisher(key)
-        .congestion_control(CongestionControl::Block)
-        .express(true)
-        .wait()
-        .map_err(|e| zerr("publisher", name, e))
+    z.session.declare_publisher(key).congestion_control(CongestionControl::Drop).wait().map_err(|e| zerr("publisher", name, e))
 }
 
 /// The sending end of a channel.

@@ -76,6 +76,26 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
         Ok(())
     }
 
+    /// A process whose host became unreachable (`--hosts`): an agent is reported lost and the
+    /// run goes on without it (the world gives up on it at the tick deadline); without the
+    /// world the run cannot go on.
+    pub(super) fn lost_with_host(&mut self, children: &mut Children, n: usize) -> Result<(), CoordError> {
+        let p = &mut children.procs[n];
+        p.retired = true;
+        let host = p.child.host().unwrap_or("?").to_owned();
+        let tick = self.rows.latest_tick().unwrap_or(0);
+        eprintln!("coordinator: host {host} is unreachable: {} lost with it at tick {tick}", p.label());
+        match p.role {
+            Role::Agent(i) => {
+                self.faults.record(i, tick, ProcessFault::Crash, serde_json::json!({ "lost_with_host": host }));
+                // As after a planned hang: the world's verdict at the tick deadline is expected.
+                self.faults.stopped[i - 1] = Some(Instant::now());
+                Ok(())
+            }
+            Role::World => Err(CoordError::Failed(format!("host {host} is unreachable: the world was lost with it at tick {tick}"))),
+        }
+    }
+
     pub(super) fn saw_shutdown(&self) -> bool {
         self.rows.latest_tick().is_some_and(|t| t > self.last)
     }

@@ -277,6 +277,10 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
             if last_poll.elapsed() >= SUPERVISION {
                 last_poll = Instant::now();
                 while let Some(i) = children.poll() {
+                    if children.procs[i].lost {
+                        self.lost_with_host(children, i)?;
+                        continue;
+                    }
                     // After the shutdown header, children exit 0 while the coordinator may still
                     // be catching up on rows: that is the normal end, not a failure.
                     if children.procs[i].status.is_some_and(|s| s.success()) {
