@@ -25,6 +25,9 @@ pub struct Condensed {
     surface: SlidingSurface,
     /// (A, B) of the sub-step map when the model is linear in (x, v) (the UAV): computed once.
     linear: Option<(DMatrix<f64>, DMatrix<f64>)>,
+    /// For such a model the M_p and P do not depend on the instant: computed once (they were
+    /// rebuilt at every instant, 9 % of an agent's CPU).
+    fixed: Option<(Vec<DMatrix<f64>>, DMatrix<f64>)>,
 }
 
 /// The condensed program of one instant.
@@ -51,11 +54,15 @@ impl Condensed {
         let (rv, v_ref) = model.virtual_input_weight(&spec.r);
         let q = DMatrix::from_diagonal(&DVector::from_column_slice(&spec.q));
         let surface = SlidingSurface::new(model, &spec.lambda);
-        let mut c = Condensed { horizon, quadrature, delta, q, rv, v_ref, surface, linear: None };
+        let mut c = Condensed { horizon, quadrature, delta, q, rv, v_ref, surface, linear: None, fixed: None };
         if model.is_affine() {
             let x = DVector::zeros(model.nx());
             let v = DVector::zeros(model.n());
             c.linear = Some(c.jacobians(model, &x, &v));
+            let xbar = vec![x; horizon * quadrature + 1];
+            let mps = c.sensitivities(model, &xbar, &vec![v; horizon]);
+            let p = c.hessian(&mps);
+            c.fixed = Some((mps, p));
         }
         c
     }
@@ -111,50 +118,87 @@ impl Condensed {
         }
     }
 
-    /// Builds the condensed program linearised along `nominal` (one virtual input per period).
-    #[allow(clippy::needless_range_loop)] // p indexes the leader grid and picks the period.
-    pub fn build(&self, model: &impl StrictFeedback, x0: &DVector<f64>, r: &Reference<'_>, nominal: &[DVector<f64>]) -> QpData {
+    /// Nominal states x̄_p at every sub-step point, from x(t_k) along `nominal` (6.14c).
+    fn trajectory(&self, model: &impl StrictFeedback, x0: &DVector<f64>, nominal: &[DVector<f64>]) -> Vec<DVector<f64>> {
+        let last = self.horizon * self.quadrature;
+        let mut out = Vec::with_capacity(last + 1);
+        out.push(x0.clone());
+        for p in 0..last {
+            let next = propagate(model, &out[p], nominal[p / self.quadrature].as_slice(), self.h(), 1);
+            out.push(next);
+        }
+        out
+    }
+
+    /// M_p = C·S_p = ∂s_p/∂V at every sub-step point, with S_p the state sensitivities along x̄.
+    fn sensitivities(&self, model: &impl StrictFeedback, xbar: &[DVector<f64>], nominal: &[DVector<f64>]) -> Vec<DMatrix<f64>> {
         let (nx, n) = (model.nx(), model.n());
-        let nv = n * self.horizon;
-        let xi = self.leader_points(r);
-        let vbar = DVector::from_iterator(nv, nominal.iter().flat_map(|v| v.iter().copied()));
-        let mut hess = DMatrix::zeros(nv, nv);
-        let mut grad = DVector::zeros(nv);
-        let mut constant = 0.0;
-        let mut xbar = x0.clone();
-        let mut sens = DMatrix::zeros(nx, nv);
-        for p in 0..=self.horizon * self.quadrature {
-            // s_p = M_p V + m_p with M_p = C S_p, m_p = C(x̄_p − ξ_p − Δ̂) − M_p V̄.
-            let mp = &self.surface.c * &sens;
-            let m0 = self.surface.s(&xbar, &xi[p], r.delta) - &mp * &vbar;
-            let w = self.weight(p);
-            let qm = &self.q * &mp;
-            hess += mp.transpose() * &qm * w;
-            grad += qm.transpose() * &m0 * w;
-            constant += w * m0.dot(&(&self.q * &m0));
-            if p == self.horizon * self.quadrature {
+        let last = self.horizon * self.quadrature;
+        let mut sens = DMatrix::zeros(nx, n * self.horizon);
+        let mut out = Vec::with_capacity(last + 1);
+        for p in 0..=last {
+            out.push(&self.surface.c * &sens);
+            if p == last {
                 break;
             }
             let k = p / self.quadrature;
-            let vk = &nominal[k];
             let (a, b) = match &self.linear {
                 Some(ab) => ab.clone(),
-                None => self.jacobians(model, &xbar, vk),
+                None => self.jacobians(model, &xbar[p], &nominal[k]),
             };
             sens = &a * &sens;
             let mut block = sens.columns_mut(k * n, n);
             block += &b;
-            xbar = propagate(model, &xbar, vk.as_slice(), self.h(), 1);
+        }
+        out
+    }
+
+    /// P = 2(Σ_p w_p M_pᵀQM_p + δ·blockdiag(R_v)): the Hessian of (6.14a) in V.
+    fn hessian(&self, mps: &[DMatrix<f64>]) -> DMatrix<f64> {
+        let n = self.rv.nrows();
+        let nv = n * self.horizon;
+        let mut hess = DMatrix::zeros(nv, nv);
+        for (p, mp) in mps.iter().enumerate() {
+            hess += mp.transpose() * (&self.q * mp) * self.weight(p);
         }
         for k in 0..self.horizon {
             let mut blk = hess.view_mut((k * n, k * n), (n, n));
             blk += &self.rv * self.delta;
+        }
+        hess * 2.0
+    }
+
+    /// Builds the condensed program linearised along `nominal` (one virtual input per period).
+    /// For an affine model P does not depend on the instant and is the one of [`Condensed::new`].
+    pub fn build(&self, model: &impl StrictFeedback, x0: &DVector<f64>, r: &Reference<'_>, nominal: &[DVector<f64>]) -> QpData {
+        let n = model.n();
+        let xi = self.leader_points(r);
+        let xbar = self.trajectory(model, x0, nominal);
+        let vbar = DVector::from_iterator(n * self.horizon, nominal.iter().flat_map(|v| v.iter().copied()));
+        let owned;
+        let (mps, p) = match &self.fixed {
+            Some((mps, p)) => (mps, p.clone()),
+            None => {
+                owned = self.sensitivities(model, &xbar, nominal);
+                (&owned, self.hessian(&owned))
+            }
+        };
+        let mut grad = DVector::zeros(n * self.horizon);
+        let mut constant = 0.0;
+        for (pt, mp) in mps.iter().enumerate() {
+            // s_p = M_p V + m_p with m_p = C(x̄_p − ξ_p − Δ̂) − M_p V̄.
+            let m0 = self.surface.s(&xbar[pt], &xi[pt], r.delta) - mp * &vbar;
+            let qm0 = &self.q * &m0 * self.weight(pt);
+            grad += mp.transpose() * &qm0;
+            constant += m0.dot(&qm0);
+        }
+        for k in 0..self.horizon {
             let g = &self.rv * &self.v_ref * self.delta;
             let mut gk = grad.rows_mut(k * n, n);
             gk -= g;
             constant += self.delta * self.v_ref.dot(&(&self.rv * &self.v_ref));
         }
-        QpData { p: hess * 2.0, q: grad * 2.0, constant }
+        QpData { p, q: grad * 2.0, constant }
     }
 
     /// Cost (6.14a) of a plan under the nonlinear prediction (used for the feasible law's plan).

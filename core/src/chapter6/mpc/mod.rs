@@ -11,6 +11,7 @@
 
 mod condense;
 mod qp;
+pub mod shortcut;
 
 use nalgebra::DVector;
 

@@ -1,12 +1,15 @@
 //! The persistent clarabel program: variables V = (v_0, …, v_{N−1}); rows: the Lyapunov row (6.14h),
 //! the linear rows of the virtual-input set for every period (NN cone), then one second-order cone
 //! per ball per period. Built once; P, q, the Lyapunov row and its right-hand side are updated in place.
+//! Before clarabel runs, the exact shortcut of [`super::shortcut`] is tried: when it returns a
+//! KKT point, that is the optimum and clarabel is skipped (the instant reports 0 iterations).
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT};
 use thiserror::Error;
 
 use super::condense::QpData;
+use super::shortcut::{self, Factor};
 use super::MpcStatus;
 use crate::model::VirtualInputSet;
 use crate::scenario::SolverSpec;
@@ -45,6 +48,12 @@ pub struct Qp {
     /// Positions in `a_nz` of the Lyapunov row's coefficients (column order).
     lyap_nz: Vec<usize>,
     b: Vec<f64>,
+    /// The virtual-input set (6.14g), for the shortcut's feasibility check.
+    set: VirtualInputSet,
+    /// Cholesky factor of the current P (P is the same at every instant for an affine model).
+    factor: Option<Factor>,
+    /// The upper triangle of P last handed to clarabel (re-sent only when it changed).
+    p_sent: Vec<f64>,
 }
 
 fn settings(spec: &SolverSpec) -> Result<DefaultSettings<f64>, QpError> {
@@ -134,18 +143,34 @@ impl Qp {
             relaxed.time_limit = limit + setup;
             solver.update_settings(relaxed).map_err(|e| QpError::Setup(format!("{e:?}")))?;
         }
-        Ok(Qp { n, nv, solver, a_nz, lyap_nz, b })
+        Ok(Qp { n, nv, solver, a_nz, lyap_nz, b, set: set.clone(), factor: None, p_sent: upper_values(&eye) })
     }
 
-    /// Updates the data in place and solves.
+    /// The optimum by the exact shortcut if it applies, else by clarabel.
     pub fn solve(&mut self, data: &QpData, lyap: &LyapunovRow) -> Result<QpSolution, QpError> {
+        if !self.factor.as_ref().is_some_and(|f| f.is_of(&data.p)) {
+            self.factor = Factor::new(&data.p);
+        }
+        let quick = self.factor.as_ref().and_then(|f| shortcut::solve(f, &data.q, &lyap.a, lyap.b, &self.set, self.n));
+        match quick {
+            Some(sol) => Ok(QpSolution { status: MpcStatus::Solved, v: sol.v, iterations: 0 }),
+            None => self.solve_clarabel(data, lyap),
+        }
+    }
+
+    /// Updates the data in place and solves with clarabel.
+    pub fn solve_clarabel(&mut self, data: &QpData, lyap: &LyapunovRow) -> Result<QpSolution, QpError> {
         debug_assert_eq!(data.q.len(), self.nv);
         for (c, pos) in self.lyap_nz.iter().enumerate().take(self.n) {
             self.a_nz[*pos] = lyap.a[c];
         }
         self.b[0] = lyap.b;
         let up = |e: clarabel::solver::DataUpdateError| QpError::Update(format!("{e:?}"));
-        self.solver.update_P(&upper_values(&data.p)).map_err(up)?;
+        let p = upper_values(&data.p);
+        if p != self.p_sent {
+            self.solver.update_P(&p).map_err(up)?;
+            self.p_sent = p;
+        }
         self.solver.update_q(&data.q.as_slice().to_vec()).map_err(up)?;
         self.solver.update_A(&self.a_nz).map_err(up)?;
         self.solver.update_b(&self.b).map_err(up)?;
