@@ -12,6 +12,8 @@
 mod condense;
 mod qp;
 pub mod shortcut;
+#[cfg(test)]
+mod shortcut_tests;
 
 use nalgebra::DVector;
 
