@@ -74,20 +74,49 @@ fn shortcut_agrees_with_clarabel_where_it_applies() {
 }
 
 #[test]
-fn shortcut_declines_when_a_set_constraint_is_active() {
+fn shortcut_finds_the_optimum_on_the_thrust_ball() {
     let spec = SolverSpec { tol: 1e-12, ..SolverSpec::default() };
     let mut qp = Qp::new(N, HORIZON, &set(), &spec).expect("setup");
     let mut rng = Lcg(11);
     let w_max = (2.618 * 9.81 + 4.0) / 2.618;
+    let mut taken = 0;
     for _ in 0..20 {
-        // A target with every w_z far above the thrust ball: the optimum lies on a ball.
+        // Targets above the thrust ball in some periods: the optimum lies on those balls.
         let (mut data, lyap) = program(&mut rng, 0.3, 10.0);
-        let target = DVector::from_fn(N * HORIZON, |i, _| if i % N == 2 { 14.0 } else { 0.0 });
+        let target = DVector::from_fn(N * HORIZON, |i, _| if i % N == 2 { rng.uniform(9.0, 14.0) } else { rng.uniform(-1.0, 1.0) });
+        data.q = -(&data.p * &target);
+        let factor = Factor::new(&data.p).expect("P ≻ 0");
+        let reference = clarabel(&mut qp, &data, &lyap);
+        // An instance may also bind a tilt row or need a ball dropped: then clarabel decides.
+        let Some(quick) = shortcut::solve(&factor, &data.q, &lyap.a, lyap.b, &set(), N) else { continue };
+        taken += 1;
+        let gap = quick.v.iter().zip(&reference).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        // clarabel's second-order cones converge less tightly than its rows: 1e-5 in V, and the
+        // shortcut's (feasible) point must cost no more than clarabel's.
+        assert!(gap < 1e-5, "shortcut and clarabel differ by {gap:e}");
+        let (quick_cost, reference_cost) = (data.cost_of(&quick.v), data.cost_of(&reference));
+        assert!(quick_cost <= reference_cost + 1e-12 * reference_cost.abs(), "{quick_cost} vs {reference_cost}");
+        let largest = quick.v.chunks(N).map(|w| w.iter().map(|x| x * x).sum::<f64>().sqrt()).fold(0.0, f64::max);
+        assert!((largest - w_max).abs() < 1e-9, "‖w‖ = {largest}, ball {w_max}");
+    }
+    assert!(taken >= 15, "the ball branch applied to {taken} of 20");
+}
+
+#[test]
+fn shortcut_declines_when_a_tilt_row_is_active() {
+    let spec = SolverSpec { tol: 1e-12, ..SolverSpec::default() };
+    let mut qp = Qp::new(N, HORIZON, &set(), &spec).expect("setup");
+    let mut rng = Lcg(5);
+    let t_theta = 0.5f64.tan();
+    for _ in 0..20 {
+        // w_x far past tan(θ_max)·w_z in every period: the tilt rows of (6.81)-(6.82) bind.
+        let (mut data, lyap) = program(&mut rng, 0.3, 10.0);
+        let target = DVector::from_fn(N * HORIZON, |i, _| [8.0, 0.0, 9.81][i % N]);
         data.q = -(&data.p * &target);
         let factor = Factor::new(&data.p).expect("P ≻ 0");
         assert!(shortcut::solve(&factor, &data.q, &lyap.a, lyap.b, &set(), N).is_none());
         let v = clarabel(&mut qp, &data, &lyap);
-        let largest = v.chunks(N).map(|w| w.iter().map(|x| x * x).sum::<f64>().sqrt()).fold(0.0, f64::max);
-        assert!((largest - w_max).abs() < 1e-6, "clarabel's optimum has ‖w‖ = {largest}, ball {w_max}");
+        let tightest = v.chunks(N).map(|w| w[0].abs() - t_theta * w[2]).fold(f64::NEG_INFINITY, f64::max);
+        assert!(tightest.abs() < 1e-6, "clarabel's optimum is {tightest} off the tilt row");
     }
 }
