@@ -9,6 +9,7 @@
 //! cannot reach −c‖s‖², so the program is always feasible. The solver is built once and updated in
 //! place.
 
+mod active_set;
 mod condense;
 mod qp;
 pub mod shortcut;

@@ -8,6 +8,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT};
 use thiserror::Error;
 
+use super::active_set;
 use super::condense::QpData;
 use super::shortcut::{self, Factor};
 use super::MpcStatus;
@@ -151,7 +152,10 @@ impl Qp {
         if !self.factor.as_ref().is_some_and(|f| f.is_of(&data.p)) {
             self.factor = Factor::new(&data.p);
         }
-        let quick = self.factor.as_ref().and_then(|f| shortcut::solve(f, &data.q, &lyap.a, lyap.b, &self.set, self.n));
+        let (set, n) = (&self.set, self.n);
+        let quick = self.factor.as_ref().and_then(|f| {
+            shortcut::solve(f, &data.q, &lyap.a, lyap.b, set, n).or_else(|| active_set::solve(f, &data.q, &lyap.a, lyap.b, set, n))
+        });
         match quick {
             Some(sol) => Ok(QpSolution { status: MpcStatus::Solved, v: sol.v, iterations: 0 }),
             None => self.solve_clarabel(data, lyap),

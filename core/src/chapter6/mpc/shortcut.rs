@@ -15,7 +15,7 @@ use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
 use crate::model::VirtualInputSet;
 
 /// Relative tolerance of the KKT check (clarabel itself stops at 1e-8).
-const KKT_TOL: f64 = 1e-9;
+pub(super) const KKT_TOL: f64 = 1e-9;
 /// Newton steps on the ball multipliers before the shortcut gives up.
 const NEWTON_STEPS: usize = 30;
 
@@ -30,8 +30,8 @@ pub struct ShortcutSolution {
 
 /// The factor of a fixed P, reused at every instant when P does not change.
 pub struct Factor {
-    chol: Cholesky<f64, Dyn>,
-    p: DMatrix<f64>,
+    pub(super) chol: Cholesky<f64, Dyn>,
+    pub(super) p: DMatrix<f64>,
 }
 
 impl Factor {
@@ -69,7 +69,7 @@ pub fn solve(factor: &Factor, q: &DVector<f64>, a: &DVector<f64>, b: f64, set: &
     accept(factor, q, a, b, set, n, free - pa * mu, mu, &[])
 }
 
-fn norm(w: &[f64]) -> f64 {
+pub(super) fn norm(w: &[f64]) -> f64 {
     w.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 

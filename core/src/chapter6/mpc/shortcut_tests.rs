@@ -3,6 +3,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::active_set;
 use super::condense::QpData;
 use super::qp::{LyapunovRow, Qp};
 use super::shortcut::{self, Factor};
@@ -118,5 +119,10 @@ fn shortcut_declines_when_a_tilt_row_is_active() {
         let v = clarabel(&mut qp, &data, &lyap);
         let tightest = v.chunks(N).map(|w| w[0].abs() - t_theta * w[2]).fold(f64::NEG_INFINITY, f64::max);
         assert!(tightest.abs() < 1e-6, "clarabel's optimum is {tightest} off the tilt row");
+        // The working-set iteration finds the same optimum (rows and balls held tight).
+        let quick = active_set::solve(&factor, &data.q, &lyap.a, lyap.b, &set(), N).expect("working set");
+        let gap = quick.v.iter().zip(&v).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        assert!(gap < 1e-5, "working set and clarabel differ by {gap:e}");
+        assert!(data.cost_of(&quick.v) <= data.cost_of(&v) + 1e-12 * data.cost_of(&v).abs());
     }
 }
