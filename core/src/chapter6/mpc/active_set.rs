@@ -8,7 +8,7 @@
 
 use nalgebra::{Cholesky, DMatrix, DVector};
 
-use super::shortcut::{norm, Factor, ShortcutSolution, KKT_TOL};
+use super::shortcut::{is_multiplier, norm, Factor, ShortcutSolution, KKT_TOL};
 use crate::model::VirtualInputSet;
 
 /// Working-set changes before the shortcut gives up.
@@ -146,7 +146,7 @@ fn verified(
     point: Point,
 ) -> Option<ShortcutSolution> {
     let (v, lambda, mu) = point;
-    if lambda.iter().chain(mu.iter()).any(|m| !(*m >= 0.0)) || v.iter().any(|x| !x.is_finite()) {
+    if lambda.iter().chain(mu.iter()).any(|m| !is_multiplier(*m)) || v.iter().any(|x| !x.is_finite()) {
         return None;
     }
     let mut residual = &factor.p * &v + q;

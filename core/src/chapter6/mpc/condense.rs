@@ -131,6 +131,7 @@ impl Condensed {
     }
 
     /// M_p = C·S_p = ∂s_p/∂V at every sub-step point, with S_p the state sensitivities along x̄.
+    #[allow(clippy::needless_range_loop)] // p indexes x̄ and picks the period.
     fn sensitivities(&self, model: &impl StrictFeedback, xbar: &[DVector<f64>], nominal: &[DVector<f64>]) -> Vec<DMatrix<f64>> {
         let (nx, n) = (model.nx(), model.n());
         let last = self.horizon * self.quadrature;

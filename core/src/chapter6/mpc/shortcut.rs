@@ -69,6 +69,11 @@ pub fn solve(factor: &Factor, q: &DVector<f64>, a: &DVector<f64>, b: f64, set: &
     accept(factor, q, a, b, set, n, free - pa * mu, mu, &[])
 }
 
+/// A KKT multiplier: ≥ 0 and not NaN.
+pub(super) fn is_multiplier(m: f64) -> bool {
+    m >= 0.0
+}
+
 pub(super) fn norm(w: &[f64]) -> f64 {
     w.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
@@ -158,7 +163,7 @@ fn accept(
     mu: f64,
     balls: &[(usize, f64)],
 ) -> Option<ShortcutSolution> {
-    if !(mu >= 0.0) || balls.iter().any(|(_, m)| !(*m >= 0.0)) || v.iter().any(|x| !x.is_finite()) {
+    if !is_multiplier(mu) || balls.iter().any(|(_, m)| !is_multiplier(*m)) || v.iter().any(|x| !x.is_finite()) {
         return None;
     }
     // Stationarity P V + q + μ ā + Σ μ_k E_kᵀw_k = 0, relative to the size of the data.
