@@ -35,7 +35,9 @@ fn linear_rows(a: &DVector<f64>, b: f64, set: &VirtualInputSet, n: usize, nv: us
 /// Minimiser, row multipliers λ (of `work`) and ball multipliers μ (of `balls`).
 type Point = (DVector<f64>, DVector<f64>, DVector<f64>);
 
-/// The equality-constrained minimiser for rows `work` and balls `balls` (radius `radius`).
+/// The equality-constrained minimiser for rows `work` and balls `balls` (radius `radius`);
+/// Newton starts from `warm`, the last multiplier of each period's ball, and updates it.
+#[allow(clippy::too_many_arguments)] // the program's data and the working sets, as they are held.
 fn equality_point(
     factor: &Factor,
     q: &DVector<f64>,
@@ -44,11 +46,12 @@ fn equality_point(
     balls: &[usize],
     radius: f64,
     n: usize,
+    warm: &mut [f64],
 ) -> Option<Point> {
     let nv = q.len();
     let g = DMatrix::from_fn(work.len(), nv, |i, j| rows[work[i]].0[j]);
     let h = DVector::from_iterator(work.len(), work.iter().map(|&i| rows[i].1));
-    let mut mu = DVector::<f64>::zeros(balls.len());
+    let mut mu = DVector::<f64>::from_iterator(balls.len(), balls.iter().map(|&k| warm[k]));
     for _ in 0..NEWTON_STEPS {
         let mut hess = factor.p.clone();
         for (i, &k) in balls.iter().enumerate() {
@@ -68,6 +71,7 @@ fn equality_point(
         let slack = |i: usize| mu[i] == 0.0 && norms[i] < radius;
         let phi = DVector::from_fn(balls.len(), |i, _| if slack(i) { 0.0 } else { 1.0 / radius - 1.0 / norms[i] });
         if balls.is_empty() || phi.amax() * radius <= 1e-14 {
+            balls.iter().zip(mu.iter()).for_each(|(&k, m)| warm[k] = *m);
             return Some((v, lambda, mu));
         }
         // ∂V/∂μ_j = −Z E_jᵀw_j with Z = H⁻¹ − Y S⁻¹ Yᵀ (the inverse on G V = h).
@@ -99,8 +103,9 @@ pub fn solve(factor: &Factor, q: &DVector<f64>, a: &DVector<f64>, b: f64, set: &
     let rows = linear_rows(a, b, set, n, nv);
     let radius = set.balls.iter().copied().fold(f64::INFINITY, f64::min);
     let (mut work, mut balls): (Vec<usize>, Vec<usize>) = (vec![], vec![]);
+    let mut warm = vec![0.0; nv / n];
     for _ in 0..PASSES {
-        let (v, lambda, mu) = equality_point(factor, q, &rows, &work, &balls, radius, n)?;
+        let (v, lambda, mu) = equality_point(factor, q, &rows, &work, &balls, radius, n, &mut warm)?;
         // A ball whose multiplier reached 0 strictly inside its sphere leaves the working set.
         let slack: Vec<usize> = balls
             .iter()
@@ -116,16 +121,13 @@ pub fn solve(factor: &Factor, q: &DVector<f64>, a: &DVector<f64>, b: f64, set: &
             work.remove(i);
             continue;
         }
-        let worst = (0..rows.len())
-            .filter(|i| !work.contains(i))
-            .map(|i| (i, rows[i].0.dot(&v) - rows[i].1))
-            .filter(|(_, r)| *r >= 0.0)
-            .max_by(|x, y| x.1.total_cmp(&y.1));
+        // Every violated row joins at once (one that should not is dropped by its λ < 0).
+        let violated: Vec<usize> = (0..rows.len()).filter(|i| !work.contains(i) && rows[*i].0.dot(&v) >= rows[*i].1).collect();
         let outside: Vec<usize> = (0..nv / n).filter(|k| !balls.contains(k) && norm(&v.as_slice()[k * n..(k + 1) * n]) >= radius).collect();
-        if worst.is_none() && outside.is_empty() {
+        if violated.is_empty() && outside.is_empty() {
             return verified(factor, q, &rows, &work, &balls, radius, n, (v, lambda, mu));
         }
-        work.extend(worst.map(|(i, _)| i));
+        work.extend(violated);
         balls.extend(outside);
         balls.sort_unstable();
     }
