@@ -46,7 +46,8 @@ impl Factor {
     }
 }
 
-/// The optimum of (6.14) if no constraint or only the Lyapunov row (6.14h) is active there.
+/// The optimum of (6.14) if no constraint, only the Lyapunov row (6.14h), or only thrust balls
+/// are active there (the caller then tries the working set of `active_set`, then clarabel).
 /// `a` and `b` are the row's (normalised) coefficients on v_0 and right-hand side; `n` the
 /// dimension of one virtual input.
 pub fn solve(factor: &Factor, q: &DVector<f64>, a: &DVector<f64>, b: f64, set: &VirtualInputSet, n: usize) -> Option<ShortcutSolution> {
