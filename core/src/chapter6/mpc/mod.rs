@@ -9,8 +9,12 @@
 //! cannot reach −c‖s‖², so the program is always feasible. The solver is built once and updated in
 //! place.
 
+mod active_set;
 mod condense;
 mod qp;
+pub mod shortcut;
+#[cfg(test)]
+mod shortcut_tests;
 
 use nalgebra::DVector;
 
