@@ -3,6 +3,10 @@
 
 use super::*;
 
+/// How long a verdict on an agent of another host waits for news of that host (three Zenoh
+/// leases).
+const HOST_LOSS_WAIT: Duration = Duration::from_secs(3);
+
 impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
     /// Executes every process fault whose tick has come (see `process_faults` for the order).
     pub(super) fn apply_process_faults(&mut self, children: &mut Children) -> Result<bool, CoordError> {
@@ -94,6 +98,27 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
             }
             Role::World => Err(CoordError::Failed(format!("host {host} is unreachable: the world was lost with it at tick {tick}"))),
         }
+    }
+
+    /// The world gave up on agent i, which no fault of the scenario stopped: if it runs on
+    /// another host, that host may be lost without the coordinator knowing yet (Zenoh's lease
+    /// and the tick deadline are alike), so the host's verdict is awaited before the agent is
+    /// called hung. When it was lost: when (as for a planned hang).
+    pub(super) fn lost_host_of(&mut self, children: &mut Children, i: usize) -> Result<Option<Instant>, CoordError> {
+        let Some(n) = children.agent(i).filter(|&n| children.procs[n].child.host().is_some()) else { return Ok(None) };
+        let start = Instant::now();
+        while start.elapsed() < HOST_LOSS_WAIT {
+            if let Some((status, lost)) = children.procs[n].child.try_wait() {
+                (children.procs[n].status, children.procs[n].lost) = (Some(status), lost);
+                if !lost {
+                    return Ok(None);
+                }
+                self.lost_with_host(children, n)?;
+                return Ok(self.faults.stopped[i - 1].take());
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        Ok(None)
     }
 
     pub(super) fn saw_shutdown(&self) -> bool {

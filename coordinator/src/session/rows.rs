@@ -85,7 +85,11 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
     /// The world gave up on agent `i` at tick k: a planned hang is detected (SIGKILL, treated as
     /// crashed); anything else fails the run.
     pub(super) fn given_up(&mut self, children: &mut Children, i: usize, k: u64, incarnation: u32) -> Result<(), CoordError> {
-        let Some(stopped) = self.faults.stopped[i - 1].take() else {
+        let stopped = match self.faults.stopped[i - 1].take() {
+            Some(s) => Some(s),
+            None => self.lost_host_of(children, i)?,
+        };
+        let Some(stopped) = stopped else {
             let label = children.agent(i).map_or(format!("agent {i}"), |n| children.procs[n].label());
             return Err(CoordError::Failed(format!(
                 "{label} hangs: no command for tick {k} within the tick deadline of {:.1} s (not a fault of the scenario)",
