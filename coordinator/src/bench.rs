@@ -52,6 +52,13 @@ pub struct BenchArgs {
     /// Skip the in-process baseline (no ratios, no overhead).
     #[arg(long)]
     pub multi_only: bool,
+    /// Also run every (N, repeat) over Zenoh (`--transport zenoh`, mode `zenoh`), beside the
+    /// shared-memory processes; needs `--features zenoh`.
+    #[arg(long)]
+    pub zenoh: bool,
+    /// The Zenoh runs placed with this --hosts file (launchers must be up); implies --zenoh.
+    #[arg(long, value_name = "FILE")]
+    pub hosts: Option<PathBuf>,
 }
 
 /// How a run was executed.
@@ -60,6 +67,8 @@ pub struct BenchArgs {
 pub enum Mode {
     Multi,
     InProcess,
+    /// The processes over Zenoh (one host, or placed with --hosts).
+    Zenoh,
 }
 
 /// One measured run.
@@ -104,7 +113,8 @@ fn per_period(v: &[f64], n: usize) -> Vec<f64> {
     v.chunks(n.max(1)).map(|c| c.iter().sum()).collect()
 }
 
-fn run_args(b: &BenchArgs, n: usize, out: PathBuf, prefix: String, in_process: bool) -> RunArgs {
+fn run_args(b: &BenchArgs, n: usize, out: PathBuf, prefix: String, mode: Mode) -> RunArgs {
+    let zenoh = mode == Mode::Zenoh;
     RunArgs {
         agents: Some(n),
         graph: Some(b.graph.clone()),
@@ -116,10 +126,10 @@ fn run_args(b: &BenchArgs, n: usize, out: PathBuf, prefix: String, in_process: b
         quiet: true,
         force: false,
         prefix: Some(prefix),
-        in_process,
+        in_process: mode == Mode::InProcess,
         threads: None,
-        transport: crate::cli::TransportKind::Shm,
-        hosts: None,
+        transport: if zenoh { crate::cli::TransportKind::Zenoh } else { crate::cli::TransportKind::Shm },
+        hosts: if zenoh { b.hosts.clone() } else { None },
     }
 }
 
@@ -149,11 +159,12 @@ fn own_peak_kb() -> u64 {
     status_kb("self", "VmHWM").unwrap_or(0)
 }
 
-fn multi(b: &BenchArgs, n: usize, r: usize, dir: PathBuf) -> Result<Sample, CoordError> {
-    let prefix = format!("bn{}r{r}n{n}_", std::process::id());
+/// One run of the processes, over shared memory (`Mode::Multi`) or Zenoh (`Mode::Zenoh`).
+fn multi(b: &BenchArgs, n: usize, r: usize, dir: PathBuf, mode: Mode) -> Result<Sample, CoordError> {
+    let prefix = format!("b{}{}r{r}n{n}_", if mode == Mode::Zenoh { "z" } else { "n" }, std::process::id());
     reset_own_peak();
     let watcher = Watcher::start(dir.clone(), prefix.clone());
-    let outcome = crate::run(&run_args(b, n, dir, prefix, false));
+    let outcome = crate::run(&run_args(b, n, dir, prefix, mode));
     let peaks = watcher.finish();
     let outcome = outcome?;
     let mut s = Sample { agents: n, repeat: r, ..Sample::default() };
@@ -172,7 +183,7 @@ fn multi(b: &BenchArgs, n: usize, r: usize, dir: PathBuf) -> Result<Sample, Coor
 }
 
 fn in_process(b: &BenchArgs, n: usize, r: usize, dir: PathBuf) -> Result<(Sample, swarm_lockstep::InProcessRun), CoordError> {
-    let p = crate::setup::prepare(&run_args(b, n, dir, format!("bi{}_", std::process::id()), true))?;
+    let p = crate::setup::prepare(&run_args(b, n, dir, format!("bi{}_", std::process::id()), Mode::InProcess))?;
     reset_own_peak();
     let (outcome, timing) = inprocess::run_prepared(&p, inprocess::default_threads())?;
     let mut s = Sample { agents: n, repeat: r, ..Sample::default() };
@@ -206,13 +217,18 @@ pub fn run(b: &BenchArgs) -> Result<String, CoordError> {
     for r in 0..b.repeat {
         for &n in &b.agents {
             eprintln!("bench: repeat {}/{}, {n} agents ...", r + 1, b.repeat);
-            let mut m = multi(b, n, r, scratch.join(format!("m{n}-{r}")))?;
+            let mut m = multi(b, n, r, scratch.join(format!("m{n}-{r}")), Mode::Multi)?;
+            let mut z = (b.zenoh || b.hosts.is_some()).then(|| multi(b, n, r, scratch.join(format!("z{n}-{r}")), Mode::Zenoh)).transpose()?;
             if !b.multi_only {
                 let (ip, timing) = in_process(b, n, r, scratch.join(format!("i{n}-{r}")))?;
                 overhead(&mut m, &timing);
+                if let Some(z) = z.as_mut() {
+                    overhead(z, &timing);
+                }
                 samples.push((Mode::InProcess, ip));
             }
             samples.push((Mode::Multi, m));
+            samples.extend(z.map(|z| (Mode::Zenoh, z)));
             let _ = std::fs::remove_dir_all(&scratch);
         }
     }

@@ -93,6 +93,7 @@ pub fn svg(rows: &[Row]) -> String {
             &[
                 curve(rows, Mode::Multi, "multi-process", "#1f77b4", |r| r.wall_per_sim_s),
                 curve(rows, Mode::InProcess, "in-process", "#d62728", |r| r.wall_per_sim_s),
+                curve(rows, Mode::Zenoh, "processes over Zenoh", "#9467bd", |r| r.wall_per_sim_s),
             ],
         ),
         panel(
@@ -103,6 +104,7 @@ pub fn svg(rows: &[Row]) -> String {
                 curve(rows, Mode::Multi, "multi p50", "#1f77b4", |r| r.period_p50_us),
                 curve(rows, Mode::Multi, "multi p99", "#6baed6", |r| r.period_p99_us),
                 curve(rows, Mode::InProcess, "in-process p50", "#d62728", |r| r.period_p50_us),
+                curve(rows, Mode::Zenoh, "Zenoh p50", "#9467bd", |r| r.period_p50_us),
             ],
         ),
         panel(

@@ -45,8 +45,10 @@ pub struct Row {
     pub converged: bool,
     #[serde(rename = "J")]
     pub cost_j: f64,
-    /// Median wall of this mode over the in-process one at the same N (multi rows).
+    /// Median wall of this mode over the in-process one at the same N (multi and zenoh rows).
     pub wall_ratio_vs_in_process: Option<f64>,
+    /// Median wall over the shared-memory processes' at the same N (zenoh rows).
+    pub wall_ratio_vs_shm: Option<f64>,
 }
 
 fn med(v: impl Iterator<Item = f64>) -> f64 {
@@ -91,6 +93,7 @@ fn aggregate(mode: Mode, n: usize, s: &[&Sample]) -> Row {
         converged: tail <= FORM_ERR_LIMIT,
         cost_j: m(&|x| x.cost_j),
         wall_ratio_vs_in_process: None,
+        wall_ratio_vs_shm: None,
     }
 }
 
@@ -105,16 +108,21 @@ impl Doc {
     pub fn new(b: &BenchArgs, samples: &[(Mode, Sample)], bench_wall: f64) -> Doc {
         let mut rows = Vec::new();
         for &n in &b.agents {
-            for mode in [Mode::Multi, Mode::InProcess] {
+            for mode in [Mode::Multi, Mode::Zenoh, Mode::InProcess] {
                 let s: Vec<&Sample> = samples.iter().filter(|(m, x)| *m == mode && x.agents == n).map(|(_, x)| x).collect();
                 if !s.is_empty() {
                     rows.push(aggregate(mode, n, &s));
                 }
             }
         }
-        let base: Vec<(usize, f64)> = rows.iter().filter(|r| r.mode == Mode::InProcess).map(|r| (r.agents, r.wall_s)).collect();
-        for r in rows.iter_mut().filter(|r| r.mode == Mode::Multi) {
-            r.wall_ratio_vs_in_process = base.iter().find(|(n, _)| *n == r.agents).map(|(_, w)| r.wall_s / w);
+        let wall_of = |rows: &[Row], mode| -> Vec<(usize, f64)> { rows.iter().filter(|r| r.mode == mode).map(|r| (r.agents, r.wall_s)).collect() };
+        let (base, shm) = (wall_of(&rows, Mode::InProcess), wall_of(&rows, Mode::Multi));
+        let ratio = |of: &[(usize, f64)], r: &Row| of.iter().find(|(n, _)| *n == r.agents).map(|(_, w)| r.wall_s / w);
+        for r in rows.iter_mut().filter(|r| r.mode != Mode::InProcess) {
+            r.wall_ratio_vs_in_process = ratio(&base, r);
+            if r.mode == Mode::Zenoh {
+                r.wall_ratio_vs_shm = ratio(&shm, r);
+            }
         }
         let meta = json!({
             "command": std::env::args().collect::<Vec<_>>().join(" "),
@@ -146,16 +154,20 @@ impl Doc {
     /// The table of medians, Markdown.
     pub fn markdown(&self) -> String {
         let mut out = String::from(
-            "| mode | N | wall s | wall/sim s | RTF | δ-period p50 µs | δ-period p99 µs | solve p50 µs | solve p99 µs | overhead/tick p50 µs | RSS total MB | RSS world MB | RSS agent MB | shm MB | msgs/s | multi/in-proc | max form_err last 10 s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+            "| mode | N | wall s | wall/sim s | RTF | δ-period p50 µs | δ-period p99 µs | solve p50 µs | solve p99 µs | overhead/tick p50 µs | RSS total MB | RSS world MB | RSS agent MB | shm MB | msgs/s | /in-proc | zenoh/shm | max form_err last 10 s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         );
         let o = |v: Option<f64>, p: usize| v.map_or("–".into(), |x| format!("{x:.p$}"));
         for r in &self.rows {
-            let mode = if r.mode == Mode::Multi { "multi" } else { "in-proc" };
+            let mode = match r.mode {
+                Mode::Multi => "multi",
+                Mode::Zenoh => "zenoh",
+                Mode::InProcess => "in-proc",
+            };
             out.push_str(&format!(
-                "| {mode} | {} | {:.3} | {:.4} | {:.1} | {:.0} | {:.0} | {:.0} | {:.0} | {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.0} | {} | {:.2e} |\n",
+                "| {mode} | {} | {:.3} | {:.4} | {:.1} | {:.0} | {:.0} | {:.0} | {:.0} | {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.0} | {} | {} | {:.2e} |\n",
                 r.agents, r.wall_s, r.wall_per_sim_s, r.real_time_factor, r.period_p50_us, r.period_p99_us, r.solve_p50_us, r.solve_p99_us,
                 o(r.overhead_p50_us, 0), r.rss_total_mb, r.rss_world_mb, r.rss_agent_max_mb, r.shm_mb, r.messages_per_s,
-                o(r.wall_ratio_vs_in_process, 2), r.tail_form_err
+                o(r.wall_ratio_vs_in_process, 2), o(r.wall_ratio_vs_shm, 2), r.tail_form_err
             ));
         }
         out
