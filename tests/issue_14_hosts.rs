@@ -135,6 +135,17 @@ fn split_gives_the_same_bytes(tag: &str, graph: &str) {
     let pids = std::fs::read_to_string(out.join("pids.json")).expect("pids.json");
     assert!(pids.contains("\"world\""), "pids.json names the world: {pids}");
     assert!(outputs(&out, split.status.code()) == expected, "{graph}: the split run differs from the single-host shared-memory run");
+    // The network's own figures, per edge: the cross-host ones measured, nothing lost.
+    let network: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("network.json")).expect("network.json")).expect("json");
+    let edges = network["edges"].as_array().expect("edges");
+    let cross: Vec<&serde_json::Value> = edges.iter().filter(|e| e["cross_host"] == true).collect();
+    let edge_3_5 = cross.iter().find(|e| e["channel"] == "agent/3/estimate" && e["reader"] == "agent-5");
+    assert!(edge_3_5.is_some_and(|e| e["messages"].as_u64().is_some_and(|n| n > 3000)), "edge 3 → 5 (b → c) is reported: {cross:?}");
+    for e in &cross {
+        let sent = e["messages"].as_u64().unwrap_or(0);
+        assert!(sent == 0 || e["latency_us_p50"].as_f64().is_some_and(|l| l > 0.0), "measured: {e}");
+        assert_eq!(e["lost_by_network"], 0, "a healthy network loses nothing: {e}");
+    }
     assert!(leftovers(&prefix).is_empty() && leftovers(&shm_prefix).is_empty());
     for d in [out, shm_out] {
         let _ = std::fs::remove_dir_all(d);

@@ -218,7 +218,8 @@ pub fn run(b: &BenchArgs) -> Result<String, CoordError> {
         for &n in &b.agents {
             eprintln!("bench: repeat {}/{}, {n} agents ...", r + 1, b.repeat);
             let mut m = multi(b, n, r, scratch.join(format!("m{n}-{r}")), Mode::Multi)?;
-            let mut z = (b.zenoh || b.hosts.is_some()).then(|| multi(b, n, r, scratch.join(format!("z{n}-{r}")), Mode::Zenoh)).transpose()?;
+            let mut z =
+                (b.zenoh || b.hosts.is_some()).then(|| multi(b, n, r, scratch.join(format!("z{n}-{r}")), Mode::Zenoh)).transpose()?;
             if !b.multi_only {
                 let (ip, timing) = in_process(b, n, r, scratch.join(format!("i{n}-{r}")))?;
                 overhead(&mut m, &timing);

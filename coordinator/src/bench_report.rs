@@ -115,7 +115,8 @@ impl Doc {
                 }
             }
         }
-        let wall_of = |rows: &[Row], mode| -> Vec<(usize, f64)> { rows.iter().filter(|r| r.mode == mode).map(|r| (r.agents, r.wall_s)).collect() };
+        let wall_of =
+            |rows: &[Row], mode| -> Vec<(usize, f64)> { rows.iter().filter(|r| r.mode == mode).map(|r| (r.agents, r.wall_s)).collect() };
         let (base, shm) = (wall_of(&rows, Mode::InProcess), wall_of(&rows, Mode::Multi));
         let ratio = |of: &[(usize, f64)], r: &Row| of.iter().find(|(n, _)| *n == r.agents).map(|(_, w)| r.wall_s / w);
         for r in rows.iter_mut().filter(|r| r.mode != Mode::InProcess) {

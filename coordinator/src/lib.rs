@@ -29,6 +29,7 @@ pub mod summary;
 pub mod sweep;
 mod sweep_probe;
 mod sweep_table;
+#[cfg(feature = "zenoh")]
 mod zenoh_router;
 
 use std::io::IsTerminal;
@@ -216,7 +217,7 @@ fn run_prepared(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome,
 
 /// The run over the transport `--transport` names (the session is opened before any child).
 fn run_prepared_with<P: Wire + PayloadRow + NeighbourPayload>(p: &Prepared, lock: &RunLock, quiet: bool) -> Result<RunOutcome, CoordError> {
-    let mut env = ChildEnv {
+    let env = ChildEnv {
         launcher: p.launcher.clone(),
         scenario: p.scenario_path.clone(),
         prefix: p.prefix.clone(),
@@ -232,13 +233,28 @@ fn run_prepared_with<P: Wire + PayloadRow + NeighbourPayload>(p: &Prepared, lock
             tracing::debug!(restricted, "segments made private");
             run_session(p, &env, session, quiet)
         }
-        cli::TransportKind::Zenoh => {
-            let (transport, router, remote) = zenoh_router::open(p)?;
-            env.zenoh = Some(router);
-            env.remote = remote;
-            run_session(p, &env, Session::<_, P>::open_with(transport, &p.scenario)?, quiet)
-        }
+        cli::TransportKind::Zenoh => run_over_zenoh::<P>(p, env, quiet),
     }
+}
+
+/// The run over Zenoh: the router, the placement, and `network.json` at the end.
+#[cfg(feature = "zenoh")]
+fn run_over_zenoh<P: Wire + PayloadRow + NeighbourPayload>(p: &Prepared, mut env: ChildEnv, quiet: bool) -> Result<RunOutcome, CoordError> {
+    let (transport, router, remote) = zenoh_router::open(p)?;
+    let network = zenoh_router::NetSink::open(&transport, &p.prefix)?;
+    env.zenoh = Some(router);
+    env.remote = remote;
+    let outcome = run_session(p, &env, Session::<_, P>::open_with(transport, &p.scenario)?, quiet);
+    if let Err(e) = network.write(p) {
+        tracing::warn!(error = %e, "cannot write network.json");
+    }
+    outcome
+}
+
+#[cfg(not(feature = "zenoh"))]
+fn run_over_zenoh<P: Wire + PayloadRow + NeighbourPayload>(_: &Prepared, _: ChildEnv, _: bool) -> Result<RunOutcome, CoordError> {
+    // Validation refuses `--transport zenoh` and `--hosts` in such a build before this.
+    Err(CoordError::BadInput(format!("--transport zenoh: {}", swarm_transport::NO_ZENOH)))
 }
 
 /// Supervises the children over the opened session, then writes every output of the run.

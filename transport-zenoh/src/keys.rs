@@ -57,6 +57,16 @@ impl Keys {
         format!("{}/event/{name}", self.root)
     }
 
+    /// Where reader `reader` reports what the network did to channel `name` ([`crate::netstats`]).
+    pub fn netstats(&self, reader: &str, name: &str) -> String {
+        format!("{}/netstats/{reader}/{name}", self.root)
+    }
+
+    /// Every network report of the run.
+    pub fn all_netstats(&self) -> String {
+        format!("{}/netstats/**", self.root)
+    }
+
     /// Every liveliness token of the run.
     pub fn all_live(&self) -> String {
         format!("{}/live/**", self.root)

@@ -27,6 +27,7 @@ use zenoh::pubsub::Subscriber;
 use zenoh::{Session, Wait as _};
 
 pub mod keys;
+pub mod netstats;
 pub mod ports;
 pub mod presence;
 pub mod wait;
@@ -71,6 +72,8 @@ pub struct Zenoh {
     ports: Arc<AtomicU64>,
     /// The process's port ids start with this (its name and session id).
     owner: String,
+    /// The process's name (`world`, `agent-3`, `coordinator`).
+    name: String,
     parent: u32,
     _live: Arc<Subscriber<()>>,
 }
@@ -136,6 +139,7 @@ impl Zenoh {
             bell: Arc::default(),
             ports: Arc::default(),
             owner,
+            name: name.to_owned(),
             parent: std::os::unix::process::parent_id(),
             _live: Arc::new(live),
         })

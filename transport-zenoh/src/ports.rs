@@ -16,6 +16,7 @@ use zenoh::qos::CongestionControl;
 use zenoh::Wait as _;
 
 use crate::keys::Role;
+use crate::netstats::{self, Meter};
 use crate::wait::{on_wake, Doorbell};
 use crate::Zenoh;
 
@@ -36,6 +37,8 @@ fn publisher(z: &Zenoh, key: String, name: &str) -> Result<Publisher<'static>, R
 pub struct ZenohPublisher<H, T> {
     name: String,
     port: Publisher<'static>,
+    /// Messages sent (the stamp's sequence number).
+    sent: u64,
     readers: String,
     z: Zenoh,
     _token: LivelinessToken,
@@ -49,6 +52,7 @@ impl<H: Wire, T: Wire> ZenohPublisher<H, T> {
         Ok(ZenohPublisher {
             name: name.into(),
             port,
+            sent: 0,
             readers: z.keys.live_prefix(Role::Reader, name),
             z: z.clone(),
             _token,
@@ -60,7 +64,9 @@ impl<H: Wire, T: Wire> ZenohPublisher<H, T> {
 impl<H: Wire, T: Wire> Publish<H, T> for ZenohPublisher<H, T> {
     fn publish(&mut self, header: &H, items: &[T]) -> Result<(), RuntimeError> {
         let frame = codec::encode_sealed(&(header, items)).map_err(|e| zerr("encode", &self.name, e))?;
-        self.port.put(frame).wait().map_err(|e| zerr("put", &self.name, e))
+        let stamp = netstats::stamp(self.sent);
+        self.sent += 1;
+        self.port.put(frame).attachment(stamp.to_vec()).wait().map_err(|e| zerr("put", &self.name, e))
     }
 
     fn readers(&self) -> usize {
@@ -80,6 +86,7 @@ pub struct ZenohSubscriber<H, T> {
     z: Zenoh,
     /// Frames that failed their checksum or did not decode: lost by the network.
     pub damaged: u64,
+    meter: Arc<Mutex<Meter>>,
     _port: Subscriber<()>,
     _token: LivelinessToken,
     _message: PhantomData<fn() -> (H, T)>,
@@ -88,11 +95,16 @@ pub struct ZenohSubscriber<H, T> {
 impl<H: Wire, T: Wire> ZenohSubscriber<H, T> {
     pub(crate) fn open(z: &Zenoh, name: &str) -> Result<Self, RuntimeError> {
         let inbox: Inbox = Arc::default();
-        let sink = inbox.clone();
+        let meter: Arc<Mutex<Meter>> = Arc::default();
+        let (sink, gauge) = (inbox.clone(), meter.clone());
         let _port = z
             .session
             .declare_subscriber(z.keys.data(name))
-            .callback(move |s| sink.lock().unwrap_or_else(PoisonError::into_inner).push_back(s.payload().to_bytes().into_owned()))
+            .callback(move |s| {
+                let at = netstats::now_ns();
+                gauge.lock().unwrap_or_else(PoisonError::into_inner).arrived(s.attachment().map(|a| a.to_bytes()).as_deref(), at);
+                sink.lock().unwrap_or_else(PoisonError::into_inner).push_back(s.payload().to_bytes().into_owned());
+            })
             .wait()
             .map_err(|e| zerr("subscriber", name, e))?;
         let _token = z.token(Role::Reader, name)?;
@@ -104,10 +116,22 @@ impl<H: Wire, T: Wire> ZenohSubscriber<H, T> {
             writers,
             z: z.clone(),
             damaged: 0,
+            meter,
             _port,
             _token,
             _message: PhantomData,
         })
+    }
+}
+
+impl<H, T> Drop for ZenohSubscriber<H, T> {
+    /// Reports what the network did to this channel (for the coordinator's `network.json`).
+    fn drop(&mut self) {
+        let mut report = self.meter.lock().unwrap_or_else(PoisonError::into_inner).report(&self.name, &self.z.name);
+        report.lost_by_network += self.damaged;
+        if let Ok(body) = serde_json::to_vec(&report) {
+            let _ = self.z.session.put(self.z.keys.netstats(&self.z.name, &self.name), body).wait();
+        }
     }
 }
 
