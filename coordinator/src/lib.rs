@@ -252,6 +252,7 @@ fn run_over_zenoh<P: Wire + PayloadRow + NeighbourPayload>(p: &Prepared, mut env
 }
 
 #[cfg(not(feature = "zenoh"))]
+#[allow(clippy::extra_unused_type_parameters)] // the same signature as with the feature
 fn run_over_zenoh<P: Wire + PayloadRow + NeighbourPayload>(_: &Prepared, _: ChildEnv, _: bool) -> Result<RunOutcome, CoordError> {
     // Validation refuses `--transport zenoh` and `--hosts` in such a build before this.
     Err(CoordError::BadInput(format!("--transport zenoh: {}", swarm_transport::NO_ZENOH)))
