@@ -12,13 +12,16 @@ use crate::CoordError;
 
 /// Files (and the figure folder) a run writes; `--force` removes exactly these from a reused
 /// directory, so no output of an earlier run can sit beside the new one.
-pub const OUTPUTS: [&str; 9] = [
+pub const OUTPUTS: [&str; 11] = [
     timeseries::FILE,
     mpc::FILE,
     links::FILE,
     summary::FILE,
     "summary.json.tmp",
     "pids.json",
+    // Zenoh runs (issue 14).
+    "network.json",
+    "network.json.tmp",
     "scenario.resolved.toml",
     "scenario.resolved.json",
     "report",
