@@ -18,9 +18,9 @@
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use swarm_msgs::{signals, RuntimeError};
+use swarm_msgs::RuntimeError;
 use swarm_transport::{Channel, EventChannel, Transport, Wire};
 use zenoh::liveliness::LivelinessToken;
 use zenoh::pubsub::Subscriber;
@@ -222,18 +222,6 @@ impl Transport for Zenoh {
         Self: 'a,
     {
         Ok(ZenohWaiter::new(ws, listeners, watched, interval))
-    }
-
-    fn wait_until(&self, what: &str, timeout: Duration, mut ready: impl FnMut() -> bool) -> Result<(), RuntimeError> {
-        let start = Instant::now();
-        while !ready() {
-            signals::check()?;
-            if start.elapsed() >= timeout {
-                return Err(RuntimeError::Timeout { what: what.into(), secs: timeout.as_secs_f64() });
-            }
-            self.pause(Duration::from_millis(1));
-        }
-        Ok(())
     }
 
     fn pause(&self, d: Duration) {

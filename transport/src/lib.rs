@@ -122,7 +122,17 @@ pub trait Transport {
         Self: 'a;
     /// Blocks (short sleeps, no spinning) until `ready()` holds, or fails after `timeout` naming
     /// `what`; a termination request ends it with `Interrupted`.
-    fn wait_until(&self, what: &str, timeout: Duration, ready: impl FnMut() -> bool) -> Result<(), RuntimeError>;
+    fn wait_until(&self, what: &str, timeout: Duration, mut ready: impl FnMut() -> bool) -> Result<(), RuntimeError> {
+        let start = std::time::Instant::now();
+        while !ready() {
+            swarm_msgs::signals::check()?;
+            if start.elapsed() >= timeout {
+                return Err(RuntimeError::Timeout { what: what.into(), secs: timeout.as_secs_f64() });
+            }
+            self.pause(Duration::from_millis(1));
+        }
+        Ok(())
+    }
     /// Sleeps about `d` (a termination request or a signal may end it early).
     fn pause(&self, d: Duration);
     /// Whether the process that started this one is still the one supervising it.

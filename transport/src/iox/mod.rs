@@ -6,11 +6,11 @@
 //! the same QoS in every process (`services.rs`). One process is one node.
 
 use std::path::Path;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use iceoryx2::port::listener::Listener;
 use iceoryx2::prelude::*;
-use swarm_msgs::{create_node, create_waitset, run_config, signals, RuntimeError};
+use swarm_msgs::{create_node, create_waitset, run_config, RuntimeError};
 
 use crate::{Channel, EventChannel, Transport, Wire};
 
@@ -89,18 +89,6 @@ where
         Self: 'a,
     {
         IoxWaiter::new(ws, listeners, watched, interval)
-    }
-
-    fn wait_until(&self, what: &str, timeout: Duration, mut ready: impl FnMut() -> bool) -> Result<(), RuntimeError> {
-        let start = Instant::now();
-        while !ready() {
-            signals::check()?;
-            if start.elapsed() >= timeout {
-                return Err(RuntimeError::Timeout { what: what.into(), secs: timeout.as_secs_f64() });
-            }
-            self.pause(Duration::from_millis(1));
-        }
-        Ok(())
     }
 
     fn pause(&self, d: Duration) {
