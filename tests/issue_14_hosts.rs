@@ -140,7 +140,7 @@ fn split_gives_the_same_bytes(tag: &str, graph: &str) {
     let edges = network["edges"].as_array().expect("edges");
     let cross: Vec<&serde_json::Value> = edges.iter().filter(|e| e["cross_host"] == true).collect();
     let edge_3_5 = cross.iter().find(|e| e["channel"] == "agent/3/estimate" && e["reader"] == "agent-5");
-    assert!(edge_3_5.is_some_and(|e| e["messages"].as_u64().is_some_and(|n| n > 3000)), "edge 3 → 5 (b → c) is reported: {cross:?}");
+    assert!(edge_3_5.is_some_and(|e| e["messages"].as_u64().is_some_and(|n| n > 500)), "edge 3 → 5 (b → c) is reported: {cross:?}");
     for e in &cross {
         let sent = e["messages"].as_u64().unwrap_or(0);
         assert!(sent == 0 || e["latency_us_p50"].as_f64().is_some_and(|l| l > 0.0), "measured: {e}");
@@ -160,6 +160,16 @@ fn ch6_split_across_three_hosts_gives_the_shared_memory_bytes() {
 #[test]
 fn corrupt10_split_across_three_hosts_gives_the_shared_memory_bytes() {
     split_gives_the_same_bytes("swh2", "configs/faults/corrupt10.toml");
+}
+
+/// The scenario's crash, hang and restart faults executed through the launchers (agent 3 of
+/// crash3 and restart3 lives on host b; hang2 stops agent 2 on the coordinator's host while the
+/// world waits on host c).
+#[test]
+fn process_faults_split_across_three_hosts_give_the_shared_memory_bytes() {
+    split_gives_the_same_bytes("swh4", "configs/faults/crash3.toml");
+    split_gives_the_same_bytes("swh5", "configs/faults/restart3.toml");
+    split_gives_the_same_bytes("swh6", "configs/faults/hang2.toml");
 }
 
 #[test]
