@@ -59,7 +59,7 @@ impl Handle {
     }
 
     /// "pid 1234" or "pid 1234 on b".
-    pub fn where_(&self) -> String {
+    pub fn place(&self) -> String {
         match self {
             Handle::Local(c) => format!("pid {}", c.id()),
             Handle::Remote(r) => format!("pid {} on {}", r.pid(), r.host()),

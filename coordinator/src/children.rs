@@ -46,7 +46,7 @@ impl Proc {
 
     /// "agent 3 (pid 1234)", "agent 3 (pid 1234 on b)".
     pub fn label(&self) -> String {
-        format!("{} ({})", self.role, self.child.where_())
+        format!("{} ({})", self.role, self.child.place())
     }
 }
 
