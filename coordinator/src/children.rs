@@ -239,16 +239,16 @@ impl Children {
 
     /// The first child found to have exited since the last call (reaps it).
     pub fn poll(&mut self) -> Option<usize> {
-        for (i, p) in self.procs.iter_mut().enumerate() {
-            if p.status.is_none() {
-                if let Some((st, lost)) = p.child.try_wait() {
-                    p.status = Some(st);
-                    p.lost = lost;
-                    return Some(i);
-                }
-            }
-        }
-        None
+        (0..self.procs.len()).find(|&n| self.reap(n))
+    }
+
+    /// Whether child `n` has just been seen to exit (reaped: its status, and whether it was lost
+    /// with its host, are recorded).
+    pub fn reap(&mut self, n: usize) -> bool {
+        let Some(p) = self.procs.get_mut(n).filter(|p| p.status.is_none()) else { return false };
+        let Some((status, lost)) = p.child.try_wait() else { return false };
+        (p.status, p.lost) = (Some(status), lost);
+        true
     }
 
     /// Every child seen to exit within `grace` (reaped; polled every 5 ms).

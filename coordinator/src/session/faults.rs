@@ -108,9 +108,8 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
         let Some(n) = children.agent(i).filter(|&n| children.procs[n].child.host().is_some()) else { return Ok(None) };
         let start = Instant::now();
         while start.elapsed() < HOST_LOSS_WAIT {
-            if let Some((status, lost)) = children.procs[n].child.try_wait() {
-                (children.procs[n].status, children.procs[n].lost) = (Some(status), lost);
-                if !lost {
+            if children.reap(n) {
+                if !children.procs[n].lost {
                     return Ok(None);
                 }
                 self.lost_with_host(children, n)?;
