@@ -112,38 +112,31 @@ pub struct ChildEnv {
 }
 
 impl ChildEnv {
-    /// The command of a child (`"world"` or `"agent"`) with the run's arguments. In the child,
-    /// before exec: the lock descriptor is kept open across exec, and the kernel is asked to
-    /// send SIGTERM when the coordinator dies, however it dies (a SIGKILL or the OOM killer
-    /// leaves no chance to stop the children); a child whose coordinator died before that
-    /// request exits at once.
-    #[allow(unsafe_code)]
+    /// The command of a child (`"world"` or `"agent"`) with the run's arguments. The lock
+    /// descriptor is kept open across exec; the child asks the kernel for SIGTERM when the
+    /// coordinator dies, and exits at once if it already has (`swarm_msgs::supervisor`).
     pub(crate) fn command(&self, role: &str) -> (std::process::Command, String) {
-        use std::os::unix::process::CommandExt;
         let (mut cmd, shown) = self.launcher.command(role);
         cmd.arg("--scenario").arg(&self.scenario).arg("--prefix").arg(&self.prefix).arg("--root").arg(&self.root);
         if let Some(router) = &self.zenoh {
             cmd.arg("--zenoh").arg(router);
         }
         cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::inherit());
-        let (fd, parent) = (self.lock_fd, std::process::id() as libc::pid_t);
-        // SAFETY: the closure runs between fork and exec and calls only async-signal-safe
-        // functions (fcntl, prctl, getppid, _exit) on plain integers.
-        unsafe {
-            cmd.pre_exec(move || {
-                if fd >= 0 && libc::fcntl(fd, libc::F_SETFD, 0) != 0 {
-                    return Err(std::io::Error::last_os_error());
-                }
-                if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM as libc::c_ulong, 0, 0, 0) != 0 {
-                    return Err(std::io::Error::last_os_error());
-                }
-                if libc::getppid() != parent {
-                    libc::_exit(4);
-                }
-                Ok(())
-            });
-        }
+        // The child binds itself to us (`swarm_msgs::supervisor`): no pre_exec hook, so the
+        // spawn is a posix_spawn, not a fork of this process's page tables.
+        cmd.env(swarm_msgs::supervisor::SUPERVISOR_ENV, std::process::id().to_string());
+        keep_across_exec(self.lock_fd);
         (cmd, shown)
+    }
+}
+
+/// Clears close-on-exec on the run's lock, so every child inherits it (the lock is held until the
+/// last process of the run is gone). Idempotent; `fd < 0`: no lock (a launcher's children).
+#[allow(unsafe_code)]
+fn keep_across_exec(fd: i32) {
+    if fd >= 0 {
+        // SAFETY: fcntl on an integer descriptor; F_SETFD with 0 only clears FD_CLOEXEC.
+        let _ = unsafe { libc::fcntl(fd, libc::F_SETFD, 0) };
     }
 }
 

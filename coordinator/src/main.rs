@@ -77,6 +77,9 @@ fn main() -> ExitCode {
         Some(Command::Launcher(args)) => launcher(&args),
         Some(Command::World { scenario, prefix, root, zenoh }) => {
             let _span = tracing::info_span!("world").entered();
+            if let Err(e) = swarm_msgs::supervisor::bind_to_supervisor() {
+                return child_exit("world", 4, &e);
+            }
             match world::run(&world::WorldArgs { scenario, prefix, root, zenoh }) {
                 Ok(_) => ExitCode::SUCCESS,
                 Err(e) => child_exit("world", e.exit_code() as u8, &e),
@@ -84,6 +87,9 @@ fn main() -> ExitCode {
         }
         Some(Command::Agent { scenario, prefix, root, zenoh, id, rejoin }) => {
             let _span = tracing::info_span!("agent", id).entered();
+            if let Err(e) = swarm_msgs::supervisor::bind_to_supervisor() {
+                return child_exit(&format!("agent {id}"), 4, &e);
+            }
             match agent::run(&agent::AgentArgs { scenario, prefix, root, id, rejoin, zenoh }) {
                 Ok(_) => ExitCode::SUCCESS,
                 Err(e) => child_exit(&format!("agent {id}"), e.exit_code() as u8, &e),

@@ -21,20 +21,33 @@ impl Edge {
     }
 }
 
-/// Nominal weights a_ij, b_i.
+/// Nominal weights a_ij, b_i, stored by receiver: a generated 1000-agent graph has ~1000 edges,
+/// and every process holds one (a dense M × M matrix was 8 MB per process at M = 1000).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Graph {
-    /// a_ij: weight of the edge j → i at row i − 1, column j − 1 (M × M).
-    pub adjacency: DMatrix<f64>,
+    /// Per receiver i − 1: `(j, a_ij)` for every in-edge j → i with a_ij > 0, ascending in j.
+    in_edges: Vec<Vec<(usize, f64)>>,
     /// b_i: weight of the pinning edge 0 → i at index i − 1 (0 = not pinned).
     pub pinning: Vec<f64>,
 }
 
 impl Graph {
-    /// The graph of a scenario's `[graph]` table.
+    /// The graph of a scenario's `[graph]` table (its dense `adjacency` or its sparse `edges`).
     pub fn from_spec(spec: &GraphSpec) -> Self {
         let m = spec.pinning.len();
-        Graph { adjacency: DMatrix::from_fn(m, m, |i, j| spec.adjacency[i][j]), pinning: spec.pinning.clone() }
+        let mut in_edges: Vec<Vec<(usize, f64)>> = vec![Vec::new(); m];
+        for (i, row) in spec.adjacency.iter().enumerate().take(m) {
+            in_edges[i].extend(row.iter().enumerate().filter(|(_, w)| **w > 0.0).map(|(j, w)| (j + 1, *w)));
+        }
+        for &(j, i, w) in &spec.edges {
+            if let Some(list) = in_edges.get_mut(i.wrapping_sub(1)).filter(|_| w > 0.0) {
+                list.push((j, w));
+            }
+        }
+        for list in &mut in_edges {
+            list.sort_by_key(|e| e.0);
+        }
+        Graph { in_edges, pinning: spec.pinning.clone() }
     }
 
     /// Number of followers M.
@@ -46,15 +59,11 @@ impl Graph {
     /// This order indexes the link-weight vectors on the wire.
     pub fn edges(&self) -> Vec<Edge> {
         let mut out = Vec::new();
-        for i in 0..self.m() {
+        for (i, list) in self.in_edges.iter().enumerate() {
             if self.pinning[i] > 0.0 {
                 out.push(Edge { from: 0, to: i + 1 });
             }
-            for j in 0..self.m() {
-                if self.adjacency[(i, j)] > 0.0 {
-                    out.push(Edge { from: j + 1, to: i + 1 });
-                }
-            }
+            out.extend(list.iter().map(|&(j, _)| Edge { from: j, to: i + 1 }));
         }
         out
     }
@@ -63,43 +72,80 @@ impl Graph {
     pub fn weight(&self, e: Edge) -> f64 {
         match e.from {
             0 => self.pinning[e.to - 1],
-            j => self.adjacency[(e.to - 1, j - 1)],
+            j => {
+                let list = &self.in_edges[e.to - 1];
+                list.binary_search_by_key(&j, |x| x.0).map_or(0.0, |k| list[k].1)
+            }
+        }
+    }
+
+    /// Sets the nominal weight of an edge (0 removes it).
+    pub fn set_weight(&mut self, e: Edge, w: f64) {
+        if e.from == 0 {
+            self.pinning[e.to - 1] = w;
+            return;
+        }
+        let list = &mut self.in_edges[e.to - 1];
+        match (list.binary_search_by_key(&e.from, |x| x.0), w > 0.0) {
+            (Ok(k), true) => list[k].1 = w,
+            (Ok(k), false) => {
+                list.remove(k);
+            }
+            (Err(k), true) => list.insert(k, (e.from, w)),
+            (Err(_), false) => {}
         }
     }
 
     /// In-neighbours of agent `i` (1-based), in ascending order.
     pub fn in_neighbours(&self, i: usize) -> Vec<usize> {
-        (0..self.m()).filter(|&j| self.adjacency[(i - 1, j)] > 0.0).map(|j| j + 1).collect()
+        self.in_edges[i - 1].iter().map(|e| e.0).collect()
     }
 
-    /// Out-neighbours of agent `j` (1-based).
+    /// Out-neighbours of agent `j` (1-based), in ascending order.
     pub fn out_neighbours(&self, j: usize) -> Vec<usize> {
-        (0..self.m()).filter(|&i| self.adjacency[(i, j - 1)] > 0.0).map(|i| i + 1).collect()
+        (0..self.m()).filter(|&i| self.in_edges[i].iter().any(|e| e.0 == j)).map(|i| i + 1).collect()
     }
 
     /// Agents with no directed path from the leader (Assumption 6.4 asks for none).
     pub fn unreachable_from_leader(&self) -> Vec<usize> {
         let m = self.m();
+        let mut out: Vec<Vec<usize>> = vec![Vec::new(); m];
+        for (i, list) in self.in_edges.iter().enumerate() {
+            for &(j, _) in list.iter().filter(|e| (1..=m).contains(&e.0)) {
+                out[j - 1].push(i);
+            }
+        }
         let mut seen: Vec<bool> = self.pinning.iter().map(|b| *b > 0.0).collect();
-        let mut changed = true;
-        while changed {
-            changed = false;
-            for i in 0..m {
-                if !seen[i] && (0..m).any(|j| seen[j] && self.adjacency[(i, j)] > 0.0) {
+        let mut stack: Vec<usize> = (0..m).filter(|&i| seen[i]).collect();
+        while let Some(j) = stack.pop() {
+            for &i in &out[j] {
+                if !seen[i] {
                     seen[i] = true;
-                    changed = true;
+                    stack.push(i);
                 }
             }
         }
         (0..m).filter(|&i| !seen[i]).map(|i| i + 1).collect()
     }
 
+    /// 𝒜 as a dense M × M matrix (a_ij at row i − 1, column j − 1).
+    pub fn adjacency(&self) -> DMatrix<f64> {
+        let m = self.m();
+        let mut a = DMatrix::zeros(m, m);
+        for (i, list) in self.in_edges.iter().enumerate() {
+            for &(j, w) in list.iter().filter(|e| (1..=m).contains(&e.0)) {
+                a[(i, j - 1)] = w;
+            }
+        }
+        a
+    }
+
     /// L + B (Section 2.1.2, Lemma 2.5) for the given weights.
     pub fn laplacian_plus_pinning(&self) -> DMatrix<f64> {
         let m = self.m();
-        let mut l = -self.adjacency.clone();
+        let mut l = -self.adjacency();
         for i in 0..m {
-            l[(i, i)] = self.adjacency.row(i).sum() + self.pinning[i];
+            l[(i, i)] = self.in_edges[i].iter().map(|e| e.1).sum::<f64>() + self.pinning[i];
         }
         l
     }
@@ -140,6 +186,7 @@ mod tests {
                 vec![0.0, 1.0, 1.0, 0.0, 0.0],
                 vec![0.0, 0.0, 1.0, 1.0, 0.0],
             ],
+            edges: vec![],
             pinning: vec![1.0, 0.0, 0.0, 0.0, 0.0],
         })
     }
@@ -163,7 +210,7 @@ mod tests {
     #[test]
     fn spectrum_of_a_ring_has_positive_real_parts() {
         let mut g = ch6();
-        g.adjacency[(0, 4)] = 1.0; // 5 → 1 closes a cycle: no longer triangular.
+        g.set_weight(Edge { from: 5, to: 1 }, 1.0); // 5 → 1 closes a cycle: no longer triangular.
         let ev = g.spectrum().expect("converges");
         assert_eq!(ev.len(), 5);
         assert!(ev.iter().all(|e| e.0 > 0.0), "{ev:?}");
@@ -172,7 +219,7 @@ mod tests {
     #[test]
     fn finds_unreachable_agents() {
         let mut g = ch6();
-        g.adjacency[(2, 0)] = 0.0; // cut 1 → 3; 3 and (through 3 only) nobody else is lost: 5 still hears 4.
+        g.set_weight(Edge { from: 1, to: 3 }, 0.0); // cut 1 → 3; 3 and (through 3 only) nobody else is lost: 5 still hears 4.
         assert_eq!(g.unreachable_from_leader(), vec![3]);
     }
 }

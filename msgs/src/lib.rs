@@ -22,6 +22,7 @@ pub mod integrity;
 pub mod ownership;
 pub mod runtime;
 pub mod signals;
+pub mod supervisor;
 pub mod world_to_agent;
 
 pub use agent_to_agent::{AdaptiveEstimate, AssumedPlan, Estimate, FlightEstimate, SharedPlan, FLAG_ISOLATED};

@@ -121,15 +121,19 @@ pub trait Transport {
     where
         Self: 'a;
     /// Blocks (short sleeps, no spinning) until `ready()` holds, or fails after `timeout` naming
-    /// `what`; a termination request ends it with `Interrupted`.
+    /// `what`; a termination request ends it with `Interrupted`. The sleeps double from 1 ms to
+    /// 32 ms: a thousand agents starting at once polled 10⁶ times a second at a fixed 1 ms and
+    /// starved the coordinator that was still spawning them.
     fn wait_until(&self, what: &str, timeout: Duration, mut ready: impl FnMut() -> bool) -> Result<(), RuntimeError> {
         let start = std::time::Instant::now();
+        let mut sleep = Duration::from_millis(1);
         while !ready() {
             swarm_msgs::signals::check()?;
             if start.elapsed() >= timeout {
                 return Err(RuntimeError::Timeout { what: what.into(), secs: timeout.as_secs_f64() });
             }
-            self.pause(Duration::from_millis(1));
+            self.pause(sleep);
+            sleep = (sleep * 2).min(Duration::from_millis(32));
         }
         Ok(())
     }

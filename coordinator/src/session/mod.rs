@@ -169,8 +169,9 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
                 )));
             }
             interrupted()?;
-            // Interrupted (EINTR) or not, the loop checks again.
-            self.transport.pause(Duration::from_millis(1));
+            // Interrupted (EINTR) or not, the loop checks again; 5 ms, not 1: each look polls
+            // every child and counts the readers of services with M + 1 ports.
+            self.transport.pause(Duration::from_millis(5));
         }
     }
 

@@ -17,11 +17,8 @@ pub fn lemma_2_5(scenario: &Scenario) -> Vec<Condition> {
         for f in &scenario.links.faults {
             let (from, to) = (f.edge[0], f.edge[1]);
             let scale = (1.0 - f.amplitude.abs()).max(0.0);
-            if from == 0 {
-                low.pinning[to - 1] *= scale;
-            } else {
-                low.adjacency[(to - 1, from - 1)] *= scale;
-            }
+            let e = crate::graph::Edge { from, to };
+            low.set_weight(e, low.weight(e) * scale);
         }
         out.push(positive_spectrum("lemma_2_5_faulted", "with every faulted edge at its lowest weight a(1 − A)", &low));
     }

@@ -145,13 +145,19 @@ pub struct AgentSpec {
     pub u_max: Vec<f64>,
 }
 
-/// Nominal weighted digraph: `adjacency[i][j] = a_ij > 0` means an edge from follower j+1 to
-/// follower i+1; `pinning[i] = b_i > 0` means follower i+1 hears the leader.
+/// Nominal weighted digraph, in one of two forms: dense, `adjacency[i][j] = a_ij > 0` means an
+/// edge from follower j+1 to follower i+1; or sparse, `edges = [[j, i, a_ij], ...]` (agents from
+/// 1), what `[generate]` writes (a dense 1000-agent matrix is 10⁶ numbers for every process to
+/// read). `pinning[i] = b_i > 0` means follower i+1 hears the leader.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GraphSpec {
-    /// 𝒜, M × M, zero diagonal, entries ≥ 0.
+    /// 𝒜, M × M, zero diagonal, entries ≥ 0 (empty when `edges` is given).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub adjacency: Vec<Vec<f64>>,
+    /// 𝒜 as `(from j, to i, a_ij)` triples, agents from 1 (empty when `adjacency` is given).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub edges: Vec<(usize, usize, f64)>,
     /// diag(ℬ), length M, entries ≥ 0.
     pub pinning: Vec<f64>,
 }

@@ -1,0 +1,27 @@
+//! A child of the coordinator binds itself to it at start: the kernel sends SIGTERM when the
+//! coordinator dies, however it dies (a SIGKILL or the OOM killer leaves no chance to stop the
+//! children), and a child whose coordinator died before that exits at once.
+//!
+//! The child does this itself, first thing in `main`, rather than between fork and exec: a
+//! `pre_exec` hook forces `fork`, which copies the coordinator's page tables (every mapped
+//! segment of a 1000-agent run) once per child; without one, `std::process::Command` spawns with
+//! `posix_spawn` (a vfork), and 1000 agents start in a fraction of the time.
+
+/// The environment variable that carries the supervising coordinator's pid to its children.
+pub const SUPERVISOR_ENV: &str = "SWARM_SUPERVISOR";
+
+/// Asks for SIGTERM on the supervisor's death and checks it is still the parent. `Ok(false)`:
+/// no supervisor named (a child started by hand); `Err`: the supervisor is already gone.
+#[allow(unsafe_code)]
+pub fn bind_to_supervisor() -> Result<bool, String> {
+    let Some(pid) = std::env::var(SUPERVISOR_ENV).ok().and_then(|v| v.parse::<u32>().ok()) else { return Ok(false) };
+    // SAFETY: prctl with PR_SET_PDEATHSIG takes plain integers and touches no memory of ours.
+    if unsafe { libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM as libc::c_ulong, 0, 0, 0) } != 0 {
+        return Err(format!("prctl(PR_SET_PDEATHSIG): {}", std::io::Error::last_os_error()));
+    }
+    // After the prctl: a supervisor that died before it is seen here (the child was re-parented).
+    if std::os::unix::process::parent_id() != pid {
+        return Err(format!("the coordinator (pid {pid}) is gone"));
+    }
+    Ok(true)
+}
