@@ -13,6 +13,12 @@
 //! agent's compute (`AgentStep::step`, timed in the in-process run of the same repeat: same scenario,
 //! same seed, same arithmetic), divided by the ticks of the period. It is what IPC, wake-ups and
 //! sharing 2 cores between the processes add per tick to the critical path; p50 and mean.
+//!
+//! *CPU per agent-tick* (issue 15): a run's user + system CPU ÷ (agents × ticks), see
+//! [`crate::bench_cpu`]. The in-process baseline runs on one thread: its CPU per agent-tick is the
+//! *floor* (the agents' and the world's arithmetic without any process boundary, and no thread
+//! waiting for another), and its wall is the denominator of the processes/one-process ratio. The
+//! processes' *CPU overhead* per agent-tick is their CPU minus the floor's, within one repeat.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -21,9 +27,13 @@ use clap::Args;
 use serde::Serialize;
 use swarm_core::metrics::percentile;
 
+use crate::bench_cpu::{agent_ticks, overhead_us, per_agent_tick_us, CpuClock};
 use crate::cli::RunArgs;
 use crate::probe::{reset_own_peak, status_kb, Watcher};
 use crate::{bench_report, inprocess, CoordError};
+
+/// Threads of the in-process baseline: one, so its CPU is the floor (no waiting thread spins).
+pub const IN_PROCESS_THREADS: usize = 1;
 
 /// `coordinator bench ...`.
 #[derive(Debug, Clone, Args)]
@@ -102,6 +112,15 @@ pub struct Sample {
     pub tail_form_err: f64,
     #[serde(rename = "J")]
     pub cost_j: f64,
+    /// Ticks executed (0..=T/Δt).
+    pub ticks: u64,
+    /// User + system CPU of the run, s (None for processes on other hosts: not measurable here).
+    pub cpu_s: Option<f64>,
+    pub cpu_per_agent_tick_us: Option<f64>,
+    /// The in-process run's CPU per agent-tick of the same repeat (process rows).
+    pub floor_us_per_agent_tick: Option<f64>,
+    /// (CPU of this run − CPU of the in-process run of the same repeat) ÷ agent-ticks, µs.
+    pub overhead_cpu_us_per_agent_tick: Option<f64>,
     #[serde(skip)]
     pub tick_wall_us: Vec<f64>,
     #[serde(skip)]
@@ -145,6 +164,7 @@ fn common(s: &mut Sample, outcome: &crate::RunOutcome) {
     s.solve_p50_us = r.mpc.solve_us.p50;
     s.solve_p99_us = r.mpc.solve_us.p99;
     s.cost_j = r.cost.j;
+    s.ticks = r.ticks;
     s.tail_form_err = bench_report::tail_form_err(&outcome.out_dir.join(swarm_record::columns::timeseries::FILE), s.simulated_s - 10.0);
     s.tick_wall_us = outcome.tick_wall_us.clone();
     let timing = &r.scenario_resolved["timing"];
@@ -163,12 +183,19 @@ fn own_peak_kb() -> u64 {
 fn multi(b: &BenchArgs, n: usize, r: usize, dir: PathBuf, mode: Mode) -> Result<Sample, CoordError> {
     let prefix = format!("b{}{}r{r}n{n}_", if mode == Mode::Zenoh { "z" } else { "n" }, std::process::id());
     reset_own_peak();
+    let clock = CpuClock::start();
     let watcher = Watcher::start(dir.clone(), prefix.clone());
     let outcome = crate::run(&run_args(b, n, dir, prefix, mode));
     let peaks = watcher.finish();
+    // Every child is reaped once `crate::run` returns, so RUSAGE_CHILDREN holds them all.
+    let (own, children) = clock.elapsed();
     let outcome = outcome?;
     let mut s = Sample { agents: n, repeat: r, ..Sample::default() };
     common(&mut s, &outcome);
+    let remote = mode == Mode::Zenoh && b.hosts.is_some();
+    if !remote {
+        set_cpu(&mut s, own - peaks.watcher_cpu_s + children);
+    }
     let mut agents: Vec<u64> = peaks.agents_kb.values().copied().collect();
     agents.sort_unstable();
     s.rss_coordinator_kb = own_peak_kb();
@@ -183,14 +210,37 @@ fn multi(b: &BenchArgs, n: usize, r: usize, dir: PathBuf, mode: Mode) -> Result<
 }
 
 fn in_process(b: &BenchArgs, n: usize, r: usize, dir: PathBuf) -> Result<(Sample, swarm_lockstep::InProcessRun), CoordError> {
+    let clock = CpuClock::start();
     let p = crate::setup::prepare(&run_args(b, n, dir, format!("bi{}_", std::process::id()), Mode::InProcess))?;
     reset_own_peak();
-    let (outcome, timing) = inprocess::run_prepared(&p, inprocess::default_threads())?;
+    let (outcome, timing) = inprocess::run_prepared(&p, IN_PROCESS_THREADS)?;
+    let (own, _) = clock.elapsed();
     let mut s = Sample { agents: n, repeat: r, ..Sample::default() };
     common(&mut s, &outcome);
+    set_cpu(&mut s, own);
     s.rss_coordinator_kb = own_peak_kb();
     s.rss_total_kb = s.rss_coordinator_kb;
     Ok((s, timing))
+}
+
+fn set_cpu(s: &mut Sample, cpu_s: f64) {
+    s.cpu_s = cpu_s.is_finite().then_some(cpu_s);
+    s.cpu_per_agent_tick_us = per_agent_tick_us(cpu_s, agent_ticks(s.agents, s.ticks));
+}
+
+/// The processes' CPU against the in-process run of the same repeat (the floor), per agent-tick.
+pub fn cpu_over_floor(multi: &mut Sample, base: &Sample) {
+    multi.floor_us_per_agent_tick = base.cpu_per_agent_tick_us;
+    let same_work = multi.agents == base.agents && multi.ticks == base.ticks;
+    if let (Some(m), Some(b), true) = (multi.cpu_s, base.cpu_s, same_work) {
+        multi.overhead_cpu_us_per_agent_tick = overhead_us(m, b, agent_ticks(multi.agents, multi.ticks));
+    }
+}
+
+/// One finished run on stderr, so a long sweep shows progress.
+fn progress(mode: &str, s: &Sample) {
+    let cpu = s.cpu_s.map_or(String::new(), |c| format!(", CPU {c:.2} s"));
+    eprintln!("bench:   {mode}, {} agents: wall {:.2} s{cpu}", s.agents, s.wall_s);
 }
 
 /// Per MPC period: multi-process latency minus the slowest agent's compute, per tick.
@@ -218,13 +268,18 @@ pub fn run(b: &BenchArgs) -> Result<String, CoordError> {
         for &n in &b.agents {
             eprintln!("bench: repeat {}/{}, {n} agents ...", r + 1, b.repeat);
             let mut m = multi(b, n, r, scratch.join(format!("m{n}-{r}")), Mode::Multi)?;
+            progress("processes", &m);
             let mut z =
                 (b.zenoh || b.hosts.is_some()).then(|| multi(b, n, r, scratch.join(format!("z{n}-{r}")), Mode::Zenoh)).transpose()?;
+            if let Some(z) = &z {
+                progress("processes over Zenoh", z);
+            }
             if !b.multi_only {
                 let (ip, timing) = in_process(b, n, r, scratch.join(format!("i{n}-{r}")))?;
-                overhead(&mut m, &timing);
-                if let Some(z) = z.as_mut() {
-                    overhead(z, &timing);
+                progress("in-process, 1 thread", &ip);
+                for p in std::iter::once(&mut m).chain(z.as_mut()) {
+                    overhead(p, &timing);
+                    cpu_over_floor(p, &ip);
                 }
                 samples.push((Mode::InProcess, ip));
             }

@@ -49,6 +49,14 @@ pub struct Row {
     pub wall_ratio_vs_in_process: Option<f64>,
     /// Median wall over the shared-memory processes' at the same N (zenoh rows).
     pub wall_ratio_vs_shm: Option<f64>,
+    /// User + system CPU of the run, s.
+    pub cpu_s: Option<f64>,
+    /// CPU ÷ (agents × ticks), µs.
+    pub cpu_per_agent_tick_us: Option<f64>,
+    /// The one-thread in-process run's CPU per agent-tick at the same N (process rows).
+    pub floor_us_per_agent_tick: Option<f64>,
+    /// (CPU of the processes − CPU in process) ÷ agent-ticks, µs (process rows).
+    pub overhead_cpu_us_per_agent_tick: Option<f64>,
 }
 
 fn med(v: impl Iterator<Item = f64>) -> f64 {
@@ -94,6 +102,12 @@ fn aggregate(mode: Mode, n: usize, s: &[&Sample]) -> Row {
         cost_j: m(&|x| x.cost_j),
         wall_ratio_vs_in_process: None,
         wall_ratio_vs_shm: None,
+        // Each sample's figure is of one repeat (the overhead against that repeat's in-process
+        // run): the median of those, not a ratio of medians.
+        cpu_s: opt(&|x| x.cpu_s),
+        cpu_per_agent_tick_us: opt(&|x| x.cpu_per_agent_tick_us),
+        floor_us_per_agent_tick: opt(&|x| x.floor_us_per_agent_tick),
+        overhead_cpu_us_per_agent_tick: opt(&|x| x.overhead_cpu_us_per_agent_tick),
     }
 }
 
@@ -155,7 +169,7 @@ impl Doc {
     /// The table of medians, Markdown.
     pub fn markdown(&self) -> String {
         let mut out = String::from(
-            "| mode | N | wall s | wall/sim s | RTF | δ-period p50 µs | δ-period p99 µs | solve p50 µs | solve p99 µs | overhead/tick p50 µs | RSS total MB | RSS world MB | RSS agent MB | shm MB | msgs/s | /in-proc | zenoh/shm | max form_err last 10 s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+            "| mode | N | wall s | wall/sim s | RTF | δ-period p50 µs | δ-period p99 µs | solve p50 µs | solve p99 µs | overhead/tick p50 µs | CPU s | CPU/agent-tick µs | CPU overhead/agent-tick µs | RSS total MB | RSS world MB | RSS agent MB | shm MB | msgs/s | /in-proc | zenoh/shm | max form_err last 10 s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         );
         let o = |v: Option<f64>, p: usize| v.map_or("–".into(), |x| format!("{x:.p$}"));
         for r in &self.rows {
@@ -165,9 +179,9 @@ impl Doc {
                 Mode::InProcess => "in-proc",
             };
             out.push_str(&format!(
-                "| {mode} | {} | {:.3} | {:.4} | {:.1} | {:.0} | {:.0} | {:.0} | {:.0} | {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.0} | {} | {} | {:.2e} |\n",
+                "| {mode} | {} | {:.3} | {:.4} | {:.1} | {:.0} | {:.0} | {:.0} | {:.0} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.0} | {} | {} | {:.2e} |\n",
                 r.agents, r.wall_s, r.wall_per_sim_s, r.real_time_factor, r.period_p50_us, r.period_p99_us, r.solve_p50_us, r.solve_p99_us,
-                o(r.overhead_p50_us, 0), r.rss_total_mb, r.rss_world_mb, r.rss_agent_max_mb, r.shm_mb, r.messages_per_s,
+                o(r.overhead_p50_us, 0), o(r.cpu_s, 3), o(r.cpu_per_agent_tick_us, 1), o(r.overhead_cpu_us_per_agent_tick, 1), r.rss_total_mb, r.rss_world_mb, r.rss_agent_max_mb, r.shm_mb, r.messages_per_s,
                 o(r.wall_ratio_vs_in_process, 2), o(r.wall_ratio_vs_shm, 2), r.tail_form_err
             ));
         }
@@ -190,4 +204,50 @@ pub fn tail_form_err(path: &Path, from: f64) -> f64 {
         worst = worst.max(e);
     }
     worst
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bench::cpu_over_floor;
+
+    fn sample(repeat: usize, cpu_s: f64) -> Sample {
+        let mut s = Sample { agents: 10, repeat, ticks: 100, wall_s: 1.0, simulated_s: 1.0, cpu_s: Some(cpu_s), ..Sample::default() };
+        s.cpu_per_agent_tick_us = crate::bench_cpu::per_agent_tick_us(cpu_s, 1000.0);
+        s
+    }
+
+    #[test]
+    fn cpu_overhead_is_the_median_of_the_repeats_differences() {
+        // 10 agents × 100 ticks = 1000 agent-ticks: 1 s of CPU is 1000 µs per agent-tick.
+        let (multi_cpu, base_cpu) = ([1.0, 3.0, 2.0], [0.5, 2.5, 0.5]);
+        let base: Vec<Sample> = base_cpu.iter().enumerate().map(|(r, &c)| sample(r, c)).collect();
+        let multi: Vec<Sample> = multi_cpu
+            .iter()
+            .zip(&base)
+            .enumerate()
+            .map(|(r, (&c, b))| {
+                let mut m = sample(r, c);
+                cpu_over_floor(&mut m, b);
+                m
+            })
+            .collect();
+        let row = aggregate(Mode::Multi, 10, &multi.iter().collect::<Vec<_>>());
+        // Per repeat 500, 500, 1500 µs: median 500 (the difference of the medians would be 1500).
+        assert_eq!(row.overhead_cpu_us_per_agent_tick, Some(500.0));
+        assert_eq!(row.cpu_s, Some(2.0));
+        assert_eq!(row.cpu_per_agent_tick_us, Some(2000.0));
+        assert_eq!(row.floor_us_per_agent_tick, Some(500.0));
+        let floor = aggregate(Mode::InProcess, 10, &base.iter().collect::<Vec<_>>());
+        assert_eq!((floor.cpu_per_agent_tick_us, floor.overhead_cpu_us_per_agent_tick), (Some(500.0), None));
+    }
+
+    #[test]
+    fn no_overhead_between_runs_of_different_work() {
+        let base = sample(0, 0.5);
+        let mut multi = Sample { ticks: 50, ..sample(0, 1.0) };
+        cpu_over_floor(&mut multi, &base);
+        assert_eq!(multi.overhead_cpu_us_per_agent_tick, None);
+        assert_eq!(multi.floor_us_per_agent_tick, Some(500.0));
+    }
 }

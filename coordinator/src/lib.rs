@@ -4,6 +4,7 @@
 //! and exit codes.
 
 pub mod bench;
+pub mod bench_cpu;
 pub mod bench_plot;
 pub mod bench_report;
 pub mod child_handle;

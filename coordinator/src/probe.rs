@@ -25,6 +25,8 @@ pub struct Peaks {
     pub shm_files: u64,
     /// Largest number of open file descriptors of one child (the world, normally).
     pub max_fds: u64,
+    /// CPU the watcher thread itself used, s (the bench takes it out of the run's CPU).
+    pub watcher_cpu_s: f64,
 }
 
 /// A `kB` field of `/proc/<pid>/status` (`VmHWM`, `VmRSS`).
@@ -109,6 +111,7 @@ impl Watcher {
                 }
                 std::thread::sleep(PERIOD);
             }
+            peaks.watcher_cpu_s = crate::bench_cpu::cpu_s(libc::RUSAGE_THREAD);
             peaks
         });
         Watcher { stop, handle }
