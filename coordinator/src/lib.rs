@@ -19,6 +19,7 @@ pub mod launch_protocol;
 pub mod launcher;
 pub mod limits;
 pub mod memory;
+pub mod memory_peak;
 pub mod out_dir;
 pub mod probe;
 pub mod process_faults;
@@ -269,7 +270,9 @@ fn run_session<T: Transport, P: Wire + PayloadRow + NeighbourPayload>(
     let mut collector = Collector::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?;
     session.health = Some(swarm_lockstep::health::HealthLog::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?);
     let started = Instant::now();
+    let sampler = memory_peak::Sampler::start(p.out_dir.clone(), p.prefix.clone(), p.scenario.n_agents());
     let outcome = supervise(p, env, &mut session, &mut collector, quiet);
+    let peak_memory = sampler.finish();
     session.cleanup_dead_nodes();
     let counters = session.counters;
     let mut health_log = session.take_health();
@@ -292,6 +295,7 @@ fn run_session<T: Transport, P: Wire + PayloadRow + NeighbourPayload>(
     let mut summary = summary::summary(&p.scenario, &p.prefix, &collector, &counters, timing, faults);
     if let Some(results) = summary.results.as_deref_mut() {
         results.preflight = p.preflight.as_ref().map(|pre| pre.to_json());
+        results.memory = Some(peak_memory.to_json());
     }
     summary::set_status(&mut summary, outcome.as_ref().err());
     write_summary(&p.out_dir, &summary)?;

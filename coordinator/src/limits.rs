@@ -6,8 +6,9 @@
 //!   connections, event sockets); children inherit the coordinator's limits, so the soft
 //!   `RLIMIT_NOFILE` is raised to the hard limit here, once, before spawning;
 //! * processes: M + 1 children (`RLIMIT_NPROC`, raised soft → hard as well);
-//! * shared memory in /dev/shm: the `world/tick` broadcast is O(M²) (every subscriber connection
-//!   is sized by the publisher's sample count, each sample carries M measurements);
+//! * shared memory in /dev/shm: one data segment per publisher, sized for every subscriber
+//!   (the `world/tick` one is O(M²): 16.8 GB at M = 1000), of which only the samples in flight
+//!   are ever touched, plus a queue per connection: O(M) in use ([`shm_estimate`]);
 //! * iceoryx2 service limits (max_nodes/subscribers/listeners) are sized per run by
 //!   `swarm_transport::Topology` from the graph, so they never cap M.
 
@@ -87,25 +88,32 @@ fn free_bytes(path: &str) -> Option<u64> {
     }
 }
 
-/// Worst-case preallocation of the run's services (iceoryx2: samples per publisher =
-/// subscribers × (buffer + borrowed) + loaned, each connection sized alike), bytes.
+/// Shared memory the run's services touch, bytes: one data segment per publisher, of which only
+/// the samples in flight are ever written (a writer is at most `lookahead + 4` messages ahead of
+/// its slowest reader, and freed samples are reused first, so the pages of the rest of the
+/// segment, sized subscribers × (buffer + borrowed) samples, stay unallocated), plus one queue
+/// per connection (publisher → subscriber). Measured /dev/shm growth, 2026-12-17 (`swarm.toml`):
+/// 0.84 MB at N = 5, 3.1 MB at 20, 15.2 MB at 100, 356 MB at 1000 (against an estimate of
+/// [`shm_estimate`] that lies above each); the segments' full size was 16.8 GB at N = 1000.
 pub fn shm_estimate(scenario: &Scenario) -> u64 {
     let m = scenario.n_agents() as u64;
     let graph = Graph::from_spec(&scenario.graph);
     let edges = graph.edges().len() as u64;
-    let per_sub = (lookahead_for(scenario.ticks_per_mpc()) as u64 + 4) + 2;
+    let in_flight = (lookahead_for(scenario.ticks_per_mpc()) as u64 + 4) + 2;
     let sample = |payload: u64| 48 + payload;
-    let tick = (m + 1) * per_sub * sample(152 + std::mem::size_of::<Measurement>() as u64 * m);
-    let links = m * per_sub * sample(16 + 8 * edges);
-    let plan = 24 + 8 * (MAX_H * (MAX_X + MAX_U)) as u64;
-    let per_agent: u64 = (1..=scenario.n_agents())
-        .map(|i| {
-            let readers = graph.out_neighbours(i).len() as u64 + 1;
-            readers * per_sub * (sample(std::mem::size_of::<Estimate>() as u64) + sample(plan)) + 2 * per_sub * sample(96)
-        })
-        .sum();
-    // Data segments plus the per-connection queues of the same order.
-    2 * (tick + links + per_agent)
+    let segments = in_flight
+        * (sample(152 + std::mem::size_of::<Measurement>() as u64 * m)
+            + sample(16 + 8 * edges)
+            + 2 * sample(16 + 4 * m)
+            + m * (sample(std::mem::size_of::<Estimate>() as u64) + sample(24 + 8 * (MAX_H * (MAX_X + MAX_U)) as u64) + 2 * sample(96)));
+    // Connections: world/tick, links/weights, links/roster, world/verdict to every agent and the
+    // coordinator; each agent's estimate and plan to its readers, its command and health.
+    let readers: u64 = (1..=scenario.n_agents()).map(|i| 2 * (graph.out_neighbours(i).len() as u64 + 1) + 3).sum();
+    let connections = 4 * (m + 1) + readers;
+    // Each queue and its management data: two pages, measured ~80 KB per connection with the
+    // event sockets' files at N = 1000.
+    const PER_CONNECTION: u64 = 80 * 1024;
+    2 * (segments + connections * PER_CONNECTION)
 }
 
 /// Raises the soft limits and checks what the run needs; an error names the limit and the fix.
@@ -130,7 +138,7 @@ pub fn preflight(scenario: &Scenario) -> Result<Preflight, CoordError> {
     }
     let shm_estimate = shm_estimate(scenario);
     let shm_free = free_bytes(swarm_msgs::runtime::SHM_DIR);
-    if let Some(free) = shm_free.filter(|&f| f < shm_estimate * SHM_MARGIN && std::env::var_os("SWARM_TMP_NOCHECK").is_none()) {
+    if let Some(free) = shm_free.filter(|&f| f < shm_estimate * SHM_MARGIN) {
         return Err(CoordError::BadInput(format!(
             "{m} agents need up to {:.1} MB of shared memory, but {} has {:.1} MB free (containers: --shm-size)",
             shm_estimate as f64 / 1e6,
@@ -144,13 +152,14 @@ pub fn preflight(scenario: &Scenario) -> Result<Preflight, CoordError> {
 
 /// Bytes the output files of a run take, estimated from the row sizes of a ch6 run (2026-12-15:
 /// timeseries.csv 283 B per agent per tick, links.csv 38 B per edge per tick, mpc.csv 50 B per
-/// agent per MPC instant) with margin, plus the two resolved scenario files (O(M²): the graph).
+/// agent per MPC instant) with margin, plus the two resolved scenario files (O(M): a generated
+/// graph is its edge list).
 pub fn output_bytes(scenario: &Scenario) -> f64 {
     let m = scenario.n_agents() as f64;
     let edges = Graph::from_spec(&scenario.graph).edges().len() as f64;
     let ticks = scenario.ticks() as f64 + 1.0;
     let instants = ticks / scenario.ticks_per_mpc().max(1) as f64;
-    ticks * (400.0 * m + 64.0 * edges) + 80.0 * m * instants + 2.0 * (8.0 * m * m + 65_536.0)
+    ticks * (400.0 * m + 64.0 * edges) + 80.0 * m * instants + 2.0 * (400.0 * (m + edges) + 65_536.0)
 }
 
 /// Whether the file system that will hold `out_dir` has room for the outputs.

@@ -3,30 +3,26 @@
 //! start-up timeout. A run that passes both starts and runs; one that does not is refused with
 //! the figures (exit 2).
 //!
-//! Measured on this 2-core, 24 GB VM on 2026-12-15 (commit ce4abaa): `coordinator --agents N
-//! --graph configs/swarm.toml --duration 2 --quiet`, peak over the run of the summed Pss
-//! (`/proc/<pid>/smaps_rollup`) of the coordinator, the world and every agent, sampled every 30 ms,
-//! and the growth of /dev/shm (N = 500: `--duration 0.2`). Per-process figures are each one's peak.
+//! Measured on this 2-core, 24 GB VM on 2026-12-17: `coordinator --agents N --graph
+//! configs/swarm.toml --duration 3 --quiet`, the run's own measurement (`summary.json` → `memory`:
+//! the peak over the run of the summed Pss of the coordinator, the world and every agent, and of
+//! the run's /dev/shm files, sampled every 250–500 ms; [`crate::memory_peak`]), and the spread of
+//! one sample taken by hand at N = 1000 (40 s run).
 //!
-//! | N | Σ Pss MB | coordinator | world | agent (largest) | /dev/shm MB |
+//! | N | Σ Pss MB | /dev/shm MB | coordinator | world | agent (mean / largest) |
 //! |---|---|---|---|---|---|
-//! | 5 | 25.2 | 8.2 | 3.3 | 3.0 | 0.9 |
-//! | 20 | 57.4 | 14.1 | 6.3 | 2.2 | 3.5 |
-//! | 50 | 126.5 | 19.1 | 6.1 | 2.6 | 8.5 |
-//! | 100 | 280.2 | 35.3 | 8.9 | 2.7 | 16.6 |
-//! | 200 | 852.4 | 59.4 | 22.5 | 5.1 | 38.8 |
-//! | 300 | 2 096.9 | 94.4 | 36.9 | 7.2 | 70.0 |
-//! | 400 | 3 546.6 | 122.2 | 48.8 | 10.5 | 97.7 |
-//! | 500 | 5 463.3 | 155.4 | 58.9 | 11.3 | 120.0 |
+//! | 5 | 14.3 | 0.1 | | | |
+//! | 100 | 248.5 | 15.0 | | | |
+//! | 500 | 1 506.5 | 126.9 | | | |
+//! | 1000 | 3 588.9 | 346.2 | 288.5 | 84.8 | 3.1 / 8.3 |
 //!
-//! An agent's memory grows with M (it holds the dense M × M graph, every O(M) weight vector and
-//! the subscriber queues of O(M) samples), so the run's total is O(M³): the envelopes below lie
-//! above every measurement (the total by 40–80 %); M = 1000 comes out at ~43 GB (it was OOM-killed
-//! on this 24 GB machine after 109 s).
+//! An agent's memory hardly grows with M now: the graph is an edge list (a dense M × M matrix
+//! and its JSON were 16 MB per agent at M = 1000, 43 GB in all, and the run was OOM-killed), and
+//! no agent state is O(M). The envelopes below lie above every measurement.
 //!
-//! Start-up (spawn to the first tick, wall time of a `--duration 0.2` run without the sampler):
-//! 0.7 s at N = 100, 2.2 s at 200, 3.5 s at 300, 8.2 s at 400, 19.9 s at 500; N = 600 did not
-//! start within the 30 s start-up timeout. It grows like M⁴ above 300 agents.
+//! Start-up (spawn to the world's first tick): 0.05 s at N = 5, 0.63 s at 100, 2.85 s at 500,
+//! 7.65 s at 1000 (it grew like M⁴ before the children were spawned without a fork of the
+//! coordinator and the start-up polls backed off: 19.9 s at 500, 1000 did not start).
 
 use swarm_core::Scenario;
 
@@ -34,13 +30,13 @@ use crate::CoordError;
 
 const MB: f64 = 1e6;
 
-/// Peak Pss envelopes, bytes, of one coordinator, one world and one agent of an M-agent run
+/// Peak Pss envelopes, bytes, of one coordinator, one world and one (mean) agent of an M-agent run
 /// (fitted above the table in the module comment).
 pub fn per_process(m: usize) -> (f64, f64, f64) {
     let m = m as f64;
     let coordinator = (12.0 + 0.32 * m) * MB;
     let world = (5.0 + 0.12 * m) * MB;
-    let agent = (3.0 + 0.012 * m + 2.8e-5 * m * m) * MB;
+    let agent = (3.0 + 0.002 * m) * MB;
     (coordinator, world, agent)
 }
 
@@ -90,18 +86,20 @@ pub fn mem_available() -> Option<u64> {
 /// world's and the coordinator's `STARTUP_TIMEOUT`).
 pub const STARTUP_TIMEOUT_S: f64 = 30.0;
 /// The start-up may use this share of the timeout (the VM's speed drifts by up to 2×).
-const STARTUP_BUDGET: f64 = 1.0 / 3.0;
+const STARTUP_BUDGET: f64 = 1.0 / 2.0;
+/// Start-up grows like M^1.5 (measured 2.85 s at 500, 7.65 s at 1000).
+const STARTUP_EXPONENT: f64 = 1.5;
 
-/// Predicted start-up time of M agents on `cores` cores, s: 19.9 s at M = 500 on 2 cores
-/// (measured, module comment), growing like M⁴, the work shared by the cores.
+/// Predicted start-up time of M agents on `cores` cores, s: an envelope of 8.5 s at M = 1000 on
+/// 2 cores (measured 7.65 s, module comment), the work shared by the cores.
 pub fn startup_seconds(m: usize, cores: usize) -> f64 {
-    19.9 * (m as f64 / 500.0).powi(4) * 2.0 / cores.max(1) as f64
+    8.5 * (m as f64 / 1000.0).powf(STARTUP_EXPONENT) * 2.0 / cores.max(1) as f64
 }
 
 /// The largest M whose predicted start-up fits the budget on `cores` cores.
 pub fn max_startable(cores: usize) -> usize {
     let budget = STARTUP_TIMEOUT_S * STARTUP_BUDGET;
-    (500.0 * (budget / startup_seconds(500, cores)).powf(0.25)).floor() as usize
+    (1000.0 * (budget / startup_seconds(1000, cores)).powf(1.0 / STARTUP_EXPONENT)).floor() as usize
 }
 
 fn cores() -> usize {
@@ -112,7 +110,7 @@ fn cores() -> usize {
 /// against MemAvailable, and the start-up time against the timeout.
 pub fn check_agent_count(m: usize) -> Result<(), CoordError> {
     let need = floor(m);
-    if let Some(avail) = mem_available().filter(|&a| need > a as f64 && std::env::var_os("SWARM_TMP_NOCHECK").is_none()) {
+    if let Some(avail) = mem_available().filter(|&a| need > a as f64) {
         let (c, w, a) = per_process(m);
         return Err(CoordError::BadInput(format!(
             "{m} agents need about {:.0} MB of memory ({m} agents × {:.1} MB + world {:.1} MB + coordinator {:.1} MB, measured on swarm.toml), but MemAvailable is {:.0} MB; run fewer agents",
@@ -124,9 +122,9 @@ pub fn check_agent_count(m: usize) -> Result<(), CoordError> {
         )));
     }
     let (cores, max) = (cores(), max_startable(cores()));
-    if m > max && std::env::var_os("SWARM_TMP_NOCHECK").is_none() {
+    if m > max {
         return Err(CoordError::BadInput(format!(
-            "{m} agents would take about {:.0} s to start on {cores} cores (measured 19.9 s for 500 agents on 2 cores, growing like N⁴), but the processes give up after {STARTUP_TIMEOUT_S:.0} s; at most {max} agents start reliably here",
+            "{m} agents would take about {:.0} s to start on {cores} cores (measured 7.65 s for 1000 agents on 2 cores, growing like N^1.5), but the processes give up after {STARTUP_TIMEOUT_S:.0} s; at most {max} agents start reliably here",
             startup_seconds(m, cores)
         )));
     }
@@ -137,7 +135,7 @@ pub fn check_agent_count(m: usize) -> Result<(), CoordError> {
 pub fn check(scenario: &Scenario, shm_bytes: u64) -> Result<(MemoryEstimate, Option<u64>), CoordError> {
     let est = estimate(scenario, shm_bytes);
     let avail = mem_available();
-    if let Some(a) = avail.filter(|&a| est.total() > a as f64 && std::env::var_os("SWARM_TMP_NOCHECK").is_none()) {
+    if let Some(a) = avail.filter(|&a| est.total() > a as f64) {
         return Err(CoordError::BadInput(format!(
             "the run needs about {:.0} MB of memory (processes {:.0} MB, run-length storage and link signals {:.0} MB, shared memory {:.0} MB), but MemAvailable is {:.0} MB",
             est.total() / MB,
@@ -157,17 +155,19 @@ mod tests {
     #[test]
     fn envelopes_lie_above_the_measurements() {
         // (N, Σ Pss MB) of the module comment.
-        for (m, pss) in [(5, 25.2), (20, 57.4), (50, 126.5), (100, 280.2), (200, 852.4), (300, 2096.9), (400, 3546.6), (500, 5463.3)] {
+        for (m, pss) in [(5, 14.3), (100, 248.5), (500, 1506.5), (1000, 3588.9)] {
             assert!(floor(m) / MB > pss, "N = {m}: {} MB ≤ {pss} MB", floor(m) / MB);
         }
-        assert!(floor(1000) > 24e9, "1000 agents did not fit a 24 GB machine");
+        assert!(floor(1000) < 8e9, "1000 agents fit the issue's 8 GB");
+        let (_, _, agent) = per_process(1000);
+        assert!(agent / MB > 3.1, "the mean agent measured at N = 1000");
     }
 
     #[test]
     fn start_up_budget() {
         assert_eq!(world::STARTUP_TIMEOUT.as_secs_f64(), STARTUP_TIMEOUT_S);
-        assert_eq!(max_startable(2), 420);
+        assert_eq!(max_startable(2), 1460);
         assert!(max_startable(64) > max_startable(2));
-        assert!(startup_seconds(400, 2) < STARTUP_TIMEOUT_S * STARTUP_BUDGET);
+        assert!(startup_seconds(1000, 2) > 7.65 && startup_seconds(500, 2) > 2.85);
     }
 }

@@ -122,6 +122,7 @@ pub fn summary(scenario: &Scenario, prefix: &str, c: &Collector, counters: &Coun
         scenario_resolved: serde_json::to_value(scenario).unwrap_or(serde_json::Value::Null),
         graph: crate::limits::graph_report(scenario),
         preflight: None,
+        memory: None,
         faults,
         conditions: swarm_core::conditions::evaluate(scenario).into_iter().map(condition).collect(),
     };

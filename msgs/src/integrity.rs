@@ -9,7 +9,7 @@
 use crate::{Command, Estimate, LinkHeader, Measurement, RosterHeader, TickHeader, VerdictHeader, MAX_X};
 
 /// Protocol version carried by every message; a receiver rejects any other.
-pub const PROTOCOL_VERSION: u32 = 6;
+pub const PROTOCOL_VERSION: u32 = 7;
 
 /// A 64-bit word hash in the FNV-1a pattern: xor a whole word in, multiply by the FNV prime,
 /// rotate so high bits reach the low ones (a byte-wise FNV-1a cost 8 multiplies a word, and
@@ -224,9 +224,13 @@ impl Measurement {
 }
 
 impl TickHeader {
-    /// Checksum over the header fields (except `checksum`) and every measurement's checksum.
-    pub fn digest(&self, payload: &[Measurement]) -> u64 {
-        let h = Fnv64::default()
+    /// Checksum over the header fields (except `checksum`). It does not cover the entries: each
+    /// carries its own checksum, bound to this tick's `seq` and its index, and an agent checks
+    /// the header and its own entry only. Folding every entry's checksum in here made each of
+    /// 1000 agents read 1000 cache lines of the world's sample per tick (the largest cost of an
+    /// agent's tick at that size). `payload` is covered through its length, `n_agents`.
+    pub fn digest(&self, _payload: &[Measurement]) -> u64 {
+        Fnv64::default()
             .u32(self.version)
             .u32(self.sender)
             .u64(self.seq)
@@ -239,8 +243,8 @@ impl TickHeader {
             .u32(self.shutdown)
             .u32(self.n_agents)
             .u32(self.nx)
-            .f64s(&self.xi0);
-        payload.iter().fold(h, |h, m| h.u64(m.checksum)).finish()
+            .f64s(&self.xi0)
+            .finish()
     }
 
     /// Stamps every entry's checksum, then the header's.

@@ -10,6 +10,17 @@
 /// The environment variable that carries the supervising coordinator's pid to its children.
 pub const SUPERVISOR_ENV: &str = "SWARM_SUPERVISOR";
 
+/// Names the process `name` (15 bytes at most) in `ps`, `top` and `perf`: the world and the
+/// agents are the coordinator's executable, and would all show as `coordinator`.
+#[allow(unsafe_code)]
+pub fn set_process_name(name: &str) {
+    let mut buf = [0u8; 16];
+    let n = name.len().min(15);
+    buf[..n].copy_from_slice(&name.as_bytes()[..n]);
+    // SAFETY: PR_SET_NAME reads a NUL-terminated buffer of at most 16 bytes, which `buf` is.
+    let _ = unsafe { libc::prctl(libc::PR_SET_NAME, buf.as_ptr() as libc::c_ulong, 0, 0, 0) };
+}
+
 /// Asks for SIGTERM on the supervisor's death and checks it is still the parent. `Ok(false)`:
 /// no supervisor named (a child started by hand); `Err`: the supervisor is already gone.
 #[allow(unsafe_code)]

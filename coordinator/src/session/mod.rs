@@ -267,7 +267,13 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
             if self.drain()? {
                 last_progress = Instant::now();
             }
+            // Rows written count as progress too: at 1000 agents a backlog of rows takes seconds
+            // to write after the last message came in.
+            let next_row = self.rows.next_row();
             self.finalize(children, collector, bar)?;
+            if self.rows.next_row() > next_row {
+                last_progress = Instant::now();
+            }
             if self.apply_process_faults(children)? {
                 last_progress = Instant::now();
             }

@@ -76,10 +76,13 @@ fn an_agent_checks_the_header_and_its_own_entry() {
     assert_eq!(h.check_entry(&other, 1, None), Ok(()), "entry 2 is not agent 2's business");
     assert_eq!(h.check_entry(&other, 2, None), Err(Reject::Checksum));
     assert_eq!(h.check(&other, None), Err(Reject::Checksum));
-    let mut forged = payload.clone();
-    forged[2].x[3] = 1e-9;
-    forged[2].checksum = forged[2].digest(h.seq, 2);
-    assert_eq!(h.check_entry(&forged, 1, None), Err(Reject::Checksum), "the header covers every entry's checksum");
+    // An entry moved to another index or another tick fails its own check.
+    let mut moved = payload.clone();
+    moved.swap(1, 2);
+    assert_eq!(h.check_entry(&moved, 1, None), Err(Reject::Checksum));
+    let later = TickHeader { seq: 5, tick: 5, ..h };
+    let later = TickHeader { checksum: later.digest(&payload), ..later };
+    assert_eq!(later.check_entry(&payload, 1, None), Err(Reject::Checksum), "an entry is bound to its tick's seq");
     assert_eq!(h.check_entry(&payload, 3, None), Err(Reject::Dimension));
 }
 
