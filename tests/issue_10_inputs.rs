@@ -66,10 +66,11 @@ fn tiny_rand_interval_of_a_weight_fault_is_refused() {
 }
 
 #[test]
-fn a_thousand_agents_of_swarm_toml_are_refused_before_anything_starts() {
-    // Before: passed the pre-flight and was OOM-killed after 109 s on this 24 GB machine.
-    let e = refused(SWARM, &["--agents", "1000"]);
-    assert_names(&e, &["1000 agents"]);
+fn two_thousand_agents_of_swarm_toml_are_refused_before_anything_starts() {
+    // 1000 agents run since issue 15 (start-up 7.7 s, 3.9 GB); before it, 1000 passed the
+    // pre-flight and were OOM-killed after 109 s. 2000 would take ~24 s to start on 2 cores.
+    let e = refused(SWARM, &["--agents", "2000"]);
+    assert_names(&e, &["2000 agents"]);
     assert!(e.contains("MemAvailable") || e.contains("to start"), "names the resource: {e}");
     assert!(e.contains(" MB") || e.contains(" s "), "gives the figures: {e}");
 }

@@ -112,6 +112,8 @@ pub struct Sample {
     pub tail_form_err: f64,
     #[serde(rename = "J")]
     pub cost_j: f64,
+    /// `summary.json` → `memory.peak_bytes` (processes); the coordinator's peak RSS (in process).
+    pub peak_memory_bytes: u64,
     /// Ticks executed (0..=T/Δt).
     pub ticks: u64,
     /// User + system CPU of the run, s (None for processes on other hosts: not measurable here).
@@ -164,6 +166,7 @@ fn common(s: &mut Sample, outcome: &crate::RunOutcome) {
     s.solve_p50_us = r.mpc.solve_us.p50;
     s.solve_p99_us = r.mpc.solve_us.p99;
     s.cost_j = r.cost.j;
+    s.peak_memory_bytes = r.memory.as_ref().and_then(|m| m["peak_bytes"].as_u64()).unwrap_or(0);
     s.ticks = r.ticks;
     s.tail_form_err = bench_report::tail_form_err(&outcome.out_dir.join(swarm_record::columns::timeseries::FILE), s.simulated_s - 10.0);
     s.tick_wall_us = outcome.tick_wall_us.clone();
@@ -220,6 +223,7 @@ fn in_process(b: &BenchArgs, n: usize, r: usize, dir: PathBuf) -> Result<(Sample
     set_cpu(&mut s, own);
     s.rss_coordinator_kb = own_peak_kb();
     s.rss_total_kb = s.rss_coordinator_kb;
+    s.peak_memory_bytes = s.rss_coordinator_kb * 1024;
     Ok((s, timing))
 }
 

@@ -57,6 +57,9 @@ pub struct Row {
     pub floor_us_per_agent_tick: Option<f64>,
     /// (CPU of the processes − CPU in process) ÷ agent-ticks, µs (process rows).
     pub overhead_cpu_us_per_agent_tick: Option<f64>,
+    /// Peak memory, MB: processes and shared memory, `summary.json` → `memory` (Σ Pss + /dev/shm);
+    /// in process, the coordinator's peak RSS.
+    pub peak_memory_mb: f64,
 }
 
 fn med(v: impl Iterator<Item = f64>) -> f64 {
@@ -108,6 +111,7 @@ fn aggregate(mode: Mode, n: usize, s: &[&Sample]) -> Row {
         cpu_per_agent_tick_us: opt(&|x| x.cpu_per_agent_tick_us),
         floor_us_per_agent_tick: opt(&|x| x.floor_us_per_agent_tick),
         overhead_cpu_us_per_agent_tick: opt(&|x| x.overhead_cpu_us_per_agent_tick),
+        peak_memory_mb: m(&|x| x.peak_memory_bytes as f64 / 1e6),
     }
 }
 
@@ -169,7 +173,7 @@ impl Doc {
     /// The table of medians, Markdown.
     pub fn markdown(&self) -> String {
         let mut out = String::from(
-            "| mode | N | wall s | wall/sim s | RTF | δ-period p50 µs | δ-period p99 µs | solve p50 µs | solve p99 µs | overhead/tick p50 µs | CPU s | CPU/agent-tick µs | CPU overhead/agent-tick µs | RSS total MB | RSS world MB | RSS agent MB | shm MB | msgs/s | /in-proc | zenoh/shm | max form_err last 10 s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+            "| mode | N | wall s | wall/sim s | RTF | δ-period p50 µs | δ-period p99 µs | solve p50 µs | solve p99 µs | overhead/tick p50 µs | CPU s | CPU/agent-tick µs | CPU overhead/agent-tick µs | peak memory MB | RSS world MB | RSS agent MB | shm MB | msgs/s | /in-proc | zenoh/shm | max form_err last 10 s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         );
         let o = |v: Option<f64>, p: usize| v.map_or("–".into(), |x| format!("{x:.p$}"));
         for r in &self.rows {
@@ -181,7 +185,7 @@ impl Doc {
             out.push_str(&format!(
                 "| {mode} | {} | {:.3} | {:.4} | {:.1} | {:.0} | {:.0} | {:.0} | {:.0} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.0} | {} | {} | {:.2e} |\n",
                 r.agents, r.wall_s, r.wall_per_sim_s, r.real_time_factor, r.period_p50_us, r.period_p99_us, r.solve_p50_us, r.solve_p99_us,
-                o(r.overhead_p50_us, 0), o(r.cpu_s, 3), o(r.cpu_per_agent_tick_us, 1), o(r.overhead_cpu_us_per_agent_tick, 1), r.rss_total_mb, r.rss_world_mb, r.rss_agent_max_mb, r.shm_mb, r.messages_per_s,
+                o(r.overhead_p50_us, 0), o(r.cpu_s, 3), o(r.cpu_per_agent_tick_us, 1), o(r.overhead_cpu_us_per_agent_tick, 1), r.peak_memory_mb, r.rss_world_mb, r.rss_agent_max_mb, r.shm_mb, r.messages_per_s,
                 o(r.wall_ratio_vs_in_process, 2), o(r.wall_ratio_vs_shm, 2), r.tail_form_err
             ));
         }

@@ -270,7 +270,7 @@ fn run_session<T: Transport, P: Wire + PayloadRow + NeighbourPayload>(
     let mut collector = Collector::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?;
     session.health = Some(swarm_lockstep::health::HealthLog::create(&p.scenario, &p.out_dir).map_err(|e| CoordError::io(&p.out_dir, e))?);
     let started = Instant::now();
-    let sampler = memory_peak::Sampler::start(p.out_dir.clone(), p.prefix.clone(), p.scenario.n_agents());
+    let sampler = memory_peak::Sampler::start(p.out_dir.clone(), p.prefix.clone(), p.scenario.n_agents(), env.remote.is_none());
     let outcome = supervise(p, env, &mut session, &mut collector, quiet);
     let peak_memory = sampler.finish();
     session.cleanup_dead_nodes();

@@ -75,8 +75,10 @@ pub struct Sampler {
 }
 
 impl Sampler {
-    /// Starts sampling the run whose `pids.json` is in `out_dir` (read once it exists).
-    pub fn start(out_dir: PathBuf, prefix: String, agents: usize) -> Sampler {
+    /// Starts sampling the run whose `pids.json` is in `out_dir` (read once it exists);
+    /// `children: false` (processes placed on other hosts, whose pids mean nothing here): the
+    /// coordinator and /dev/shm only.
+    pub fn start(out_dir: PathBuf, prefix: String, agents: usize, children: bool) -> Sampler {
         let stop = Arc::new(AtomicBool::new(false));
         let flag = stop.clone();
         let every = period(agents);
@@ -84,7 +86,7 @@ impl Sampler {
             let mut peak = PeakMemory { period_ms: every.as_millis() as u64, ..PeakMemory::default() };
             let mut pids = None;
             while !flag.load(Ordering::Relaxed) {
-                if pids.is_none() {
+                if pids.is_none() && children {
                     pids = read_pids(&out_dir.join("pids.json"));
                 }
                 sample(&mut peak, pids.as_deref().unwrap_or(&[]), &prefix);

@@ -130,7 +130,11 @@ impl Chapter5Agent {
             .into_iter()
             .map(|j| {
                 let dj = first3(&scenario.agents[j - 1].displacement, 0);
-                InEdge { from: j, weight: graph.weight(crate::graph::Edge { from: j, to: id }), offset: std::array::from_fn(|c| di[c] - dj[c]) }
+                InEdge {
+                    from: j,
+                    weight: graph.weight(crate::graph::Edge { from: j, to: id }),
+                    offset: std::array::from_fn(|c| di[c] - dj[c]),
+                }
             })
             .collect::<Vec<_>>();
         let pinning = (graph.pinning[id - 1] > 0.0)

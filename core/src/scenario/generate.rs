@@ -158,7 +158,8 @@ impl Scenario {
                 AgentSpec { model: g.agent.model, x0, displacement, u_min: g.agent.u_min.clone(), u_max: g.agent.u_max.clone() }
             })
             .collect();
-        let mut edges: Vec<(usize, usize, f64)> = topology_edges(&g.topology, m, self.seed).into_iter().map(|(j, i)| (j, i, g.weight)).collect();
+        let mut edges: Vec<(usize, usize, f64)> =
+            topology_edges(&g.topology, m, self.seed).into_iter().map(|(j, i)| (j, i, g.weight)).collect();
         // Receiver, then sender: the order of `Graph::edges`, whatever the generator's.
         edges.sort_by_key(|e| (e.1, e.0));
         edges.dedup_by_key(|e| (e.0, e.1));

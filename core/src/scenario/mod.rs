@@ -26,6 +26,7 @@ mod validate_chapter3;
 mod validate_chapter4;
 mod validate_chapter5;
 mod validate_faults;
+mod validate_graph;
 pub use chapter3_spec::{Auxiliary, Chapter3Spec, FaultReading, InputFault};
 pub use chapter4_spec::{Chapter4Spec, InnerInit};
 pub use chapter5_spec::{AdaptationSpec, AssumedInputs, Chapter5Spec, OuterLaw};

@@ -120,3 +120,21 @@ fn shipped_scenarios_are_far_from_the_bounds() {
     let slow = Scenario::from_toml_str(CH6, &set("timing.world_dt", "1e-5")).expect("1000 world steps per tick are fine");
     assert_eq!(slow.world_steps_per_tick(), 1000);
 }
+
+#[test]
+fn the_sparse_graph_is_the_dense_one_and_its_errors_name_the_field() {
+    // ch6's graph (6.84) as `graph.edges`: the same scenario once resolved.
+    let dense = Scenario::from_toml_str(CH6, &[]).expect("ch6");
+    let mut sparse = dense.clone();
+    sparse.graph.adjacency.clear();
+    sparse.graph.edges = vec![(1, 2, 1.0), (1, 3, 1.0), (2, 4, 1.0), (3, 4, 1.0), (3, 5, 1.0), (4, 5, 1.0)];
+    let sparse = Scenario::from_toml_str(&sparse.to_toml(), &[]).expect("the sparse form validates");
+    let (a, b) = (crate::graph::Graph::from_spec(&dense.graph), crate::graph::Graph::from_spec(&sparse.graph));
+    assert_eq!(a, b);
+    let text = sparse.to_toml();
+    assert_eq!(field_of(&text, &set("graph.edges.0.1", "7")), "graph.edges[0].to");
+    assert_eq!(field_of(&text, &set("graph.edges.1.0", "3")), "graph.edges[1]", "a self-loop");
+    assert_eq!(field_of(&text, &set("graph.edges.1", "[1, 2, 1.0]")), "graph.edges[1]", "listed twice");
+    assert_eq!(field_of(&text, &set("graph.edges.2.2", "-1.0")), "graph.edges[2].weight");
+    assert_eq!(field_of(&text, &set("graph.adjacency", "[[0.0]]")), "graph.edges", "both forms");
+}
