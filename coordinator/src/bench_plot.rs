@@ -208,9 +208,9 @@ fn cpu_panel(rows: &[Row], x0: f64, y0: f64) -> String {
 
 fn memory_panel(rows: &[Row], x0: f64, y0: f64) -> String {
     let curves = vec![
-        curve(rows, Mode::Multi, "processes: peak Σ Pss + /dev/shm (summary.json memory)", "#1f77b4", |r| Some(r.peak_memory_mb)),
+        curve(rows, Mode::Multi, "processes: peak memory (summary.json memory)", "#1f77b4", |r| Some(r.peak_memory_mb)),
         curve(rows, Mode::Multi, "processes: /dev/shm", "#2ca02c", |r| Some(r.shm_mb)),
-        curve(rows, Mode::Zenoh, "over Zenoh: peak Σ Pss (this host)", "#9467bd", |r| Some(r.peak_memory_mb)),
+        curve(rows, Mode::Zenoh, "over Zenoh: peak memory (this host)", "#9467bd", |r| Some(r.peak_memory_mb)),
         curve(rows, Mode::InProcess, "one process: peak RSS", "#d62728", |r| Some(r.rss_total_mb)),
     ];
     panel(x0, y0, "peak memory", "MB", curves)

@@ -57,7 +57,7 @@ pub struct Row {
     pub floor_us_per_agent_tick: Option<f64>,
     /// (CPU of the processes − CPU in process) ÷ agent-ticks, µs (process rows).
     pub overhead_cpu_us_per_agent_tick: Option<f64>,
-    /// Peak memory, MB: processes and shared memory, `summary.json` → `memory` (Σ Pss + /dev/shm);
+    /// Peak memory, MB: processes and shared memory, `summary.json` → `memory` (Σ RssAnon + RssFile once + /dev/shm);
     /// in process, the coordinator's peak RSS.
     pub peak_memory_mb: f64,
 }

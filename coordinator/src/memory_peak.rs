@@ -1,12 +1,13 @@
-//! The run's peak memory, measured while it runs: the proportional set size (Pss, from
-//! `/proc/<pid>/smaps_rollup`: shared pages such as the executable's are split among the
-//! processes that map them, so the sum is what the machine holds) of the coordinator, the world
-//! and every agent on this host, plus the run's files in /dev/shm. Written to `summary.json` →
-//! `memory`.
+//! The run's peak memory, measured while it runs, from `/proc/<pid>/status` of the coordinator,
+//! the world and every agent on this host: Σ `RssAnon` (each process's private memory) + the
+//! largest `RssFile` (the executable and libraries, one set of pages shared by every process,
+//! counted once) + the run's files in /dev/shm (the segments, counted once however many map
+//! them). Written to `summary.json` → `memory`.
 //!
-//! One sample reads a file per process (~50 µs each), so the period grows with the number of
-//! agents: 250 ms, or 0.5 ms per agent above 500 agents (0.5 s at 1000; a sample then costs
-//! about a tenth of one core).
+//! Not Pss: `smaps_rollup` walks every mapping, and an agent maps the world's 8 GB (sparse)
+//! tick segment at N = 1000, so one sample of 1000 agents took 0.8 s of a core. `status` takes
+//! ~20 µs per process. The period grows with the number of agents: 250 ms, or 0.5 ms per agent
+//! above 500 agents.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -16,17 +17,21 @@ use std::time::Duration;
 
 use serde_json::{json, Value};
 
-/// Pss of one process, bytes (None once it is gone).
-pub fn pss_bytes(pid: &str) -> Option<u64> {
-    let text = std::fs::read_to_string(format!("/proc/{pid}/smaps_rollup")).ok()?;
-    let line = text.lines().find(|l| l.starts_with("Pss:"))?;
-    Some(line.split_whitespace().nth(1)?.parse::<u64>().ok()? * 1024)
+/// `RssAnon` and `RssFile` of one process, bytes (None once it is gone).
+pub fn rss_bytes(pid: &str) -> Option<(u64, u64)> {
+    let text = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let field = |name: &str| -> Option<u64> {
+        let line = text.lines().find(|l| l.starts_with(name))?;
+        Some(line[name.len()..].split_whitespace().next()?.parse::<u64>().ok()? * 1024)
+    };
+    Some((field("RssAnon:")?, field("RssFile:")?))
 }
 
 /// The largest total seen, with its parts at that sample.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PeakMemory {
     pub total: u64,
+    /// Σ RssAnon + the largest RssFile at that sample.
     pub processes: u64,
     pub shm: u64,
     pub samples: u64,
@@ -38,7 +43,7 @@ impl PeakMemory {
     pub fn to_json(&self) -> Value {
         json!({
             "peak_bytes": self.total,
-            "peak_processes_pss_bytes": self.processes,
+            "peak_processes_bytes": self.processes,
             "peak_shm_bytes": self.shm,
             "samples": self.samples,
             "period_ms": self.period_ms,
@@ -59,8 +64,9 @@ fn read_pids(path: &Path) -> Option<Vec<String>> {
 }
 
 fn sample(peak: &mut PeakMemory, pids: &[String], prefix: &str) {
-    let own = pss_bytes("self").unwrap_or(0);
-    let processes = own + pids.iter().filter_map(|p| pss_bytes(p)).sum::<u64>();
+    let all = std::iter::once("self").chain(pids.iter().map(String::as_str)).filter_map(rss_bytes);
+    let (anon, file) = all.fold((0, 0), |(a, f), (anon, file)| (a + anon, f.max(file)));
+    let processes = anon + file;
     let shm = crate::probe::shm_usage(prefix).0;
     peak.samples += 1;
     if processes + shm > peak.total {
@@ -113,8 +119,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn own_pss_is_read_and_the_period_grows_with_the_agents() {
-        assert!(pss_bytes("self").is_some_and(|b| b > 0));
+    fn own_rss_is_read_and_the_period_grows_with_the_agents() {
+        assert!(rss_bytes("self").is_some_and(|(anon, file)| anon > 0 && file > 0));
         assert_eq!(period(5), Duration::from_millis(250));
         assert_eq!(period(1000), Duration::from_millis(500));
     }

@@ -9,8 +9,11 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-/// How often the watcher samples.
-const PERIOD: Duration = Duration::from_millis(20);
+/// How often the watcher samples: every 20 ms, or 0.5 ms per agent (a sample reads a file per
+/// process: at 1000 agents every 20 ms it took most of a core from the run it measures).
+fn period(agents: usize) -> Duration {
+    Duration::from_micros(20_000.max(500 * agents as u64))
+}
 
 /// Peaks seen over one run.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -109,7 +112,7 @@ impl Watcher {
                 if let Some(p) = &pids {
                     sample(&mut peaks, p, &prefix);
                 }
-                std::thread::sleep(PERIOD);
+                std::thread::sleep(period(pids.as_ref().map_or(0, |p| p.1.len())));
             }
             peaks.watcher_cpu_s = crate::bench_cpu::cpu_s(libc::RUSAGE_THREAD);
             peaks

@@ -109,8 +109,8 @@ pub struct Results {
     /// The multi-process pre-flight of the limits (free-form; absent in process).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub preflight: Option<Value>,
-    /// The run's measured peak memory: Σ Pss of its local processes and its /dev/shm files
-    /// (free-form; absent in process).
+    /// The run's measured peak memory: its local processes' private memory, their shared
+    /// executable once and its /dev/shm files (free-form; absent in process).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub memory: Option<Value>,
     /// Fates, link totals and the degraded verdict.

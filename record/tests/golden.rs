@@ -68,7 +68,7 @@ fn results() -> Results {
         graph: json!({ "spectrum_L_plus_B": { "min_re": 0.38 } }),
         preflight: None,
         memory: Some(
-            serde_json::json!({ "peak_bytes": 3_844_000_000u64, "peak_processes_pss_bytes": 3_488_000_000u64, "peak_shm_bytes": 356_000_000u64, "samples": 300, "period_ms": 500 }),
+            serde_json::json!({ "peak_bytes": 3_844_000_000u64, "peak_processes_bytes": 3_488_000_000u64, "peak_shm_bytes": 356_000_000u64, "samples": 300, "period_ms": 500 }),
         ),
         faults: Faults {
             agents: vec![fate],

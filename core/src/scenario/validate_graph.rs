@@ -14,7 +14,7 @@ impl Scenario {
                 return Err(ScenarioError::invalid("graph.edges", g.edges.len(), "give graph.adjacency or graph.edges, not both"));
             }
             self.validate_sparse_edges()?;
-        } else if g.adjacency.len() != m {
+        } else if !g.adjacency.is_empty() && g.adjacency.len() != m {
             return Err(ScenarioError::invalid("graph.adjacency", g.adjacency.len(), format!("must have {m} rows, one per agent")));
         }
         for (i, row) in g.adjacency.iter().enumerate() {
