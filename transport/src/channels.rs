@@ -35,10 +35,17 @@ use crate::NoItems;
 /// Default lookahead L of the link-weight schedule, ticks.
 pub const LOOKAHEAD: usize = 16;
 
+/// MPC periods the agents and the world may run ahead of the coordinator's last final row.
+/// Three, not one: with one, the world often waited for the coordinator's rosters, and every
+/// such wait cost every process a wake-up (measured 2026-12-17, same bytes: `ch6.toml` 30 s
+/// 0.40 → 0.31 s, `swarm.toml` N = 100 40 s 9.0 → 7.0 s; six periods were no better, ten worse).
+pub const LOOKAHEAD_PERIODS: usize = 3;
+
 /// The lookahead of a run whose MPC instants are `ticks_per_mpc` ticks apart: the world may be
-/// one MPC period ahead of the slowest agent, and must never wait for link weights then.
+/// one MPC period ahead of the slowest agent, and must never wait for link weights then; the
+/// coordinator may trail by [`LOOKAHEAD_PERIODS`].
 pub fn lookahead_for(ticks_per_mpc: u64) -> usize {
-    LOOKAHEAD.max(ticks_per_mpc as usize + 4)
+    LOOKAHEAD.max(LOOKAHEAD_PERIODS * ticks_per_mpc as usize + 4)
 }
 
 /// A channel of messages `(H, [T])`: its name and sizes.
@@ -239,7 +246,7 @@ mod tests {
         assert_eq!(t.roster().max_items, 5);
         assert_eq!(t.health(4).max_items, 2);
         assert!(!t.command(1).sliced && t.world_tick().sliced);
-        assert_eq!(lookahead_for(5), LOOKAHEAD);
-        assert_eq!(lookahead_for(40), 44);
+        assert_eq!(lookahead_for(4), LOOKAHEAD);
+        assert_eq!(lookahead_for(20), 64);
     }
 }

@@ -75,11 +75,12 @@ impl World {
         ports.tick.publish(&header, &payload)?;
         self.sent += 1;
         // With few agents per core, agents are woken every tick and run alongside the world. With
-        // many, the cores are busy anyway and every wake-up is pure cost: they are woken at the
-        // first tick after a sync tick (to start on the period's observer work) and then once
-        // before the world next waits (`wait`), so a burst of ticks costs one more wake-up.
+        // many, the cores are busy anyway and every wake-up is pure cost: they are woken once,
+        // before the world next waits (`wait`), for the whole burst of ticks. (An early wake at
+        // the first tick after a sync tick, to start on the period's observer work sooner, cost
+        // 9 % at N = 100: `swarm.toml` 40 s 10.0 → 9.0 s, same bytes.)
         let after_sync = k == 0 || self.scenario.is_sync_tick(k - 1);
-        if shutdown || after_sync || !self.burst {
+        if shutdown || !self.burst {
             ports.tick_notifier.notify()?;
             self.unnotified.set(false);
         } else {
