@@ -136,6 +136,16 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
         let Some(p) = self.rows.latest_tick() else {
             return format!("{} hangs: no tick 0 within {secs:.1} s of start-up", label(Role::World));
         };
+        if self.saw_shutdown() {
+            let (k, successor, lacking) = self.rows.waiting_for(8);
+            let lacking: Vec<String> = lacking.iter().map(|(i, what)| format!("agent {} {what}", i + 1)).collect();
+            return format!(
+                "the run stalled after the world's shutdown: row {k} of {} waits for {}{}",
+                self.last,
+                if successor { "" } else { "world tick k + 1; " },
+                if lacking.is_empty() { "nothing of the agents".into() } else { lacking.join(", ") }
+            );
+        }
         let missing = self.missing_commands();
         if missing.is_empty() {
             return format!("{} hangs: every command of tick {p} is in but no tick {} within {secs:.1} s", label(Role::World), p + 1);

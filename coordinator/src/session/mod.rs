@@ -283,15 +283,21 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
             }
             if last_poll.elapsed() >= SUPERVISION {
                 last_poll = Instant::now();
+                let mut drained = false;
                 while let Some(i) = children.poll() {
                     if children.procs[i].lost {
                         self.lost_with_host(children, i)?;
                         continue;
                     }
                     // After the shutdown header, children exit 0 while the coordinator may still
-                    // be catching up on rows: that is the normal end, not a failure.
+                    // be catching up on rows: that is the normal end, not a failure. One drain per
+                    // pass, not per child: at 1000 agents a drain per exit (4000 ports each) took
+                    // longer than the hang limit, with no row written meanwhile.
                     if children.procs[i].status.is_some_and(|s| s.success()) {
-                        self.drain()?;
+                        if !drained && self.drain()? {
+                            last_progress = Instant::now();
+                        }
+                        drained = true;
                         if self.saw_shutdown() {
                             continue;
                         }

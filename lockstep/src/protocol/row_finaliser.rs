@@ -231,6 +231,27 @@ impl<P: Payloads> RowFinaliser<P> {
         self.complete(k).then_some(successor)
     }
 
+    /// What the next row still waits for, for a report: whether its successor tick is in, and
+    /// up to `most` agent indices of its roster that lack a command, an estimate or a health
+    /// report of it.
+    pub fn waiting_for(&self, most: usize) -> (u64, bool, Vec<(usize, &'static str)>) {
+        let k = self.next_row;
+        let roster = self.published.get(&k).map(|(_, r)| r.clone()).unwrap_or_default();
+        let mut out = Vec::new();
+        for i in (0..self.m).filter(|&i| entry(&roster, i) != 0) {
+            for (what, has) in [
+                ("command", self.commands[i].contains_key(&k)),
+                ("estimate", self.estimates[i].contains_key(&k)),
+                ("health", self.has_health_from(i, k)),
+            ] {
+                if !has && out.len() < most {
+                    out.push((i, what));
+                }
+            }
+        }
+        (k, self.ticks.contains_key(&(k + 1)), out)
+    }
+
     /// Whether every agent of tick k's roster sent what row k needs, or was given up.
     fn complete(&self, k: u64) -> bool {
         let Some((_, roster)) = self.published.get(&k) else { return true };
