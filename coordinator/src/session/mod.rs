@@ -264,14 +264,7 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
         let mut waiter = T::waiter(&ws, &listeners, &[true], Some(SUPERVISION))?;
         let (mut last_progress, mut last_poll) = (Instant::now(), Instant::now());
         loop {
-            if self.drain()? {
-                last_progress = Instant::now();
-            }
-            // Rows written count as progress too: at 1000 agents a backlog of rows takes seconds
-            // to write after the last message came in.
-            let next_row = self.rows.next_row();
-            self.finalize(children, collector, bar)?;
-            if self.rows.next_row() > next_row {
+            if self.drain_and_finalize(children, collector, bar)? {
                 last_progress = Instant::now();
             }
             if self.apply_process_faults(children)? {
@@ -307,6 +300,13 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
             }
             let limit = if self.rows.latest_tick().is_none() { STARTUP_TIMEOUT } else { self.hang_limit };
             if last_progress.elapsed() > limit {
+                // The coordinator's own slow pass is no hang of anyone: at 1000 agents one pass
+                // (the children exiting, a drain of 4000 ports whose writers are gone) took
+                // seconds. Look once more before blaming a process.
+                if self.drain_and_finalize(children, collector, bar)? {
+                    last_progress = Instant::now();
+                    continue;
+                }
                 return Err(CoordError::Failed(self.hang_report(children, limit)));
             }
             interrupted()?;
@@ -316,6 +316,19 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
                 r => r?,
             };
         }
+    }
+
+    /// Drains every port and writes every final row; whether anything came in or was written
+    /// (rows count: at 1000 agents a backlog of rows takes seconds to write).
+    fn drain_and_finalize(
+        &mut self,
+        children: &mut Children,
+        collector: &mut Collector,
+        bar: Option<&ProgressBar>,
+    ) -> Result<bool, CoordError> {
+        let (drained, next_row) = (self.drain()?, self.rows.next_row());
+        self.finalize(children, collector, bar)?;
+        Ok(drained || self.rows.next_row() > next_row)
     }
 
     /// Removes what crashed processes left behind (call after every child was reaped).
