@@ -4,10 +4,11 @@
 //! the figures (exit 2).
 //!
 //! Measured on this 2-core, 24 GB VM on 2026-12-17: `coordinator --agents N --graph
-//! configs/swarm.toml --duration 3 --quiet`, the run's own measurement (`summary.json` → `memory`:
-//! the peak over the run of the summed Pss of the coordinator, the world and every agent, and of
-//! the run's /dev/shm files, sampled every 250–500 ms; [`crate::memory_peak`]), and the spread of
-//! one sample taken by hand at N = 1000 (40 s run).
+//! configs/swarm.toml --duration 3 --quiet`, the peak over the run of the summed Pss
+//! (`/proc/<pid>/smaps_rollup`) of the coordinator, the world and every agent, and of the run's
+//! /dev/shm files, sampled every 250–500 ms by the first version of [`crate::memory_peak`] (which
+//! now reads the cheaper `status`: 3.8 GB at N = 1000 in the 40 s sweep), and the spread of one
+//! sample taken by hand at N = 1000 (40 s run).
 //!
 //! | N | Σ Pss MB | /dev/shm MB | coordinator | world | agent (mean / largest) |
 //! |---|---|---|---|---|---|

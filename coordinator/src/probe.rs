@@ -65,14 +65,14 @@ fn fd_count(pid: &str) -> u64 {
 }
 
 /// The world's and the agents' pids from `pids.json`, once it exists.
-fn read_pids(path: &Path) -> Option<(String, Vec<(u64, String)>)> {
+fn read_pids(path: &Path) -> Option<RunPids> {
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()?;
     let world = v["world"].as_u64()?.to_string();
     let agents = v["agents"].as_object()?.iter().filter_map(|(id, pid)| Some((id.parse().ok()?, pid.as_u64()?.to_string()))).collect();
     Some((world, agents))
 }
 
-fn sample(peaks: &mut Peaks, pids: &(String, Vec<(u64, String)>), prefix: &str) {
+fn sample(peaks: &mut Peaks, pids: &RunPids, prefix: &str) {
     let (world, agents) = pids;
     if let Some(kb) = status_kb(world, "VmHWM") {
         peaks.world_kb = peaks.world_kb.max(kb);
@@ -91,39 +91,69 @@ fn sample(peaks: &mut Peaks, pids: &(String, Vec<(u64, String)>), prefix: &str) 
     }
 }
 
-/// A thread sampling one multi-process run until [`Watcher::finish`].
-pub struct Watcher {
+/// The world's pid and every agent's (id, pid), from `pids.json`.
+pub type RunPids = (String, Vec<(u64, String)>);
+
+/// A thread that samples a run until [`Sampling::finish`]: `sample` gets the state and the run's
+/// pids (`None` until `pids.json` exists, or when `children` is false), then the thread naps
+/// `period(number of agents)` in 20 ms steps (so `finish` never waits a whole period).
+pub struct Sampling<T> {
     stop: Arc<AtomicBool>,
-    handle: JoinHandle<Peaks>,
+    handle: JoinHandle<(T, f64)>,
 }
+
+impl<T: Send + Default + 'static> Sampling<T> {
+    pub fn start(
+        out_dir: PathBuf,
+        children: bool,
+        mut state: T,
+        period: fn(usize) -> Duration,
+        mut sample: impl FnMut(&mut T, Option<&RunPids>) + Send + 'static,
+    ) -> Sampling<T> {
+        let stop = Arc::new(AtomicBool::new(false));
+        let flag = stop.clone();
+        let handle = std::thread::spawn(move || {
+            let mut pids = None;
+            while !flag.load(Ordering::Relaxed) {
+                if pids.is_none() && children {
+                    pids = read_pids(&out_dir.join("pids.json"));
+                }
+                sample(&mut state, pids.as_ref());
+                let (nap, t0) = (period(pids.as_ref().map_or(0, |p: &RunPids| p.1.len())), std::time::Instant::now());
+                while t0.elapsed() < nap && !flag.load(Ordering::Relaxed) {
+                    std::thread::sleep(nap.min(Duration::from_millis(20)));
+                }
+            }
+            (state, crate::bench_cpu::cpu_s(libc::RUSAGE_THREAD))
+        });
+        Sampling { stop, handle }
+    }
+
+    /// Stops the thread; the state and the CPU the thread used, s.
+    pub fn finish(self) -> (T, f64) {
+        self.stop.store(true, Ordering::Relaxed);
+        self.handle.join().unwrap_or_default()
+    }
+}
+
+/// The bench's watcher: per-process peaks of one multi-process run until [`Watcher::finish`].
+pub struct Watcher(Sampling<Peaks>);
 
 impl Watcher {
     /// Starts watching the run writing `out_dir/pids.json` with iceoryx2 prefix `prefix`.
     pub fn start(out_dir: PathBuf, prefix: String) -> Watcher {
-        let stop = Arc::new(AtomicBool::new(false));
-        let flag = stop.clone();
-        let handle = std::thread::spawn(move || {
-            let mut peaks = Peaks::default();
-            let mut pids = None;
-            while !flag.load(Ordering::Relaxed) {
-                if pids.is_none() {
-                    pids = read_pids(&out_dir.join("pids.json"));
-                }
-                if let Some(p) = &pids {
-                    sample(&mut peaks, p, &prefix);
-                }
-                std::thread::sleep(period(pids.as_ref().map_or(0, |p| p.1.len())));
+        Watcher(Sampling::start(out_dir, true, Peaks::default(), period, move |peaks, pids| {
+            if let Some(p) = pids {
+                sample(peaks, p, &prefix);
             }
-            peaks.watcher_cpu_s = crate::bench_cpu::cpu_s(libc::RUSAGE_THREAD);
-            peaks
-        });
-        Watcher { stop, handle }
+        }))
     }
 
     /// Stops the thread and returns the peaks.
     pub fn finish(self) -> Peaks {
-        self.stop.store(true, Ordering::Relaxed);
-        self.handle.join().unwrap_or_default()
+        let (mut peaks, cpu) = self.0.finish();
+        peaks.watcher_cpu_s = cpu;
+        peaks
     }
 }
 
