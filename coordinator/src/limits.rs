@@ -92,13 +92,14 @@ fn free_bytes(path: &str) -> Option<u64> {
 /// the samples in flight are ever written (a writer is at most `lookahead + 4` messages ahead of
 /// its slowest reader, and freed samples are reused first, so the pages of the rest of the
 /// segment, sized subscribers × (buffer + borrowed) samples, stay unallocated), plus one queue
-/// per connection (publisher → subscriber). Measured /dev/shm growth, 2026-12-17 (`swarm.toml`):
-/// 0.84 MB at N = 5, 3.1 MB at 20, 15.2 MB at 100, 356 MB at 1000 (against an estimate of
-/// [`shm_estimate`] that lies above each); the segments' full size was 16.8 GB at N = 1000.
+/// per connection (publisher → subscriber). Measured /dev/shm peaks, 2026-12-17 (`swarm.toml`,
+/// lookahead of three MPC periods, `docs/scaling/floor-swarm`): 1.05 MB at N = 5, 3.8 MB at 20,
+/// 26 MB at 100, 583 MB at 1000, each below this estimate; the segments' full size was 16.8 GB
+/// at N = 1000 with a one-period lookahead.
 pub fn shm_estimate(scenario: &Scenario) -> u64 {
     let m = scenario.n_agents() as u64;
-    let graph = Graph::from_spec(&scenario.graph);
-    let edges = graph.edges().len() as u64;
+    let all_edges = Graph::from_spec(&scenario.graph).edges();
+    let edges = all_edges.len() as u64;
     let in_flight = (lookahead_for(scenario.ticks_per_mpc()) as u64 + 4) + 2;
     let sample = |payload: u64| 48 + payload;
     let segments = in_flight
@@ -107,11 +108,12 @@ pub fn shm_estimate(scenario: &Scenario) -> u64 {
             + 2 * sample(16 + 4 * m)
             + m * (sample(std::mem::size_of::<Estimate>() as u64) + sample(24 + 8 * (MAX_H * (MAX_X + MAX_U)) as u64) + 2 * sample(96)));
     // Connections: world/tick, links/weights, links/roster, world/verdict to every agent and the
-    // coordinator; each agent's estimate and plan to its readers, its command and health.
-    let readers: u64 = (1..=scenario.n_agents()).map(|i| 2 * (graph.out_neighbours(i).len() as u64 + 1) + 3).sum();
-    let connections = 4 * (m + 1) + readers;
-    // Each queue and its management data: two pages, measured ~80 KB per connection with the
-    // event sockets' files at N = 1000.
+    // coordinator; each agent's estimate and plan to its out-neighbours and the coordinator (Σ of
+    // the out-degrees is the number of follower edges), its command (2) and health (1).
+    let follower_edges = all_edges.iter().filter(|e| !e.is_pinning()).count() as u64;
+    let connections = 4 * (m + 1) + 2 * (follower_edges + m) + 3 * m;
+    // Each queue and its management data with the event sockets' files: ~32 KB per connection
+    // measured at N = 1000 (356 MB / ~11 000 connections), taken at 80 KB.
     const PER_CONNECTION: u64 = 80 * 1024;
     2 * (segments + connections * PER_CONNECTION)
 }
