@@ -37,6 +37,16 @@ const IDLE_CHECK: Duration = Duration::from_secs(1);
 /// Index of the links listener in the waiter: `world/tick` comes first, then links, then one
 /// estimate listener per in-neighbour.
 const LINKS: usize = 1;
+/// Index of the `world/tick` listener.
+const TICK: usize = 0;
+
+/// How long an agent leaves its world wake-up to an in-neighbour: a burst's round through every
+/// agent (1 ms per agent is ample on 2 cores: 100 agents take 40 ms), within a quarter of the tick
+/// deadline.
+fn upstream_bound(scenario: &Scenario) -> Duration {
+    let round = Duration::from_millis(2 + scenario.n_agents() as u64);
+    round.min(Duration::from_secs_f64(scenario.timing.tick_deadline / 4.0))
+}
 
 /// What one served tick returns: outputs, in-edge counters, isolated ticks so far.
 pub type Served<P> = (TickOutput<P>, Vec<EdgeHealth>, u64);
@@ -78,12 +88,11 @@ pub struct AgentPorts<T: Transport, P: Wire + NeighbourPayload> {
     command_notifier: T::Notifier,
     health: T::Publisher<HealthHeader, EdgeHealth>,
     /// By tick: the weights of the in-edges (`in_edge_index` order) and the roster entries of
-    /// the in-neighbours (`in_ids` order), once both are in. Only these are kept: the whole
-    /// vector is O(N) per tick, and copying it was 4 % of an agent's CPU at N = 100.
-    weights: BTreeMap<u64, (Vec<f64>, Vec<u32>)>,
-    /// Weights and roster entries of ticks whose other half is not in yet.
-    half_weights: BTreeMap<u64, Vec<f64>>,
-    half_rosters: BTreeMap<u64, Vec<u32>>,
+    /// the in-neighbours (`in_ids` order); a tick is usable once both are in. Only these are
+    /// kept: the whole vector is O(N) per tick, and copying it was 4 % of an agent's CPU at
+    /// N = 100. Served and skipped ticks are popped from the front (no scan of the lookahead).
+    weights: BTreeMap<u64, Vec<f64>>,
+    rosters: BTreeMap<u64, Vec<u32>>,
     roster: T::Subscriber<RosterHeader, u32>,
     last_roster_seq: Option<u64>,
     /// Edge indices (in `Graph::edges()`) of this agent's in-edges, the pinning edge included.
@@ -163,8 +172,7 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
             command_notifier,
             health,
             weights: BTreeMap::new(),
-            half_weights: BTreeMap::new(),
-            half_rosters: BTreeMap::new(),
+            rosters: BTreeMap::new(),
             roster,
             last_roster_seq: None,
             in_edge_index,
@@ -221,36 +229,57 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
             self.publish_health(first_tick - 1, &[], 0, TickStats::default())?;
         }
         let mut served = 0;
-        let (mut t_wait, mut wakes) = (Duration::ZERO, 0u64);
+        let (mut t_wait, mut wakes, mut idle_wakes, mut served_at_wake) = (Duration::ZERO, 0u64, 0u64, 0u64);
         let t_start = std::time::Instant::now();
+        // In burst mode an agent waiting for a world tick leaves its wake-up to a smaller-id
+        // in-neighbour when it has one (`AgentSchedule::upstream_wakes`): that one's estimate
+        // comes only after the tick is out. The wait is bounded (a dead in-neighbour still in
+        // the roster), and after a bound that passed the world wakes it again.
+        let burst = swarm_lockstep::protocol::burst_mode(self.schedule.n_agents());
+        let upstream_bound = upstream_bound(&self.scenario);
+        let mut upstream_missed = false;
+        let mut upstream_timeouts = 0u64;
         loop {
-            let need_weights = match self.drain_and_serve(&mut tick_sub, first_tick, &mut on_tick)? {
+            let next = self.drain_and_serve(&mut tick_sub, first_tick, &mut on_tick)?;
+            let lean = burst && !upstream_missed && matches!(next, Next::NeedTick) && self.schedule.upstream_wakes(self.id);
+            let need_weights = match next {
                 Next::Served => {
                     served += 1;
+                    upstream_missed = false;
                     continue;
                 }
                 Next::Shutdown => {
                     self.notify_estimates()?;
                     let t_step = self.t_step;
-                    tracing::debug!(agent = self.id, served, wakes, ?t_wait, ?t_step, total = ?t_start.elapsed(), "served");
+                    tracing::debug!(agent = self.id, served, wakes, idle_wakes, upstream_timeouts, ?t_wait, ?t_step, total = ?t_start.elapsed(), "served");
                     return Ok(served);
                 }
                 Next::NeedWeights => true,
                 Next::NeedTick | Next::NeedNeighbours => false,
             };
             self.notify_estimates()?;
+            if wakes > 0 && served == served_at_wake {
+                idle_wakes += 1;
+            }
+            served_at_wake = served;
             waiter.watch(LINKS, need_weights)?;
+            waiter.watch(TICK, !lean)?;
             let w0 = std::time::Instant::now();
             // An early return (a signal, the interval) only means "look again".
-            waiter.wait(None)?;
+            let fired = waiter.wait(if lean { Some(upstream_bound) } else { None })?;
+            if lean && !fired.iter().any(|&f| f) {
+                upstream_missed = true;
+                upstream_timeouts += 1;
+            }
             t_wait += w0.elapsed();
             wakes += 1;
             if !self.transport.supervisor_alive() {
                 return Err(AgentProcessError::Orphaned);
             }
-            // The links listener's queue must not fill while it is not watched.
-            if !need_weights && wakes.is_multiple_of(16) {
+            // The links and tick listeners' queues must not fill while they are not watched.
+            if wakes.is_multiple_of(16) {
                 waiter.consume(LINKS)?;
+                waiter.consume(TICK)?;
             }
         }
     }
@@ -269,9 +298,7 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
         while self.pending.front().is_some_and(|(h, _, _)| h.tick < first_tick && h.shutdown == 0) {
             self.pending.pop_front();
         }
-        self.weights.retain(|&t, _| t >= first_tick);
-        self.half_weights.retain(|&t, _| t >= first_tick);
-        self.half_rosters.retain(|&t, _| t >= first_tick);
+        self.forget_before(first_tick);
         self.serve_pending(first_tick, on_tick)
     }
     /// Serves the oldest pending tick if its weights and its in-neighbours' estimates are in.
@@ -285,10 +312,10 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
             return Ok(Next::Shutdown);
         }
         let k = header.tick;
-        let Some((_, roster)) = self.weights.get(&k) else { return Ok(Next::NeedWeights) };
+        let (Some(roster), true) = (self.rosters.get(&k), self.weights.contains_key(&k)) else { return Ok(Next::NeedWeights) };
         let expected = self.schedule.expected(k, roster);
         let Some(neighbours) = self.neighbour_estimates(k, &expected)? else { return Ok(Next::NeedNeighbours) };
-        let Some((weights, roster)) = self.weights.remove(&k) else { return Ok(Next::NeedWeights) };
+        let (Some(weights), Some(roster)) = (self.weights.remove(&k), self.rosters.remove(&k)) else { return Ok(Next::NeedWeights) };
         let Some((header, x, payload)) = self.pending.pop_front() else { return Ok(Next::NeedTick) };
         for (&e, &w) in self.in_edge_index.iter().zip(&weights) {
             self.weights_scratch[e] = w;
@@ -301,9 +328,19 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
         let stats = output.stats;
         self.publish_outputs(output, notify_world)?;
         self.publish_health(k, &health, isolated_ticks, stats)?;
-        self.weights.retain(|&t, _| t > k);
+        self.forget_before(k + 1);
         self.schedule.served(roster);
         Ok(Next::Served)
+    }
+
+    /// Drops the weights and rosters of ticks before `tick` (served, or before a rejoin).
+    fn forget_before(&mut self, tick: u64) {
+        while self.weights.first_key_value().is_some_and(|(&t, _)| t < tick) {
+            self.weights.pop_first();
+        }
+        while self.rosters.first_key_value().is_some_and(|(&t, _)| t < tick) {
+            self.rosters.pop_first();
+        }
     }
 
     fn publish_health(&mut self, tick: u64, health: &[EdgeHealth], isolated_ticks: u64, stats: TickStats) -> Result<(), RuntimeError> {

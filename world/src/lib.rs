@@ -30,10 +30,6 @@ use tracing::{debug, info};
 
 /// How long the world waits for every agent to connect.
 pub const STARTUP_TIMEOUT: Duration = Duration::from_secs(30);
-/// Above this many agents per core the world wakes the agents once per burst of ticks, not every
-/// tick (measured on 2 cores: per-tick wakes are 10 % faster for ch6's 5 agents, bursts 25 %
-/// faster at 100 agents, equal at 10–20).
-const BURST_AGENTS_PER_CORE: usize = 8;
 /// Upper bound of the linger after the shutdown header (until every reader disconnected).
 const LINGER: Duration = Duration::from_secs(3);
 
@@ -60,7 +56,8 @@ struct World {
     verdicts_sent: u64,
     /// Ticks published since the agents were last woken.
     unnotified: std::cell::Cell<bool>,
-    /// Wake the agents once per burst of ticks rather than every tick (see `publish`).
+    /// Wake the agents once per burst of ticks rather than every tick (see `publish`;
+    /// `swarm_lockstep::protocol::burst_mode`).
     burst: bool,
     /// Number of agents.
     m: usize,
@@ -285,7 +282,7 @@ pub fn run_with<T: Transport>(transport: &T, scenario: Scenario) -> Result<World
         schedule: WorldSchedule::new((1..=m).map(|i| graph.in_neighbours(i)).collect()),
         verdicts_sent: 0,
         unnotified: std::cell::Cell::new(false),
-        burst: m > BURST_AGENTS_PER_CORE * std::thread::available_parallelism().map_or(1, |n| n.get()),
+        burst: swarm_lockstep::protocol::burst_mode(m),
         m,
         rejected: 0,
         scenario,

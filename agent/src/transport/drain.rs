@@ -55,7 +55,7 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
                 return warn!(tick = h.tick, edges = payload.len(), agents = h.n_agents, "link weights of another graph rejected");
             }
             self.last_links_seq = Some(h.seq);
-            self.half_weights.insert(h.tick, self.in_edge_index.iter().map(|&e| payload[e]).collect());
+            self.weights.insert(h.tick, self.in_edge_index.iter().map(|&e| payload[e]).collect());
         })?;
         let n_agents = self.schedule.n_agents();
         self.roster.drain(|h, payload| {
@@ -69,15 +69,8 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
                 return warn!(tick = h.tick, agents = payload.len(), "roster of another graph rejected");
             }
             self.last_roster_seq = Some(h.seq);
-            self.half_rosters.insert(h.tick, self.in_ids.iter().map(|&j| RosterHeader::incarnation(payload, j)).collect());
+            self.rosters.insert(h.tick, self.in_ids.iter().map(|&j| RosterHeader::incarnation(payload, j)).collect());
         })?;
-        // A tick is usable once both halves are in (they are published together, roster first).
-        let ready: Vec<u64> = self.half_weights.keys().filter(|k| self.half_rosters.contains_key(k)).copied().collect();
-        for k in ready {
-            if let (Some(w), Some(r)) = (self.half_weights.remove(&k), self.half_rosters.remove(&k)) {
-                self.weights.insert(k, (w, r));
-            }
-        }
         Ok(())
     }
 

@@ -76,6 +76,19 @@ impl AgentSchedule {
             .collect()
     }
 
+    /// Whether agent `id`, waiting for its next world tick, may leave that wake-up to an
+    /// in-neighbour: one with a smaller id that was present (listed, not given up) at the last
+    /// tick served. Progress is kept by induction on the ids: an agent with no such
+    /// in-neighbour (agent 1 always) is woken by the world; each other one by a smaller-id
+    /// in-neighbour, which publishes its next estimate only after the world tick this agent
+    /// waits for is out. (A dead one that the roster still lists is covered by the caller's
+    /// timeout.) In a tree that halves an agent's wake-ups per burst: the world's wake-up found
+    /// all but the roots unable to serve more than one tick.
+    pub fn upstream_wakes(&self, id: usize) -> bool {
+        let Some(prev) = &self.prev_roster else { return false };
+        self.in_ids.iter().zip(prev).any(|(&j, &r)| j < id && r != 0 && self.given_up.get(j - 1) != Some(&r))
+    }
+
     /// Tick k was served with the in-neighbours' roster entries `roster`.
     pub fn served(&mut self, roster: Vec<u32>) {
         self.prev_roster = Some(roster);

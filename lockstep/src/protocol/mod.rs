@@ -15,6 +15,17 @@ pub use agent_schedule::{AgentSchedule, Expect};
 pub use row_finaliser::{Close, Open, OpenRow, Payloads, Row, RowFinaliser};
 pub use world_schedule::WorldSchedule;
 
+/// Above this many agents per core the world wakes the agents once per burst of ticks, not every
+/// tick (measured on 2 cores: per-tick wakes are 10 % faster for ch6's 5 agents, bursts 25 %
+/// faster at 100 agents, equal at 10–20), and agents with an upstream in-neighbour leave the
+/// world's wake-up to it ([`AgentSchedule::upstream_wakes`]).
+pub const BURST_AGENTS_PER_CORE: usize = 8;
+
+/// Whether a run of `m` agents on this machine runs in burst mode (see [`BURST_AGENTS_PER_CORE`]).
+pub fn burst_mode(m: usize) -> bool {
+    m > BURST_AGENTS_PER_CORE * std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
 #[cfg(test)]
 mod row_finaliser_tests;
 #[cfg(test)]

@@ -49,6 +49,20 @@ fn inputs_are_ready_only_when_every_awaited_estimate_is_in() {
     assert_eq!(AgentSchedule::inputs(&e, &[Some(1), None, Some(3)]), Some(vec![Some(1), None, None]));
 }
 
+#[test]
+fn only_a_present_smaller_id_in_neighbour_takes_over_the_world_wake_up() {
+    let mut s = AgentSchedule::new(vec![2, 5], 5, 0);
+    assert!(!s.upstream_wakes(3), "before the first tick served, the world wakes it");
+    s.served(vec![1, 1]);
+    assert!(s.upstream_wakes(3));
+    assert!(!s.upstream_wakes(1), "agent 1 has no smaller in-neighbour");
+    s.served(vec![0, 1]);
+    assert!(!s.upstream_wakes(3), "agent 2 is absent, agent 5 is downstream");
+    s.served(vec![1, 1]);
+    s.merge_verdict(&[0, 1, 0, 0, 0]);
+    assert!(!s.upstream_wakes(3), "a given-up agent 2 wakes nobody");
+}
+
 // ---- world schedule -------------------------------------------------------------------------
 
 /// 1 → 2 → 3 (agent 1 pinned), as in-neighbour lists.
