@@ -9,7 +9,7 @@
 use crate::{Command, Estimate, LinkHeader, Measurement, RosterHeader, TickHeader, VerdictHeader, MAX_X};
 
 /// Protocol version carried by every message; a receiver rejects any other.
-pub const PROTOCOL_VERSION: u32 = 7;
+pub const PROTOCOL_VERSION: u32 = 8;
 
 /// A 64-bit word hash in the FNV-1a pattern: xor a whole word in, multiply by the FNV prime,
 /// rotate so high bits reach the low ones (a byte-wise FNV-1a cost 8 multiplies a word, and
@@ -47,9 +47,32 @@ impl Fnv64 {
     pub fn f64(self, v: f64) -> Self {
         self.u64(v.to_bits())
     }
-    /// Hashes each value's bit pattern in order.
+    /// Hashes each value's bit pattern in order ([`Fnv64::words`]).
     pub fn f64s(self, v: &[f64]) -> Self {
-        v.iter().fold(self, |h, x| h.f64(*x))
+        self.words(v, |x| x.to_bits())
+    }
+    /// Hashes each value widened to a word, in order ([`Fnv64::words`]).
+    pub fn u32s(self, v: &[u32]) -> Self {
+        self.words(v, |x| u64::from(x))
+    }
+    /// Hashes the length, then the words in four interleaved lanes (word i into lane i mod 4),
+    /// then the four lanes in order. One lane is a serial chain of multiplies (~1.5 ns a word);
+    /// four run side by side: the O(N) link-weight and roster checks were 5.6 % of a 1000-agent
+    /// run. Each lane step and each final fold is a bijection in the word it takes, so a change
+    /// in any one word still always changes the sum.
+    pub fn words<T: Copy>(self, v: &[T], word: impl Fn(T) -> u64) -> Self {
+        let mut lanes = [1u64, 2, 3, 4].map(|i| Fnv64(self.0 ^ i));
+        let chunks = v.chunks_exact(4);
+        let rest = chunks.remainder();
+        for c in chunks {
+            for (lane, &x) in lanes.iter_mut().zip(c) {
+                *lane = lane.u64(word(x));
+            }
+        }
+        for (lane, &x) in lanes.iter_mut().zip(rest) {
+            *lane = lane.u64(word(x));
+        }
+        lanes.iter().fold(self.u64(v.len() as u64), |h, lane| h.u64(lane.0))
     }
     /// The hash so far.
     pub fn finish(self) -> u64 {
@@ -186,7 +209,7 @@ macro_rules! per_agent_header {
             /// Checksum over the header fields (not `checksum`) and every payload entry.
             pub fn digest(&self, payload: &[u32]) -> u64 {
                 let h = Fnv64::default().u32(self.version).u64(self.seq).u64(self.tick).u32(self.n_agents);
-                payload.iter().fold(h, |h, v| h.u32(*v)).finish()
+                h.u32s(payload).finish()
             }
 
             /// Sets `version`, `n_agents` and `checksum` for `payload`; call last, before publishing.

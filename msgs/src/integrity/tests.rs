@@ -46,6 +46,31 @@ fn any_single_word_change_and_paired_sign_flips_change_the_sum() {
 }
 
 #[test]
+fn the_four_lane_sum_catches_the_same_changes_and_the_length() {
+    let words: Vec<u64> = (0..67u64).map(|i| i.wrapping_mul(0x9e37_79b9_7f4a_7c15)).collect();
+    let sum = |w: &[u64]| Fnv64::default().words(w, |x| x).finish();
+    let base = sum(&words);
+    for i in 0..words.len() {
+        for bit in [0, 1, 31, 52, 63] {
+            let mut w = words.clone();
+            w[i] ^= 1 << bit;
+            assert_ne!(sum(&w), base, "word {i} bit {bit}");
+        }
+    }
+    for (i, j) in [(0, 1), (0, 4), (3, 40), (10, 63), (64, 66)] {
+        let mut w = words.clone();
+        w[i] ^= 1 << 63;
+        w[j] ^= 1 << 63;
+        assert_ne!(sum(&w), base, "sign bits of words {i} and {j}");
+    }
+    let mut swapped = words.clone();
+    swapped.swap(0, 1);
+    assert_ne!(sum(&swapped), base, "words swapped across lanes");
+    assert_ne!(sum(&words[..66]), base, "a dropped word");
+    assert_ne!(Fnv64::default().u32s(&[0, 0]).finish(), Fnv64::default().u32s(&[0, 0, 0]).finish(), "a zero appended");
+}
+
+#[test]
 fn every_reason_is_recognised() {
     let e = est();
     assert_eq!(e.check(2, 2, None), Ok(()));
