@@ -7,7 +7,8 @@
 //! Not Pss: `smaps_rollup` walks every mapping, and an agent maps the world's 8 GB (sparse)
 //! tick segment at N = 1000, so one sample of 1000 agents took 0.8 s of a core. `status` takes
 //! ~20 µs per process. The period grows with the number of agents: 50 ms, or 0.5 ms per agent
-//! above 100 agents (a sample then costs ~4 % of one core).
+//! above 100 agents (a sample then costs ~4 % of one core); /dev/shm is listed every
+//! `probe::SHM_EVERY` samples (it only grows during a run).
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -35,6 +36,8 @@ pub struct PeakMemory {
     pub shm: u64,
     pub samples: u64,
     pub period_ms: u64,
+    /// /dev/shm at its last listing (every `probe::SHM_EVERY` samples).
+    last_shm: u64,
 }
 
 impl PeakMemory {
@@ -59,8 +62,11 @@ fn sample(peak: &mut PeakMemory, pids: Option<&RunPids>, prefix: &str) {
     let all = std::iter::once("self").chain(world).chain(agents.iter().map(|(_, p)| p.as_str())).filter_map(rss_bytes);
     let (anon, file) = all.fold((0, 0), |(a, f), (anon, file)| (a + anon, f.max(file)));
     let processes = anon + file;
-    let shm = crate::probe::shm_usage(prefix).0;
     peak.samples += 1;
+    if crate::probe::lists_shm(peak.samples) {
+        peak.last_shm = crate::probe::shm_usage(prefix).0;
+    }
+    let shm = peak.last_shm;
     if processes + shm > peak.total {
         (peak.total, peak.processes, peak.shm) = (processes + shm, processes, shm);
     }
@@ -93,5 +99,7 @@ mod tests {
         assert!(rss_bytes("self").is_some_and(|(anon, file)| anon > 0 && file > 0));
         assert_eq!(period(5), Duration::from_millis(50));
         assert_eq!(period(1000), Duration::from_millis(500));
+        let listed: Vec<u64> = (1..=40).filter(|&n| crate::probe::lists_shm(n)).collect();
+        assert_eq!(listed, [1, 2, 3, 4, 5, 6, 7, 8, 16, 24, 32, 40]);
     }
 }

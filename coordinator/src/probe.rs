@@ -30,6 +30,20 @@ pub struct Peaks {
     pub max_fds: u64,
     /// CPU the watcher thread itself used, s (the bench takes it out of the run's CPU).
     pub watcher_cpu_s: f64,
+    /// Samples taken.
+    pub samples: u64,
+}
+
+/// /dev/shm is listed at every this many samples only: a listing stats every file of the run
+/// (10⁴ at N = 1000, a quarter of the coordinator's CPU when done every sample), and the run's
+/// shared memory only grows until its end (segments are made at start-up, their pages touched
+/// as they are first used), so a late look loses little of the peak. The first `SHM_EVERY`
+/// samples all list it (a short run has few).
+pub const SHM_EVERY: u64 = 8;
+
+/// Whether sample number `n` (from 1) lists /dev/shm.
+pub fn lists_shm(n: u64) -> bool {
+    n <= SHM_EVERY || n.is_multiple_of(SHM_EVERY)
 }
 
 /// A `kB` field of `/proc/<pid>/status` (`VmHWM`, `VmRSS`).
@@ -83,6 +97,10 @@ fn sample(peaks: &mut Peaks, pids: &RunPids, prefix: &str) {
             let e = peaks.agents_kb.entry(*id).or_default();
             *e = (*e).max(kb);
         }
+    }
+    peaks.samples += 1;
+    if !lists_shm(peaks.samples) {
+        return;
     }
     let (bytes, files) = shm_usage(prefix);
     if bytes > peaks.shm_bytes {
