@@ -278,8 +278,12 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
             }
             // The links and tick listeners' queues must not fill while they are not watched.
             if wakes.is_multiple_of(16) {
-                waiter.consume(LINKS)?;
-                waiter.consume(TICK)?;
+                if !need_weights {
+                    waiter.consume(LINKS)?;
+                }
+                if lean {
+                    waiter.consume(TICK)?;
+                }
             }
         }
     }
