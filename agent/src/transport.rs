@@ -110,6 +110,8 @@ pub struct AgentPorts<T: Transport, P: Wire + NeighbourPayload> {
     pub rejected: u64,
     /// Wall time spent in the tick computation (observer + MPC), for the start-up/served log.
     t_step: Duration,
+    /// Its CPU time, taken only when the served log is on (`cpu_step`: a system call per tick).
+    cpu_step: Option<Duration>,
     sent: u64,
     received: u64,
     // Last: ports must be dropped before their node.
@@ -183,6 +185,7 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
             last_links_seq: None,
             rejected: 0,
             t_step: Duration::ZERO,
+            cpu_step: tracing::enabled!(tracing::Level::DEBUG).then_some(Duration::ZERO),
             sent: 0,
             received: 0,
             transport,
@@ -231,6 +234,7 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
         let mut served = 0;
         let (mut t_wait, mut wakes, mut idle_wakes, mut served_at_wake) = (Duration::ZERO, 0u64, 0u64, 0u64);
         let t_start = std::time::Instant::now();
+        let cpu_start = self.cpu_step.map(|_| swarm_msgs::thread_cpu());
         // In burst mode an agent waiting for a world tick leaves its wake-up to a smaller-id
         // in-neighbour when it has one (`AgentSchedule::upstream_wakes`): that one's estimate
         // comes only after the tick is out. The wait is bounded (a dead in-neighbour still in
@@ -250,8 +254,10 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
                 }
                 Next::Shutdown => {
                     self.notify_estimates()?;
-                    let t_step = self.t_step;
-                    tracing::debug!(agent = self.id, served, wakes, idle_wakes, upstream_timeouts, ?t_wait, ?t_step, total = ?t_start.elapsed(), "served");
+                    // CPU of the serve loop (start-up excluded) and of the law in it.
+                    let (t_step, cpu_step) = (self.t_step, self.cpu_step);
+                    let cpu_loop = cpu_start.map(|c| swarm_msgs::thread_cpu().saturating_sub(c));
+                    tracing::debug!(agent = self.id, served, wakes, idle_wakes, upstream_timeouts, ?t_wait, ?t_step, total = ?t_start.elapsed(), ?cpu_step, ?cpu_loop, "served");
                     return Ok(served);
                 }
                 Next::NeedWeights => true,
@@ -325,9 +331,13 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
             self.weights_scratch[e] = w;
         }
         let s0 = std::time::Instant::now();
+        let c0 = self.cpu_step.map(|_| swarm_msgs::thread_cpu());
         let (output, health, isolated_ticks) =
             on_tick(&TickInput { header: &header, x: &x, weights: &self.weights_scratch, neighbours: &neighbours }, &payload);
         self.t_step += s0.elapsed();
+        if let (Some(c), Some(c0)) = (&mut self.cpu_step, c0) {
+            *c += swarm_msgs::thread_cpu().saturating_sub(c0);
+        }
         let notify_world = self.scenario.is_sync_tick(k) || k == first_tick;
         let stats = output.stats;
         self.publish_outputs(output, notify_world)?;

@@ -31,7 +31,7 @@ pub use agent_to_world::Command;
 pub use coordinator_to_agent::{LinkHeader, RosterHeader};
 pub use integrity::{bounded, checked, Reject, PROTOCOL_VERSION};
 pub use ownership::{leftovers, RunLock};
-pub use runtime::{create_node, create_waitset, run_config, RuntimeError};
+pub use runtime::{create_node, create_waitset, run_config, thread_cpu, RuntimeError};
 pub use world_to_agent::{
     Measurement, TickHeader, VerdictHeader, ONBOARD_RATE_ADD, ONBOARD_RATE_MULT, ONBOARD_ROTORS, ONBOARD_SAT_PEAK, ONBOARD_SAT_TIME,
     ONBOARD_THRUST, ONBOARD_TORQUE,

@@ -84,6 +84,18 @@ pub fn create_node<S: Service>(cfg: &Config, name: &str) -> Result<Node<S>, Runt
     retry("node", || NodeBuilder::new().name(&node_name).config(cfg).signal_handling_mode(SignalHandlingMode::Disabled).create::<S>())
 }
 
+/// CPU time of the calling thread so far (`CLOCK_THREAD_CPUTIME_ID`: a system call, not a vDSO
+/// read, so callers take it only when they log it).
+#[allow(unsafe_code)]
+pub fn thread_cpu() -> Duration {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime only writes into the timespec we own and pass by valid pointer.
+    if unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) } != 0 {
+        return Duration::ZERO;
+    }
+    Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
+}
+
 /// A WaitSet that leaves signals to [`crate::signals`]: its `Interrupt` (EINTR: a stop and
 /// continue, any handled signal) means "wait again" unless [`crate::signals::check`] says
 /// a termination was requested.
