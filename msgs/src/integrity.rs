@@ -53,7 +53,7 @@ impl Fnv64 {
     }
     /// Hashes each value widened to a word, in order ([`Fnv64::words`]).
     pub fn u32s(self, v: &[u32]) -> Self {
-        self.words(v, |x| u64::from(x))
+        self.words(v, u64::from)
     }
     /// Hashes the length, then the words in four interleaved lanes (word i into lane i mod 4),
     /// then the four lanes in order. One lane is a serial chain of multiplies (~1.5 ns a word);
