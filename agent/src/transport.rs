@@ -119,6 +119,9 @@ pub struct AgentPorts<T: Transport, P: Wire + NeighbourPayload> {
 }
 
 mod drain;
+mod serve_log;
+
+use serve_log::ServeLog;
 
 impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
     /// Opens every port except the world tick subscription (that one signals readiness) and waits
@@ -231,10 +234,7 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
             // Rejoin hello: the coordinator lists this agent in the roster once it listens.
             self.publish_health(first_tick - 1, &[], 0, TickStats::default())?;
         }
-        let mut served = 0;
-        let (mut t_wait, mut wakes, mut idle_wakes, mut served_at_wake) = (Duration::ZERO, 0u64, 0u64, 0u64);
-        let t_start = std::time::Instant::now();
-        let cpu_start = self.cpu_step.map(|_| swarm_msgs::thread_cpu());
+        let mut log = ServeLog::start(self.cpu_step.is_some());
         // In burst mode an agent waiting for a world tick leaves its wake-up to a smaller-id
         // in-neighbour when it has one (`AgentSchedule::upstream_wakes`): that one's estimate
         // comes only after the tick is out. The wait is bounded (a dead in-neighbour still in
@@ -242,32 +242,25 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
         let burst = swarm_lockstep::protocol::burst_mode(self.schedule.n_agents());
         let upstream_bound = upstream_bound(&self.scenario);
         let mut upstream_missed = false;
-        let mut upstream_timeouts = 0u64;
         loop {
             let next = self.drain_and_serve(&mut tick_sub, first_tick, &mut on_tick)?;
             let lean = burst && !upstream_missed && matches!(next, Next::NeedTick) && self.schedule.upstream_wakes(self.id);
             let need_weights = match next {
                 Next::Served => {
-                    served += 1;
+                    log.served += 1;
                     upstream_missed = false;
                     continue;
                 }
                 Next::Shutdown => {
                     self.notify_estimates()?;
-                    // CPU of the serve loop (start-up excluded) and of the law in it.
-                    let (t_step, cpu_step) = (self.t_step, self.cpu_step);
-                    let cpu_loop = cpu_start.map(|c| swarm_msgs::thread_cpu().saturating_sub(c));
-                    tracing::debug!(agent = self.id, served, wakes, idle_wakes, upstream_timeouts, ?t_wait, ?t_step, total = ?t_start.elapsed(), ?cpu_step, ?cpu_loop, "served");
-                    return Ok(served);
+                    log.log(self.id, self.t_step, self.cpu_step);
+                    return Ok(log.served);
                 }
                 Next::NeedWeights => true,
                 Next::NeedTick | Next::NeedNeighbours => false,
             };
             self.notify_estimates()?;
-            if wakes > 0 && served == served_at_wake {
-                idle_wakes += 1;
-            }
-            served_at_wake = served;
+            log.before_wait();
             waiter.watch(LINKS, need_weights)?;
             waiter.watch(TICK, !lean)?;
             let w0 = std::time::Instant::now();
@@ -275,15 +268,14 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
             let fired = waiter.wait(if lean { Some(upstream_bound) } else { None })?;
             if lean && !fired.iter().any(|&f| f) {
                 upstream_missed = true;
-                upstream_timeouts += 1;
+                log.upstream_timeouts += 1;
             }
-            t_wait += w0.elapsed();
-            wakes += 1;
+            log.after_wait(w0);
             if !self.transport.supervisor_alive() {
                 return Err(AgentProcessError::Orphaned);
             }
             // The links and tick listeners' queues must not fill while they are not watched.
-            if wakes.is_multiple_of(16) {
+            if log.wakes.is_multiple_of(16) {
                 if !need_weights {
                     waiter.consume(LINKS)?;
                 }
