@@ -137,21 +137,35 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
             return format!("{} hangs: no tick 0 within {secs:.1} s of start-up", label(Role::World));
         };
         if self.saw_shutdown() {
-            let (k, successor, lacking) = self.rows.waiting_for(8);
-            let lacking: Vec<String> = lacking.iter().map(|(i, what)| format!("agent {} {what}", i + 1)).collect();
-            return format!(
-                "the run stalled after the world's shutdown: row {k} of {} waits for {}{}",
-                self.last,
-                if successor { "" } else { "world tick k + 1; " },
-                if lacking.is_empty() { "nothing of the agents".into() } else { lacking.join(", ") }
-            );
+            let (k, waits) = self.next_row_waits(8);
+            return format!("the run stalled after the world's shutdown: row {k} of {} waits for {waits}", self.last);
         }
         let missing = self.missing_commands();
+        let state = self.row_state();
         if missing.is_empty() {
-            return format!("{} hangs: every command of tick {p} is in but no tick {} within {secs:.1} s", label(Role::World), p + 1);
+            return format!(
+                "{} hangs: every command of tick {p} is in but no tick {} within {secs:.1} s ({state})",
+                label(Role::World),
+                p + 1
+            );
         }
         let names: Vec<String> = missing.iter().map(|&i| label(Role::Agent(i))).collect();
-        format!("{} hang(s): no command for tick {p} within {secs:.1} s", names.join(", "))
+        format!("{} hang(s): no command for tick {p} within {secs:.1} s ({state})", names.join(", "))
+    }
+
+    /// Where the coordinator's own side stands, for a hang report: the next row and what it
+    /// lacks, and how far the link weights are out (a stall in either stops everyone).
+    fn row_state(&self) -> String {
+        let (k, waits) = self.next_row_waits(4);
+        format!("next row {k} waits for {waits}; weights out up to tick {}", self.next_weights.saturating_sub(1))
+    }
+
+    /// The next row, and what it waits for: the world's next tick, up to `most` missing pieces.
+    fn next_row_waits(&self, most: usize) -> (u64, String) {
+        let (k, successor, lacking) = self.rows.waiting_for(most);
+        let lacking: Vec<String> = lacking.iter().map(|(i, what)| format!("agent {} {what}", i + 1)).collect();
+        let agents = if lacking.is_empty() { "nothing of the agents".into() } else { lacking.join(", ") };
+        (k, format!("{}{agents}", if successor { "" } else { "world tick k + 1; " }))
     }
 
     /// The failure report for child `i`, which just exited, naming every child that died on
