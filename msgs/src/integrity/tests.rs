@@ -22,10 +22,10 @@ fn est() -> Estimate {
     e.sealed()
 }
 
-#[test]
-fn any_single_word_change_and_paired_sign_flips_change_the_sum() {
-    let words: Vec<u64> = (0..64u64).map(|i| i.wrapping_mul(0x9e37_79b9_7f4a_7c15)).collect();
-    let sum = |w: &[u64]| w.iter().fold(Fnv64::default(), |h, v| h.u64(*v)).finish();
+/// `n` spread-out words, the sum of them, and a check that flipping any one of five bits of any
+/// word, or the sign bits of each pair in `pairs`, changes the sum.
+fn assert_flips_change(n: u64, pairs: &[(usize, usize)], sum: impl Fn(&[u64]) -> u64) -> (Vec<u64>, u64) {
+    let words: Vec<u64> = (0..n).map(|i| i.wrapping_mul(0x9e37_79b9_7f4a_7c15)).collect();
     let base = sum(&words);
     for i in 0..words.len() {
         for bit in [0, 1, 31, 52, 63] {
@@ -34,35 +34,27 @@ fn any_single_word_change_and_paired_sign_flips_change_the_sum() {
             assert_ne!(sum(&w), base, "word {i} bit {bit}");
         }
     }
-    // Without the rotation, flipping bit 63 of two words cancels out (multiplication only
-    // carries upwards): two sign flips must be caught.
-    for (i, j) in [(0, 1), (3, 40), (10, 63)] {
+    for &(i, j) in pairs {
         let mut w = words.clone();
         w[i] ^= 1 << 63;
         w[j] ^= 1 << 63;
         assert_ne!(sum(&w), base, "sign bits of words {i} and {j}");
     }
+    (words, base)
+}
+
+#[test]
+fn any_single_word_change_and_paired_sign_flips_change_the_sum() {
+    // Without the rotation, flipping bit 63 of two words cancels out (multiplication only
+    // carries upwards): two sign flips must be caught.
+    assert_flips_change(64, &[(0, 1), (3, 40), (10, 63)], |w| w.iter().fold(Fnv64::default(), |h, v| h.u64(*v)).finish());
     assert_ne!(Fnv64::default().bytes(b"a").finish(), Fnv64::default().bytes(b"a\0").finish());
 }
 
 #[test]
 fn the_four_lane_sum_catches_the_same_changes_and_the_length() {
-    let words: Vec<u64> = (0..67u64).map(|i| i.wrapping_mul(0x9e37_79b9_7f4a_7c15)).collect();
     let sum = |w: &[u64]| Fnv64::default().words(w, |x| x).finish();
-    let base = sum(&words);
-    for i in 0..words.len() {
-        for bit in [0, 1, 31, 52, 63] {
-            let mut w = words.clone();
-            w[i] ^= 1 << bit;
-            assert_ne!(sum(&w), base, "word {i} bit {bit}");
-        }
-    }
-    for (i, j) in [(0, 1), (0, 4), (3, 40), (10, 63), (64, 66)] {
-        let mut w = words.clone();
-        w[i] ^= 1 << 63;
-        w[j] ^= 1 << 63;
-        assert_ne!(sum(&w), base, "sign bits of words {i} and {j}");
-    }
+    let (words, base) = assert_flips_change(67, &[(0, 1), (0, 4), (3, 40), (10, 63), (64, 66)], sum);
     let mut swapped = words.clone();
     swapped.swap(0, 1);
     assert_ne!(sum(&swapped), base, "words swapped across lanes");
