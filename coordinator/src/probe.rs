@@ -35,7 +35,7 @@ pub struct Peaks {
 }
 
 /// /dev/shm is listed at every this many samples only: a listing stats every file of the run
-/// (10⁴ at N = 1000, a quarter of the coordinator's CPU when done every sample), and the run's
+/// (21 000 at N = 1000, a quarter of the coordinator's CPU when done every sample), and the run's
 /// shared memory only grows until its end (segments are made at start-up, their pages touched
 /// as they are first used), so a late look loses little of the peak. The first `SHM_EVERY`
 /// samples all list it (a short run has few).
