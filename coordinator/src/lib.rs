@@ -158,6 +158,7 @@ fn supervise<T: Transport, P: Wire + PayloadRow + NeighbourPayload>(
         children.stop(STOP_GRACE);
         return Err(CoordError::Failed(format!("children did not exit within {} s after the last tick", EXIT_GRACE.as_secs())));
     }
+    tracing::debug!(after = ?start.elapsed(), "every child exited");
     if let Some(bad) = children.procs.iter().find(|c| !c.retired && !c.status.is_some_and(|s| s.success())) {
         let status = bad.status.map_or("is gone".into(), children::describe);
         return Err(CoordError::Failed(format!("{} {status} at the end of the run", bad.label())));

@@ -20,17 +20,27 @@ fn init_tracing() {
 /// mimalloc backs its arenas with transparent huge pages where the kernel allows: every process
 /// of a run would then fault in and zero 2 MB pages it barely uses (at 100 agents the kernel's
 /// page clearing was the largest item of a profile). Small pages for this process and, inherited
-/// through fork and exec, for every child.
-#[allow(unsafe_code)]
-fn no_huge_pages() {
+/// through fork and exec, for every child. It runs from `.init_array`, before the Rust runtime's
+/// first allocation creates mimalloc's first arena: from `main` it came too late for the
+/// coordinator itself, whose first two pages were huge (13 ms of page clearing on every run).
+extern "C" fn no_huge_pages() {
     // SAFETY: prctl with PR_SET_THP_DISABLE takes plain integers and touches no memory of ours.
+    #[allow(unsafe_code)]
     unsafe {
         libc::prctl(libc::PR_SET_THP_DISABLE, 1, 0, 0, 0);
     }
 }
 
+/// [`no_huge_pages`] as a constructor of priority 101 (the first one free for programs), so it
+/// runs before mimalloc's own constructor and before `main`.
+// SAFETY: a function pointer of the C constructor signature's compatible shape (glibc passes
+// argc, argv and envp, which a no-argument `extern "C"` function ignores).
+#[allow(unsafe_code)]
+#[used]
+#[link_section = ".init_array.00101"]
+static NO_HUGE_PAGES: extern "C" fn() = no_huge_pages;
+
 fn main() -> ExitCode {
-    no_huge_pages();
     let cli = Cli::parse();
     init_tracing();
     match cli.command {

@@ -114,7 +114,8 @@ pub type RunPids = (String, Vec<(u64, String)>);
 
 /// A thread that samples a run until [`Sampling::finish`]: `sample` gets the state and the run's
 /// pids (`None` until `pids.json` exists, or when `children` is false), then the thread naps
-/// `period(number of agents)` in 20 ms steps (so `finish` never waits a whole period).
+/// `period(number of agents)`, parked: `finish` unparks it, so the end of a run waits for no nap
+/// (a nap in 20 ms sleeps added 10 ms to every run's exit on average).
 pub struct Sampling<T> {
     stop: Arc<AtomicBool>,
     handle: JoinHandle<(T, f64)>,
@@ -132,14 +133,15 @@ impl<T: Send + Default + 'static> Sampling<T> {
         let flag = stop.clone();
         let handle = std::thread::spawn(move || {
             let mut pids = None;
-            while !flag.load(Ordering::Relaxed) {
+            while !flag.load(Ordering::Acquire) {
                 if pids.is_none() && children {
                     pids = read_pids(&out_dir.join("pids.json"));
                 }
                 sample(&mut state, pids.as_ref());
                 let (nap, t0) = (period(pids.as_ref().map_or(0, |p: &RunPids| p.1.len())), std::time::Instant::now());
-                while t0.elapsed() < nap && !flag.load(Ordering::Relaxed) {
-                    std::thread::sleep(nap.min(Duration::from_millis(20)));
+                // Spurious wake-ups only shorten a nap: look again.
+                while !flag.load(Ordering::Acquire) && t0.elapsed() < nap {
+                    std::thread::park_timeout(nap.saturating_sub(t0.elapsed()));
                 }
             }
             (state, crate::bench_cpu::cpu_s(libc::RUSAGE_THREAD))
@@ -149,7 +151,8 @@ impl<T: Send + Default + 'static> Sampling<T> {
 
     /// Stops the thread; the state and the CPU the thread used, s.
     pub fn finish(self) -> (T, f64) {
-        self.stop.store(true, Ordering::Relaxed);
+        self.stop.store(true, Ordering::Release);
+        self.handle.thread().unpark();
         self.handle.join().unwrap_or_default()
     }
 }
