@@ -95,6 +95,9 @@ pub struct Sample {
     pub period_p99_us: f64,
     pub solve_p50_us: f64,
     pub solve_p99_us: f64,
+    /// The solves' thread CPU time, p50 / p99, µs (NaN for a run recorded without it).
+    pub solve_cpu_p50_us: f64,
+    pub solve_cpu_p99_us: f64,
     /// Lockstep overhead per tick, p50 / mean over the periods, µs (multi only, needs the
     /// in-process run of the repeat).
     pub overhead_p50_us: Option<f64>,
@@ -165,6 +168,7 @@ fn common(s: &mut Sample, outcome: &crate::RunOutcome) {
     s.tick_p99_us = r.lockstep.tick_wall_us_p99;
     s.solve_p50_us = r.mpc.solve_us.p50;
     s.solve_p99_us = r.mpc.solve_us.p99;
+    (s.solve_cpu_p50_us, s.solve_cpu_p99_us) = r.mpc.solve_cpu_us.map_or((f64::NAN, f64::NAN), |c| (c.p50, c.p99));
     s.cost_j = r.cost.j;
     s.peak_memory_bytes = r.memory.as_ref().and_then(|m| m["peak_bytes"].as_u64()).unwrap_or(0);
     s.ticks = r.ticks;

@@ -191,6 +191,8 @@ fn solve_panel(rows: &[Row], x0: f64, y0: f64) -> String {
     let curves = vec![
         curve(rows, Mode::Multi, "processes p50", "#1f77b4", |r| Some(r.solve_p50_us)),
         dashed(curve(rows, Mode::Multi, "processes p99", "#1f77b4", |r| Some(r.solve_p99_us))),
+        // The solves' own CPU: the processes' wall p99 above it is preemption.
+        dashed(curve(rows, Mode::Multi, "processes p99, thread CPU", "#2ca02c", |r| Some(r.solve_cpu_p99_us).filter(|v| v.is_finite()))),
         curve(rows, Mode::InProcess, "one process p50", "#d62728", |r| Some(r.solve_p50_us)),
         dashed(curve(rows, Mode::InProcess, "one process p99", "#d62728", |r| Some(r.solve_p99_us))),
     ];

@@ -30,6 +30,9 @@ pub struct Row {
     pub period_p99_us: f64,
     pub solve_p50_us: f64,
     pub solve_p99_us: f64,
+    /// Thread CPU time of the solves: the wall time less preemption.
+    pub solve_cpu_p50_us: f64,
+    pub solve_cpu_p99_us: f64,
     pub overhead_p50_us: Option<f64>,
     pub overhead_mean_us: Option<f64>,
     pub rss_coordinator_mb: f64,
@@ -90,6 +93,8 @@ fn aggregate(mode: Mode, n: usize, s: &[&Sample]) -> Row {
         period_p99_us: m(&|x| x.period_p99_us),
         solve_p50_us: m(&|x| x.solve_p50_us),
         solve_p99_us: m(&|x| x.solve_p99_us),
+        solve_cpu_p50_us: m(&|x| x.solve_cpu_p50_us),
+        solve_cpu_p99_us: m(&|x| x.solve_cpu_p99_us),
         overhead_p50_us: opt(&|x| x.overhead_p50_us),
         overhead_mean_us: opt(&|x| x.overhead_mean_us),
         rss_coordinator_mb: m(&|x| mb(x.rss_coordinator_kb)),
@@ -173,7 +178,7 @@ impl Doc {
     /// The table of medians, Markdown.
     pub fn markdown(&self) -> String {
         let mut out = String::from(
-            "| mode | N | wall s | wall/sim s | RTF | δ-period p50 µs | δ-period p99 µs | solve p50 µs | solve p99 µs | overhead/tick p50 µs | CPU s | CPU/agent-tick µs | CPU overhead/agent-tick µs | peak memory MB | RSS world MB | RSS agent MB | shm MB | msgs/s | /in-proc | zenoh/shm | max form_err last 10 s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+            "| mode | N | wall s | wall/sim s | RTF | δ-period p50 µs | δ-period p99 µs | solve p50 µs | solve p99 µs | solve CPU p50 / p99 µs | overhead/tick p50 µs | CPU s | CPU/agent-tick µs | CPU overhead/agent-tick µs | peak memory MB | RSS world MB | RSS agent MB | shm MB | msgs/s | /in-proc | zenoh/shm | max form_err last 10 s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         );
         let o = |v: Option<f64>, p: usize| v.map_or("–".into(), |x| format!("{x:.p$}"));
         for r in &self.rows {
@@ -183,9 +188,9 @@ impl Doc {
                 Mode::InProcess => "in-proc",
             };
             out.push_str(&format!(
-                "| {mode} | {} | {:.3} | {:.4} | {:.1} | {:.0} | {:.0} | {:.0} | {:.0} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.0} | {} | {} | {:.2e} |\n",
+                "| {mode} | {} | {:.3} | {:.4} | {:.1} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} / {:.0} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.0} | {} | {} | {:.2e} |\n",
                 r.agents, r.wall_s, r.wall_per_sim_s, r.real_time_factor, r.period_p50_us, r.period_p99_us, r.solve_p50_us, r.solve_p99_us,
-                o(r.overhead_p50_us, 0), o(r.cpu_s, 3), o(r.cpu_per_agent_tick_us, 1), o(r.overhead_cpu_us_per_agent_tick, 1), r.peak_memory_mb, r.rss_world_mb, r.rss_agent_max_mb, r.shm_mb, r.messages_per_s,
+                r.solve_cpu_p50_us, r.solve_cpu_p99_us, o(r.overhead_p50_us, 0), o(r.cpu_s, 3), o(r.cpu_per_agent_tick_us, 1), o(r.overhead_cpu_us_per_agent_tick, 1), r.peak_memory_mb, r.rss_world_mb, r.rss_agent_max_mb, r.shm_mb, r.messages_per_s,
                 o(r.wall_ratio_vs_in_process, 2), o(r.wall_ratio_vs_shm, 2), r.tail_form_err
             ));
         }

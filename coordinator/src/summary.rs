@@ -64,6 +64,7 @@ fn agent(i: usize, s: &AgentStats, six: Option<&SixDofStats>, c3: Option<&swarm_
         mpc_solves: s.solves,
         fallbacks: s.fallbacks,
         solve_us: spread(&s.solve_us),
+        solve_cpu_us: Some(spread(&s.solve_cpu_us)),
         msgs_sent: s.msgs_sent,
         msgs_received: s.msgs_received,
         six_dof: six.map(six_dof),
@@ -91,6 +92,7 @@ fn header(scenario: &Scenario, prefix: &str, simulated: f64) -> Summary {
 /// process (the caller adds `mode` and `preflight`, then [`set_status`]).
 pub fn summary(scenario: &Scenario, prefix: &str, c: &Collector, counters: &Counters, t: Timing, faults: Faults) -> Summary {
     let all_solves: Vec<f64> = c.stats.iter().flat_map(|s| s.solve_us.iter().copied()).collect();
+    let all_solves_cpu: Vec<f64> = c.stats.iter().flat_map(|s| s.solve_cpu_us.iter().copied()).collect();
     let walls: Vec<f64> = c.tick_wall_us.iter().copied().skip(1).collect();
     let results = Results {
         ticks: scenario.ticks() + 1,
@@ -108,6 +110,7 @@ pub fn summary(scenario: &Scenario, prefix: &str, c: &Collector, counters: &Coun
             solves: c.stats.iter().map(|s| s.solves).sum(),
             fallbacks: c.stats.iter().map(|s| s.fallbacks).sum(),
             solve_us: spread(&all_solves),
+            solve_cpu_us: Some(spread(&all_solves_cpu)),
         },
         messages: Messages {
             agents_sent: c.stats.iter().map(|s| s.msgs_sent).sum(),

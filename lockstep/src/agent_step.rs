@@ -85,9 +85,10 @@ impl<C: ControlLaw, L: LeaderModel> AgentStep<C, L> {
         let pin_xi = self.pin_at(k, law.is_pinned() && edges.pin.is_some());
         let pin = pin_xi.as_ref().zip(edges.pin).map(|(xi0, e)| PinSample { weight: input.weights[e], xi0: xi0.as_slice() });
         let mpc = law.is_mpc_instant(k);
-        let start = clock.now_ns();
+        let (start, cpu_start) = (clock.now_ns(), if mpc { clock.cpu_ns() } else { 0 });
         let out = law.control(k, input.x, pin);
-        let solve_ns = if mpc { clock.now_ns().saturating_sub(start) } else { 0 };
+        let (solve_ns, solve_cpu_ns) =
+            if mpc { (clock.now_ns().saturating_sub(start), clock.cpu_ns().saturating_sub(cpu_start)) } else { (0, 0) };
         let plan = out.plan.as_ref().map(|p| {
             let (nx, nu) = law.dims();
             plan_message(law.id(), nx, nu, p)
@@ -102,7 +103,7 @@ impl<C: ControlLaw, L: LeaderModel> AgentStep<C, L> {
         }
         self.isolated_ticks += u64::from(report.isolated);
         let estimate = law.payload(k + 1, (k + 1) as f64 * self.comm_dt, report.isolated);
-        TickOutput { plan, estimate, command: command_message(law.id(), k, &out), stats: tick_stats(&out, solve_ns) }
+        TickOutput { plan, estimate, command: command_message(law.id(), k, &out), stats: tick_stats(&out, solve_ns, solve_cpu_ns) }
     }
 
     fn receive(&mut self, law: &mut C, edges: &InEdges, input: &TickInput<'_, C::Payload>, payload: &[Measurement]) {

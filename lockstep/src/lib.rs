@@ -37,6 +37,8 @@ pub use world_step::{WireCounters, WorldStep};
 pub trait Clock {
     /// Nanoseconds since an arbitrary origin, never decreasing.
     fn now_ns(&self) -> u64;
+    /// CPU time of the calling thread, ns (a system call: read at MPC instants only).
+    fn cpu_ns(&self) -> u64;
 }
 
 /// The wall clock of the schedulers.
@@ -48,5 +50,9 @@ impl Clock for WallClock {
         use std::sync::OnceLock;
         static ORIGIN: OnceLock<std::time::Instant> = OnceLock::new();
         ORIGIN.get_or_init(std::time::Instant::now).elapsed().as_nanos() as u64
+    }
+
+    fn cpu_ns(&self) -> u64 {
+        swarm_msgs::thread_cpu().as_nanos() as u64
     }
 }

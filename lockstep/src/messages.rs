@@ -61,13 +61,14 @@ pub(crate) fn command_message(id: usize, k: u64, out: &ControlOutput) -> Command
     Command { tick: k, u: pack::<MAX_U>(out.u.as_slice()), agent: id as u32, nu: out.u.len() as u32, seq: k, ..Command::default() }
 }
 
-/// The statistics of a tick whose control took `solve_ns` (message counters zero).
-pub(crate) fn tick_stats(out: &ControlOutput, solve_ns: u64) -> TickStats {
+/// The statistics of a tick whose control took `solve_ns` of wall and `solve_cpu_ns` of thread
+/// CPU time (message counters zero).
+pub(crate) fn tick_stats(out: &ControlOutput, solve_ns: u64, solve_cpu_ns: u64) -> TickStats {
     let (mpc_ran, status, iterations, cost) = match out.mpc {
         Some(r) => (1, r.status as u8, r.iterations, r.cost),
         None => (0, 0, 0, 0.0),
     };
-    TickStats { cost, solve_ns, mpc_ran, iterations, status, ..TickStats::default() }
+    TickStats { cost, solve_ns, solve_cpu_ns, mpc_ran, iterations, status, ..TickStats::default() }
 }
 
 pub(crate) fn plan_message(id: usize, nx: usize, nu: usize, p: &AssumedTrajectory) -> AssumedPlan {

@@ -351,13 +351,14 @@ impl Collector {
         }
         let status = MpcStatus::from_code(stats.status);
         let name = status.map_or("unknown", MpcStatus::name);
-        let solve_us = stats.solve_ns as f64 / 1000.0;
-        write!(self.mpc, "{t:.6},{},{name},{solve_us:.3},{}", i + 1, stats.iterations)?;
+        let (solve_us, solve_cpu_us) = (stats.solve_ns as f64 / 1000.0, stats.solve_cpu_ns as f64 / 1000.0);
+        write!(self.mpc, "{t:.6},{},{name},{solve_us:.3},{solve_cpu_us:.3},{}", i + 1, stats.iterations)?;
         put(&mut self.mpc, Some(stats.cost))?;
         self.mpc.write_all(b"\n")?;
         let st = &mut self.stats[i];
         st.solves += 1;
         st.solve_us.push(solve_us);
+        st.solve_cpu_us.push(solve_cpu_us);
         if !status.is_some_and(|s| s.is_solution() || s == MpcStatus::Baseline) {
             st.fallbacks += 1;
         }

@@ -12,7 +12,7 @@ use crate::integrity::{Fnv64, PROTOCOL_VERSION};
 /// Header of one agent's health report after tick `tick`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]
-#[type_name("swarm.HealthHeader.v4")]
+#[type_name("swarm.HealthHeader.v5")]
 pub struct HealthHeader {
     /// The tick after which the counters were taken.
     pub tick: u64,
@@ -38,12 +38,14 @@ pub struct HealthHeader {
 /// input of another process).
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, bincode::Encode, bincode::Decode)]
 #[repr(C)]
-#[type_name("swarm.TickStats.v1")]
+#[type_name("swarm.TickStats.v2")]
 pub struct TickStats {
     /// Predicted cost of the MPC plan (0 when no MPC ran).
     pub cost: f64,
     /// Wall time of `control` at an MPC instant, ns.
     pub solve_ns: u64,
+    /// Its thread CPU time, ns: the wall time less what the process spent preempted or waiting.
+    pub solve_cpu_ns: u64,
     /// Samples this agent has published so far (cumulative, this report included).
     pub msgs_sent: u64,
     /// Samples this agent has received so far (cumulative).
@@ -131,6 +133,7 @@ impl HealthHeader {
             .u32(self.isolated)
             .f64(self.stats.cost)
             .u64(self.stats.solve_ns)
+            .u64(self.stats.solve_cpu_ns)
             .u64(self.stats.msgs_sent)
             .u64(self.stats.msgs_received)
             .u32(self.stats.mpc_ran)

@@ -9,7 +9,7 @@
 use crate::{Command, Estimate, LinkHeader, Measurement, RosterHeader, TickHeader, VerdictHeader, MAX_X};
 
 /// Protocol version carried by every message; a receiver rejects any other.
-pub const PROTOCOL_VERSION: u32 = 8;
+pub const PROTOCOL_VERSION: u32 = 9;
 
 /// A 64-bit word hash in the FNV-1a pattern: xor a whole word in, multiply by the FNV prime,
 /// rotate so high bits reach the low ones (a byte-wise FNV-1a cost 8 multiplies a word, and

@@ -120,8 +120,8 @@ mod tests {
         assert_eq!(size_of::<AdaptiveEstimate>(), 96);
         assert_eq!(size_of::<FlightEstimate>(), 48 + 8 * 10);
         assert_eq!(size_of::<Command>(), 72);
-        assert_eq!(size_of::<TickStats>(), 48);
-        assert_eq!(size_of::<HealthHeader>(), 96);
+        assert_eq!(size_of::<TickStats>(), 56);
+        assert_eq!(size_of::<HealthHeader>(), 104);
         assert_eq!(size_of::<LinkHeader>(), 48);
         assert_eq!(size_of::<RosterHeader>(), 32);
         assert_eq!(size_of::<EdgeHealth>(), 8 * 13);

@@ -144,12 +144,15 @@ pub mod mpc {
     pub const STATUS: &str = "status";
     /// Wall time of the solve, µs.
     pub const SOLVE_US: &str = "solve_us";
+    /// Thread CPU time of the solve, µs: the wall time less preemption (a process of many on
+    /// few cores is often not running while its solve's wall clock runs).
+    pub const SOLVE_CPU_US: &str = "solve_cpu_us";
     /// Solver iterations.
     pub const ITERATIONS: &str = "iterations";
     /// Optimal cost of the instant.
     pub const COST: &str = "cost";
     /// Every column, in file order.
-    pub const ALL: [&str; 6] = [T, AGENT, STATUS, SOLVE_US, ITERATIONS, COST];
+    pub const ALL: [&str; 7] = [T, AGENT, STATUS, SOLVE_US, SOLVE_CPU_US, ITERATIONS, COST];
 
     /// The header line.
     pub fn header() -> String {

@@ -20,4 +20,4 @@ pub use summary::Summary;
 
 /// Version of the run record (`summary.json` → `schema_version`, and the CSV columns). Raise it
 /// with any change of a key, a column or a meaning, and update `tests/golden/summary.json` with it.
-pub const SCHEMA_VERSION: u32 = 2;
+pub const SCHEMA_VERSION: u32 = 3;

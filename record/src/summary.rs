@@ -211,6 +211,9 @@ pub struct AgentSummary {
     pub fallbacks: u64,
     /// Solve wall time, µs.
     pub solve_us: Spread,
+    /// Solve thread CPU time, µs (absent in runs recorded before it was).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solve_cpu_us: Option<Spread>,
     /// Messages sent.
     pub msgs_sent: u64,
     /// Messages received.
@@ -291,6 +294,9 @@ pub struct MpcTotals {
     pub fallbacks: u64,
     /// Solve wall time, µs.
     pub solve_us: Spread,
+    /// Solve thread CPU time, µs (absent in runs recorded before it was).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solve_cpu_us: Option<Spread>,
 }
 
 /// `messages`: counters of each kind of process (zero for the ones an in-process run lacks).

@@ -20,6 +20,7 @@ fn errors(scale: f64) -> Errors {
 
 fn results() -> Results {
     let spread = Spread { p50: 110.5, p99: 250.0, max: 300.25 };
+    let cpu = Some(Spread { p50: 100.25, p99: 180.0, max: 200.5 });
     let agent = AgentSummary {
         agent: 1,
         last: errors(0.01),
@@ -29,6 +30,7 @@ fn results() -> Results {
         mpc_solves: 20,
         fallbacks: 1,
         solve_us: spread,
+        solve_cpu_us: cpu,
         msgs_sent: 200,
         msgs_received: 400,
         six_dof: None,
@@ -61,7 +63,7 @@ fn results() -> Results {
         lockstep: Lockstep { tick_wall_us_p50: 900.0, tick_wall_us_p99: 2000.0, tick_wall_us_max: f64::NAN, ticks_measured: 200 },
         per_agent: vec![agent],
         max_u_violation: 0.0,
-        mpc: MpcTotals { solves: 20, fallbacks: 1, solve_us: spread },
+        mpc: MpcTotals { solves: 20, fallbacks: 1, solve_us: spread, solve_cpu_us: cpu },
         messages: Messages { agents_sent: 200, agents_received: 400, lost_rows: 0, ..Messages::default() },
         cost: Cost { j: 12.5, j_settled: 0.75, settled_from: 5.0 },
         scenario_resolved: json!({ "name": "golden", "seed": 7 }),
@@ -162,6 +164,6 @@ fn a_dead_run_says_only_why() {
 fn csv_headers() {
     assert_eq!(timeseries::header(3, 1), "t,agent,form_err,xi_err,S_err,delta_err,u_violation,x0,x1,x2,u0");
     assert_eq!(timeseries::header(0, 0), "t,agent,form_err,xi_err,S_err,delta_err,u_violation");
-    assert_eq!(mpc::header(), "t,agent,status,solve_us,iterations,cost");
+    assert_eq!(mpc::header(), "t,agent,status,solve_us,solve_cpu_us,iterations,cost");
     assert_eq!(links::header(), "t,from,to,weight,delivered,dropped,corrupted,rejected,stale,left_out,health");
 }

@@ -49,6 +49,8 @@ pub struct AgentStats {
     pub max_time: u64,
     /// Wall time of each solve, µs.
     pub solve_us: Vec<f64>,
+    /// Thread CPU time of each solve, µs.
+    pub solve_cpu_us: Vec<f64>,
     /// Messages the agent sent (its last command's count).
     pub msgs_sent: u64,
     /// Messages it received.
