@@ -90,16 +90,23 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
 
     /// Each in-neighbour's estimate valid at t_k (None where not expected or not in), or None
     /// while an expected one is still on its way.
+    /// Each in-neighbour's queue is drained only when it holds nothing of tick k or later (what
+    /// is queued decides: an estimate of k is in, or k's will never come).
     pub(super) fn neighbour_estimates(&mut self, k: u64, expected: &[Expect]) -> Result<Option<Vec<Option<P>>>, RuntimeError> {
-        let mut got = Vec::with_capacity(self.neighbours.len());
         for (sub, buf) in self.neighbours.iter_mut().zip(self.neighbour_buf.iter_mut()) {
-            self.received += sub.drain(|e, _| buf.push_back(*e))? as u64;
             while buf.front().is_some_and(|e| e.tick() < k) {
                 buf.pop_front();
             }
-            // Integrity is checked downstream (links), after fault injection.
-            got.push(buf.front().filter(|e| e.tick() == k).copied());
+            if buf.is_empty() {
+                self.received += sub.drain(|e, _| buf.push_back(*e))? as u64;
+                while buf.front().is_some_and(|e| e.tick() < k) {
+                    buf.pop_front();
+                }
+            }
         }
-        Ok(AgentSchedule::inputs(expected, &got))
+        // Integrity is checked downstream (links), after fault injection. One copy, of the
+        // estimates read.
+        let got: Vec<Option<&P>> = self.neighbour_buf.iter().map(|buf| buf.front().filter(|e| e.tick() == k)).collect();
+        Ok(AgentSchedule::inputs(expected, &got).map(|inputs| inputs.into_iter().map(|e| e.copied()).collect()))
     }
 }
