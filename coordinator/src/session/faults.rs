@@ -13,7 +13,8 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
         let mut any = false;
         while let Some(ev) = self.faults.due(self.next_weights) {
             let i = ev.agent;
-            let finished = ev.tick == 0 || self.rows.last_command(i - 1).is_some_and(|c| c + 1 >= ev.tick);
+            // Everything of the tick before the fault's is in (`RowFinaliser::served_through`).
+            let finished = ev.tick == 0 || self.rows.served_through(i - 1, ev.tick - 1);
             let alive = children.agent(i).is_some();
             match ev.fault {
                 ProcessFault::Crash | ProcessFault::Hang if alive && !finished => break,

@@ -207,6 +207,14 @@ impl<P: Payloads> RowFinaliser<P> {
         self.health[i].range(k..).next().is_some()
     }
 
+    /// Whether agent index `i` has sent everything of tick k: its command and its health
+    /// report, which an agent publishes last (or row k is closed). A planned crash or hang
+    /// waits for this before it stops the agent: one stopped between the two left row k without
+    /// its report, and the run hung at k + lookahead.
+    pub fn served_through(&self, i: usize, k: u64) -> bool {
+        self.next_row > k || (self.last_command[i].is_some_and(|c| c >= k) && self.has_health_from(i, k))
+    }
+
     /// The next row to close (past the last row once every row is).
     pub fn next_row(&self) -> u64 {
         self.next_row

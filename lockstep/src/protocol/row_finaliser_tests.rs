@@ -236,3 +236,20 @@ fn an_open_row_is_not_opened_twice() {
     assert!(matches!(open, Some(Open::Row(_))));
     assert!(f.final_row().is_none() && f.open().is_none());
 }
+
+#[test]
+fn an_agent_has_served_a_tick_once_its_command_and_its_health_report_are_in() {
+    let mut f = swarm(3, &[1, 1], 1);
+    assert!(f.served_through(0, 0) && !f.served_through(0, 1));
+    f.command_in(0, 1, 1);
+    f.estimate_in(0, 1, 1);
+    assert!(!f.served_through(0, 1), "the command is in, the health report (published after it) is not");
+    f.health_in(0, 1, 1);
+    assert!(f.served_through(0, 1));
+    sends(&mut f, 1, 1);
+    f.tick_in(1, 1);
+    f.tick_in(2, 2);
+    close_all(&mut f);
+    assert_eq!(f.next_row(), 2);
+    assert!(f.served_through(0, 1) && f.served_through(1, 1), "a closed row was served by everyone in it");
+}
