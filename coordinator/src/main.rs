@@ -88,6 +88,7 @@ fn main() -> ExitCode {
         Some(Command::World { scenario, prefix, root, zenoh }) => {
             let _span = tracing::info_span!("world").entered();
             swarm_msgs::supervisor::set_process_name("swarm-world");
+            swarm_msgs::supervisor::batch_scheduling();
             if let Err(e) = swarm_msgs::supervisor::bind_to_supervisor() {
                 return child_exit("world", 4, &e);
             }
@@ -99,6 +100,7 @@ fn main() -> ExitCode {
         Some(Command::Agent { scenario, prefix, root, zenoh, id, rejoin }) => {
             let _span = tracing::info_span!("agent", id).entered();
             swarm_msgs::supervisor::set_process_name(&format!("swarm-agent-{id}"));
+            swarm_msgs::supervisor::batch_scheduling();
             if let Err(e) = swarm_msgs::supervisor::bind_to_supervisor() {
                 return child_exit(&format!("agent {id}"), 4, &e);
             }

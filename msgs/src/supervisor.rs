@@ -21,6 +21,23 @@ pub fn set_process_name(name: &str) {
     let _ = unsafe { libc::prctl(libc::PR_SET_NAME, buf.as_ptr() as libc::c_ulong, 0, 0, 0) };
 }
 
+/// Puts this process (and the threads it starts) in the `SCHED_BATCH` class: the scheduler no
+/// longer preempts it for a process that just woke up, so a running agent finishes its burst
+/// (an MPC solve, a row of ticks) before the one it woke takes the core. The world and the
+/// agents block on their events, so they never hold a core long; the coordinator, which gates
+/// everyone, stays in the normal class. Measured on 2 cores (paired benches, order alternated):
+/// `swarm.toml` N = 20 0.61 → 0.51 s, N = 100 2.09 → 1.99 s wall, the same CPU, the solves'
+/// wall p99 a third lower; `ch6.toml` within noise. A refusal (no such class) is logged only.
+#[allow(unsafe_code)]
+pub fn batch_scheduling() {
+    let param = libc::sched_param { sched_priority: 0 };
+    // SAFETY: sched_setscheduler reads the sched_param we own and pass by valid pointer; pid 0
+    // is the calling process, which needs no privilege to enter SCHED_BATCH.
+    if unsafe { libc::sched_setscheduler(0, libc::SCHED_BATCH, &param) } != 0 {
+        tracing::debug!(error = %std::io::Error::last_os_error(), "SCHED_BATCH refused; normal scheduling");
+    }
+}
+
 /// Asks for SIGTERM on the supervisor's death and checks it is still the parent. `Ok(false)`:
 /// no supervisor named (a child started by hand); `Err`: the supervisor is already gone.
 #[allow(unsafe_code)]
