@@ -286,32 +286,6 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
         }
     }
 
-    /// Drains the inputs the oldest pending tick still lacks (the verdicts always), drops what
-    /// precedes `first_tick`, and serves that tick if it is ready. A burst serves many ticks per
-    /// wake-up: draining every subscriber before each of them cost an empty receive per port and
-    /// tick. Nothing waits longer for it: what is not drained now stays queued (the queues hold
-    /// the whole lookahead) and is drained as soon as the pending tick needs it.
-    fn drain_and_serve(
-        &mut self,
-        tick_sub: &mut T::Subscriber<TickHeader, Measurement>,
-        first_tick: u64,
-        on_tick: &mut impl FnMut(&TickInput<'_, P>, &[Measurement]) -> Served<P>,
-    ) -> Result<Next, RuntimeError> {
-        let front = self.pending.front().map(|(h, _, _)| h.tick);
-        if front.is_none() {
-            self.drain_ticks(tick_sub)?;
-        }
-        let front = self.pending.front().map(|(h, _, _)| h.tick);
-        if !front.is_some_and(|k| self.weights.contains_key(&k) && self.rosters.contains_key(&k)) {
-            self.drain_weights()?;
-        }
-        self.drain_verdicts()?;
-        while self.pending.front().is_some_and(|(h, _, _)| h.tick < first_tick && h.shutdown == 0) {
-            self.pending.pop_front();
-        }
-        self.forget_before(first_tick);
-        self.serve_pending(first_tick, on_tick)
-    }
     /// Serves the oldest pending tick if its weights and its in-neighbours' estimates are in.
     fn serve_pending(
         &mut self,

@@ -1,14 +1,15 @@
 //! What the agent reads: world ticks, link weights, verdicts and the neighbours' estimates,
-//! each checked (bounds, integrity, sequence) before it is kept.
+//! each checked (bounds, integrity, sequence) before it is kept, and drained only when the
+//! oldest pending tick needs it.
 
 use swarm_lockstep::law::NeighbourPayload;
+use swarm_lockstep::protocol::{AgentSchedule, Expect};
+use swarm_lockstep::TickInput;
 use swarm_msgs::{checked, Measurement, Reject, RosterHeader, RuntimeError, TickHeader};
 use swarm_transport::{Drain, Transport, Wire};
 use tracing::warn;
 
-use swarm_lockstep::protocol::{AgentSchedule, Expect};
-
-use super::AgentPorts;
+use super::{AgentPorts, Next, Served};
 
 /// A checked payload, or None after counting and logging why it was rejected.
 fn accept<'a, T>(rejected: &mut u64, what: &str, tick: u64, checked: Result<&'a [T], Reject>) -> Option<&'a [T]> {
@@ -23,6 +24,48 @@ fn accept<'a, T>(rejected: &mut u64, what: &str, tick: u64, checked: Result<&'a 
 }
 
 impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
+    /// Serves the oldest pending tick if it is ready, draining first only what that tick still
+    /// lacks (the verdicts always): a burst serves many ticks per wake-up, and draining every
+    /// subscriber before each of them cost an empty receive per port and tick. When the tick is
+    /// not ready, everything is drained and the tick tried again, so the agent never waits with
+    /// a sample queued whose notification it already consumed.
+    pub(super) fn drain_and_serve(
+        &mut self,
+        tick_sub: &mut T::Subscriber<TickHeader, Measurement>,
+        first_tick: u64,
+        on_tick: &mut impl FnMut(&TickInput<'_, P>, &[Measurement]) -> Served<P>,
+    ) -> Result<Next, RuntimeError> {
+        let next = self.drain_then_serve(tick_sub, first_tick, on_tick, false)?;
+        if matches!(next, Next::Served | Next::Shutdown) {
+            return Ok(next);
+        }
+        self.drain_then_serve(tick_sub, first_tick, on_tick, true)
+    }
+
+    /// Drains the world ticks and the weights (all of them, or only where the oldest pending
+    /// tick lacks them) and the verdicts, drops what precedes `first_tick`, and serves.
+    fn drain_then_serve(
+        &mut self,
+        tick_sub: &mut T::Subscriber<TickHeader, Measurement>,
+        first_tick: u64,
+        on_tick: &mut impl FnMut(&TickInput<'_, P>, &[Measurement]) -> Served<P>,
+        all: bool,
+    ) -> Result<Next, RuntimeError> {
+        if all || self.pending.is_empty() {
+            self.drain_ticks(tick_sub)?;
+        }
+        let front = self.pending.front().map(|(h, _, _)| h.tick);
+        if all || !front.is_some_and(|k| self.weights.contains_key(&k) && self.rosters.contains_key(&k)) {
+            self.drain_weights()?;
+        }
+        self.drain_verdicts()?;
+        while self.pending.front().is_some_and(|(h, _, _)| h.tick < first_tick && h.shutdown == 0) {
+            self.pending.pop_front();
+        }
+        self.forget_before(first_tick);
+        self.serve_pending(first_tick, on_tick)
+    }
+
     pub(super) fn drain_ticks(&mut self, sub: &mut T::Subscriber<TickHeader, Measurement>) -> Result<(), RuntimeError> {
         let (id, nx, keep_slice, n_agents) = (self.id, self.nx, self.keep_slice, self.schedule.n_agents());
         sub.drain(|header, payload| {
@@ -90,6 +133,7 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
 
     /// Each in-neighbour's estimate valid at t_k (None where not expected or not in), or None
     /// while an expected one is still on its way.
+    ///
     /// Each in-neighbour's queue is drained only when it holds nothing of tick k or later (what
     /// is queued decides: an estimate of k is in, or k's will never come).
     pub(super) fn neighbour_estimates(&mut self, k: u64, expected: &[Expect]) -> Result<Option<Vec<Option<P>>>, RuntimeError> {
