@@ -4,23 +4,14 @@
 #[path = "support.rs"]
 mod support;
 
-use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 use support::*;
 
-/// Starts a 600 s ch6 run (it only ends by a failure) and waits for its pids.
-fn start_long_ch6(out: &std::path::Path, prefix: &str) -> (std::process::Child, serde_json::Value) {
-    let out_s = out.to_string_lossy().into_owned();
-    let args = ["--agents", "5", "--graph", "configs/ch6.toml", "--duration", "600", "--quiet", "--out", &out_s, "--prefix", prefix];
-    let child = coordinator(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
-    (child, pids_json(out, Duration::from_secs(30)))
-}
-
 #[test]
 fn killed_agent_is_named_and_everything_stops() {
     let (out, prefix) = unique("kill");
-    let (child, pids) = start_long_ch6(&out, &prefix);
+    let (child, pids) = start_ch6(&out, &prefix, "600"); // ends only by a failure
     std::thread::sleep(Duration::from_millis(500));
     let victim = pids["agents"]["3"].as_u64().expect("pid of agent 3");
     let status = std::process::Command::new("kill").args(["-9", &victim.to_string()]).status().expect("kill");
@@ -42,7 +33,7 @@ fn killed_agent_is_named_and_everything_stops() {
 #[test]
 fn stopped_agent_is_named_as_the_one_missing_its_command() {
     let (out, prefix) = unique("hang");
-    let (child, pids) = start_long_ch6(&out, &prefix);
+    let (child, pids) = start_ch6(&out, &prefix, "600");
     std::thread::sleep(Duration::from_millis(500));
     let victim = pids["agents"]["2"].as_u64().expect("pid of agent 2");
     let status = std::process::Command::new("kill").args(["-STOP", &victim.to_string()]).status().expect("kill");

@@ -14,7 +14,6 @@
 mod support;
 
 use std::os::unix::fs::FileExt;
-use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 use support::*;
@@ -46,10 +45,7 @@ fn scribble(prefix: &str, secs: f64) -> usize {
 #[test]
 fn huge_slice_lengths_in_the_data_segments_crash_no_process() {
     let (out, prefix) = unique("scrib");
-    let out_s = out.to_string_lossy().into_owned();
-    let args = ["--agents", "5", "--graph", "configs/ch6.toml", "--duration", "200", "--quiet", "--out", &out_s, "--prefix", &prefix];
-    let child = coordinator(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
-    pids_json(&out, Duration::from_secs(30));
+    let (child, _) = start_ch6(&out, &prefix, "200");
     std::thread::sleep(Duration::from_millis(300));
     let hits = scribble(&prefix, 1.0);
     assert!(hits > 10, "the scribbler found only {hits} slice lengths");

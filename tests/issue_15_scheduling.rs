@@ -4,7 +4,6 @@
 #[path = "support.rs"]
 mod support;
 
-use std::process::Stdio;
 use std::time::Duration;
 
 use support::*;
@@ -22,10 +21,7 @@ fn policy(pid: u64) -> u64 {
 #[test]
 fn the_world_and_the_agents_run_as_batch_and_the_coordinator_does_not() {
     let (out, prefix) = unique("sched");
-    let out_s = out.to_string_lossy().into_owned();
-    let args = ["--agents", "5", "--graph", "configs/ch6.toml", "--duration", "600", "--quiet", "--out", &out_s, "--prefix", &prefix];
-    let child = coordinator(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
-    let pids = pids_json(&out, Duration::from_secs(30));
+    let (child, pids) = start_ch6(&out, &prefix, "600");
     // The children set their class first thing in `main`, before they open a port.
     std::thread::sleep(Duration::from_millis(500));
     let world = pids["world"].as_u64().expect("world pid");

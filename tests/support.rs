@@ -83,6 +83,15 @@ pub fn pids_json(dir: &Path, limit: Duration) -> serde_json::Value {
     }
 }
 
+/// Starts a 5-agent `ch6.toml` run of `duration` s (pipes for its output) and waits for its
+/// `pids.json`.
+pub fn start_ch6(out: &Path, prefix: &str, duration: &str) -> (Child, serde_json::Value) {
+    let out_s = out.to_string_lossy().into_owned();
+    let args = ["--agents", "5", "--graph", "configs/ch6.toml", "--duration", duration, "--quiet", "--out", &out_s, "--prefix", prefix];
+    let child = coordinator(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
+    (child, pids_json(out, Duration::from_secs(30)))
+}
+
 /// Whether `pid` runs (a zombie is not alive: it only waits to be reaped).
 pub fn alive(pid: u64) -> bool {
     std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|s| !s.split(") ").nth(1).is_some_and(|r| r.starts_with('Z')))
