@@ -5,8 +5,10 @@
 //! Per world tick k: wait for the world's tick k and the coordinator's link weights of tick k;
 //! read each in-neighbour's estimate valid at t_k; `control`; publish the plan (MPC instants);
 //! `observe` with the faulty weights of the in-edges (applied here, never inside the observer);
-//! publish the estimate valid at t_{k+1}; then publish the command of tick k and notify the world.
-//! Publishing the estimate before the command guarantees it exists before world tick k+1.
+//! publish the estimate valid at t_{k+1}; then, at the ticks the world waits for (sync ticks, the
+//! first tick), publish the command of tick k and notify the world (between them the command is
+//! held, (6.16), and goes out only before the agent waits, as its progress); then the health
+//! report. Publishing the estimate before the command guarantees it exists before world tick k+1.
 
 mod transport;
 

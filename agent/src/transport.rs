@@ -11,8 +11,11 @@
 //! expected in-neighbour are in; which ones are expected is the lockstep's agent schedule
 //! (`swarm_lockstep::protocol::AgentSchedule`: rosters and `world/verdict`). The world does not wait for this
 //! agent between sync ticks, so agents pace each other through their estimates alone; the
-//! command notifies the world only at sync ticks, and the estimate event is raised once before
-//! each wait (a batch of ticks costs one wake-up downstream).
+//! command is published (and notifies the world) only at the ticks the world waits for it: sync
+//! ticks and the first tick served. Between them the input is held ((6.16)), so the world and
+//! the rows take the last one; the agent publishes its latest command once before each wait as
+//! well, so the world can tell whom a late agent is waiting for. The estimate event is raised
+//! once before each wait (a batch of ticks costs one wake-up downstream).
 
 use std::collections::{BTreeMap, VecDeque};
 use std::time::Duration;
@@ -86,6 +89,9 @@ pub struct AgentPorts<T: Transport, P: Wire + NeighbourPayload> {
     plan: T::Publisher<AssumedPlan, NoItems>,
     command: T::Publisher<Command, NoItems>,
     command_notifier: T::Notifier,
+    /// The command of the last tick served, when it was not published (a tick between sync
+    /// ticks): it goes out before the next wait, as this agent's progress.
+    unsent_command: Option<Command>,
     health: T::Publisher<HealthHeader, EdgeHealth>,
     /// By tick: the weights of the in-edges (`in_edge_index` order) and the roster entries of
     /// the in-neighbours (`in_ids` order); a tick is usable once both are in. Only these are
@@ -175,6 +181,7 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
             plan,
             command,
             command_notifier,
+            unsent_command: None,
             health,
             weights: BTreeMap::new(),
             rosters: BTreeMap::new(),
@@ -202,10 +209,16 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
         Ok(())
     }
 
-    /// Wakes the out-neighbours once for every estimate published since the last call.
-    fn notify_estimates(&mut self) -> Result<(), RuntimeError> {
+    /// Before a wait: wakes the out-neighbours once for every estimate published since the last
+    /// call, and publishes the last command if it was held back (the world reads it as this
+    /// agent's progress, without a wake-up).
+    fn before_wait(&mut self) -> Result<(), RuntimeError> {
         if std::mem::take(&mut self.unnotified) {
             self.estimate_notifier.notify()?;
+        }
+        if let Some(command) = self.unsent_command.take() {
+            self.command.publish(&command, &[])?;
+            self.sent += 1;
         }
         Ok(())
     }
@@ -252,14 +265,14 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
                     continue;
                 }
                 Next::Shutdown => {
-                    self.notify_estimates()?;
+                    self.before_wait()?;
                     log.log(self.id, self.t_step, self.cpu_step);
                     return Ok(log.served);
                 }
                 Next::NeedWeights => true,
                 Next::NeedTick | Next::NeedNeighbours => false,
             };
-            self.notify_estimates()?;
+            self.before_wait()?;
             log.before_wait();
             waiter.watch(LINKS, need_weights)?;
             waiter.watch(TICK, !lean)?;
@@ -355,10 +368,16 @@ impl<T: Transport, P: Wire + NeighbourPayload> AgentPorts<T, P> {
             self.sent += 1;
         }
         self.publish_estimate(&out.estimate)?;
-        self.sent += 1;
-        self.command.publish(&out.command.sealed(), &[])?;
+        // The world waits for this tick's command: publish it now. Otherwise it is held back:
+        // the input cannot change before the next sync tick.
+        let command = out.command.sealed();
         if notify_world {
+            self.command.publish(&command, &[])?;
+            self.sent += 1;
             self.command_notifier.notify()?;
+            self.unsent_command = None;
+        } else {
+            self.unsent_command = Some(command);
         }
         Ok(())
     }

@@ -125,10 +125,11 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
         self.rows.latest_tick().is_some_and(|t| t > self.last)
     }
 
-    /// Agents whose command of the pending tick is missing.
-    pub(super) fn missing_commands(&self) -> Vec<usize> {
+    /// Agents that have not served the pending tick (no health report of it, the last thing an
+    /// agent publishes of a tick).
+    pub(super) fn not_served(&self) -> Vec<usize> {
         let Some(p) = self.rows.latest_tick() else { return Vec::new() };
-        (0..self.m).filter(|&i| self.rows.last_command(i).is_none_or(|c| c < p)).map(|i| i + 1).collect()
+        (0..self.m).filter(|&i| self.rows.last_health(i).is_none_or(|c| c < p)).map(|i| i + 1).collect()
     }
 
     pub(super) fn hang_report(&self, children: &Children, limit: Duration) -> String {
@@ -141,17 +142,13 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
             let (k, waits) = self.next_row_waits(8);
             return format!("the run stalled after the world's shutdown: row {k} of {} waits for {waits}", self.last);
         }
-        let missing = self.missing_commands();
+        let missing = self.not_served();
         let state = self.row_state();
         if missing.is_empty() {
-            return format!(
-                "{} hangs: every command of tick {p} is in but no tick {} within {secs:.1} s ({state})",
-                label(Role::World),
-                p + 1
-            );
+            return format!("{} hangs: every agent served tick {p} but no tick {} within {secs:.1} s ({state})", label(Role::World), p + 1);
         }
         let names: Vec<String> = missing.iter().map(|&i| label(Role::Agent(i))).collect();
-        format!("{} hang(s): no command for tick {p} within {secs:.1} s ({state})", names.join(", "))
+        format!("{} hang(s): tick {p} not served within {secs:.1} s ({state})", names.join(", "))
     }
 
     /// Where the coordinator's own side stands, for a hang report: the next row and what it
@@ -197,8 +194,8 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
             msg.push_str(" (it was sent SIGINT or SIGTERM; a run is interrupted through the coordinator)");
         }
         if p.role == Role::World && status.code() == Some(3) {
-            let names: Vec<String> = self.missing_commands().iter().map(|i| format!("agent {i}")).collect();
-            msg.push_str(&format!(" (tick deadline missed; no command from {})", names.join(", ")));
+            let names: Vec<String> = self.not_served().iter().map(|i| format!("agent {i}")).collect();
+            msg.push_str(&format!(" (tick deadline missed; tick not served by {})", names.join(", ")));
         }
         msg
     }

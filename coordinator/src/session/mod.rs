@@ -2,8 +2,9 @@
 //! children supervised.
 //!
 //! Row k is finalized when world tick k+1 (or the shutdown header after tick K) is seen and every
-//! agent of the roster has sent its command of tick k (its estimate valid at t_k came before) or
-//! was given up by the world (`world/verdict`). After row k the weights of tick k+L+1 go out,
+//! agent of the roster has sent its health report of tick k (its estimate valid at t_k and, at
+//! the ticks the world waits for, its command came before) or was given up by the world
+//! (`world/verdict`). After row k the weights of tick k+L+1 go out,
 //! which keeps every process at most L ticks ahead of the coordinator, so the (L+4)-sample
 //! subscriber buffers never overflow (L from `lookahead_for`: the world runs up to one MPC
 //! period ahead of the agents).
@@ -226,13 +227,6 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
         for (i, sub) in self.estimates.iter_mut().enumerate() {
             counters.received += sub.drain(|s, _| rows.estimate_in(i, s.tick(), Box::new(*s)))? as u64;
         }
-        for (i, sub) in self.commands.iter_mut().enumerate() {
-            counters.received += sub.drain(|s, _| {
-                if s.check(i + 1, None).is_ok() {
-                    rows.command_in(i, s.tick, *s);
-                }
-            })? as u64;
-        }
         let last_verdict_seq = &mut self.last_verdict_seq;
         counters.received += self.verdicts.drain(|h, payload| {
             if let Ok(payload) = swarm_msgs::checked(payload, m, |p| h.check(p, *last_verdict_seq)) {
@@ -245,6 +239,15 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
             counters.received += sub.drain(|h, payload| match swarm_msgs::bounded(payload, len) {
                 Ok(payload) if h.is_intact(payload) => rows.health_in(i, h.tick, (h.stats, h.isolated_ticks, payload.to_vec())),
                 _ => tracing::warn!(agent = i + 1, tick = h.tick, "health report rejected"),
+            })? as u64;
+        }
+        // After the health reports: an agent publishes a tick's command before its report, so
+        // every command of a reported tick is in (`RowFinaliser`).
+        for (i, sub) in self.commands.iter_mut().enumerate() {
+            counters.received += sub.drain(|s, _| {
+                if s.check(i + 1, None).is_ok() {
+                    rows.command_in(i, s.tick, *s);
+                }
             })? as u64;
         }
         Ok(self.counters.received > before)

@@ -2,13 +2,19 @@
 //! up at row k, who is absent from it, and how many inputs the world held for each agent.
 //!
 //! Row k is final when world tick k+1 (or the shutdown header after the last tick) is in and
-//! every agent listed in the roster of tick k has sent its command of tick k, its estimate valid
-//! at t_k (none on the first tick of an incarnation) and its link health of tick k, or was given
-//! up: by a world verdict, or already by the coordinator. Waiting for all three keeps the
-//! estimate queues as short as the command queues (an agent can run ahead while the coordinator
-//! is busy) and loses no `links.csv` row; a later health report means that one was rejected.
+//! every agent listed in the roster of tick k has sent its estimate valid at t_k (none on the
+//! first tick of an incarnation) and its link health of tick k, or was given up: by a world
+//! verdict, or already by the coordinator. Waiting for both keeps the estimate queues short (an
+//! agent can run ahead while the coordinator is busy) and loses no `links.csv` row; a later
+//! health report means that one was rejected.
 //!
-//! Closing the row settles the agents in order. One listed in the roster whose command is
+//! An agent publishes its command only at the ticks the world waits for it (sync ticks, its
+//! first tick) and before it waits; between them its input is held ((6.16)). A row's command is
+//! the agent's latest at or before tick k, which is the input the world flies. The health report
+//! of a tick comes after its command, so the caller drains the commands after the health reports:
+//! a tick's report in means its command (if it sent one) is in too.
+//!
+//! Closing the row settles the agents in order. One listed in the roster whose health report is
 //! missing although the world moved on missed the tick deadline: the coordinator must give it up
 //! (kill a planned hang, fail the run otherwise) before the row closes. An agent absent from the
 //! roster, or given up, had its input held by the world at tick k and gets no row; neither does a
@@ -25,8 +31,8 @@ pub trait Payloads {
     type Tick;
     /// An agent's estimate valid at t_k.
     type Estimate;
-    /// An agent's command of tick k.
-    type Command;
+    /// An agent's command of tick k (cloned into the rows it is held over).
+    type Command: Clone;
     /// An agent's link-health report of tick k.
     type Health;
     /// The link weights published for tick k.
@@ -39,6 +45,8 @@ pub struct OpenRow<P: Payloads> {
     tick: P::Tick,
     estimates: Vec<Option<P::Estimate>>,
     commands: Vec<Option<P::Command>>,
+    /// Per agent: its health report of tick k (or a later one) is in.
+    reported: Vec<bool>,
     published: Option<(P::Weights, Vec<u32>)>,
     /// Agents (indices) settled so far, in order.
     settled: usize,
@@ -77,7 +85,7 @@ pub struct Row<P: Payloads> {
     pub tick: P::Tick,
     /// Estimates valid at t_k.
     pub estimates: Vec<Option<P::Estimate>>,
-    /// Commands of tick k.
+    /// Commands in force at tick k (the latest at or before k, this incarnation's).
     pub commands: Vec<Option<P::Command>>,
     /// Link-health reports of tick k.
     pub health: Vec<Option<P::Health>>,
@@ -100,8 +108,10 @@ pub struct RowFinaliser<P: Payloads> {
     latest_tick: Option<u64>,
     estimates: Vec<BTreeMap<u64, P::Estimate>>,
     commands: Vec<BTreeMap<u64, P::Command>>,
-    last_command: Vec<Option<u64>>,
+    /// Per agent: the command in force at the last row opened (None after a give-up or restart).
+    held_command: Vec<Option<P::Command>>,
     health: Vec<BTreeMap<u64, P::Health>>,
+    last_health: Vec<Option<u64>>,
     /// Published (weights, roster) by tick, until the row is final.
     published: BTreeMap<u64, (P::Weights, Vec<u32>)>,
     /// Per agent: the incarnation the world gave up on (0 = none).
@@ -132,8 +142,9 @@ impl<P: Payloads> RowFinaliser<P> {
             latest_tick: None,
             estimates: (0..n_agents).map(|_| BTreeMap::new()).collect(),
             commands: (0..n_agents).map(|_| BTreeMap::new()).collect(),
-            last_command: vec![None; n_agents],
+            held_command: vec![None; n_agents],
             health: (0..n_agents).map(|_| BTreeMap::new()).collect(),
+            last_health: vec![None; n_agents],
             published: BTreeMap::new(),
             verdict: vec![0; n_agents],
             given_up: vec![None; n_agents],
@@ -156,14 +167,17 @@ impl<P: Payloads> RowFinaliser<P> {
         self.estimates[i].insert(k, estimate);
     }
 
-    /// Agent index `i`'s command of tick k arrived.
+    /// Agent index `i`'s command of tick k arrived (a command of a closed row is stale: the
+    /// row took the one in force then).
     pub fn command_in(&mut self, i: usize, k: u64, command: P::Command) {
-        self.last_command[i] = Some(k);
-        self.commands[i].insert(k, command);
+        if k >= self.next_row {
+            self.commands[i].insert(k, command);
+        }
     }
 
     /// Agent index `i`'s link health of tick k arrived.
     pub fn health_in(&mut self, i: usize, k: u64, health: P::Health) {
+        self.last_health[i] = self.last_health[i].max(Some(k));
         self.health[i].insert(k, health);
     }
 
@@ -180,12 +194,15 @@ impl<P: Payloads> RowFinaliser<P> {
     /// The coordinator gave agent index `i` up at incarnation `incarnation`.
     pub fn gave_up(&mut self, i: usize, incarnation: u32) {
         self.given_up[i] = Some(incarnation);
+        self.held_command[i] = None;
     }
 
     /// Agent index `i` was restarted at tick k (and said hello with a health report of tick k
     /// or later): its reports up to k belong to no row.
     pub fn restarted(&mut self, i: usize, k: u64) {
         self.health[i].retain(|&t, _| t > k);
+        self.commands[i].retain(|&t, _| t > k);
+        self.held_command[i] = None;
         self.given_up[i] = None;
         self.rejoined[i] = true;
     }
@@ -197,9 +214,9 @@ impl<P: Payloads> RowFinaliser<P> {
         self.latest_tick
     }
 
-    /// The tick of agent index `i`'s last command received.
-    pub fn last_command(&self, i: usize) -> Option<u64> {
-        self.last_command[i]
+    /// The tick of agent index `i`'s last health report received.
+    pub fn last_health(&self, i: usize) -> Option<u64> {
+        self.last_health[i]
     }
 
     /// Whether agent index `i` sent a health report of tick k or later.
@@ -207,12 +224,12 @@ impl<P: Payloads> RowFinaliser<P> {
         self.health[i].range(k..).next().is_some()
     }
 
-    /// Whether agent index `i` has sent everything of tick k: its command and its health
-    /// report, which an agent publishes last (or row k is closed). A planned crash or hang
-    /// waits for this before it stops the agent: one stopped between the two left row k without
-    /// its report, and the run hung at k + lookahead.
+    /// Whether agent index `i` has sent everything of tick k: its health report, which an agent
+    /// publishes last (or row k is closed). A planned crash or hang waits for this before it
+    /// stops the agent: one stopped between its command and its report left row k without the
+    /// report, and the run hung at k + lookahead.
     pub fn served_through(&self, i: usize, k: u64) -> bool {
-        self.next_row > k || (self.last_command[i].is_some_and(|c| c >= k) && self.has_health_from(i, k))
+        self.next_row > k || self.has_health_from(i, k)
     }
 
     /// The next row to close (past the last row once every row is).
@@ -240,18 +257,13 @@ impl<P: Payloads> RowFinaliser<P> {
     }
 
     /// What the next row still waits for, for a report: whether its successor tick is in, and
-    /// up to `most` agent indices of its roster that lack a command, an estimate or a health
-    /// report of it.
+    /// up to `most` agent indices of its roster that lack an estimate or a health report of it.
     pub fn waiting_for(&self, most: usize) -> (u64, bool, Vec<(usize, &'static str)>) {
         let k = self.next_row;
         let roster = self.published.get(&k).map(|(_, r)| r.clone()).unwrap_or_default();
         let mut out = Vec::new();
         for i in (0..self.m).filter(|&i| entry(&roster, i) != 0) {
-            for (what, has) in [
-                ("command", self.commands[i].contains_key(&k)),
-                ("estimate", self.estimates[i].contains_key(&k)),
-                ("health", self.has_health_from(i, k)),
-            ] {
+            for (what, has) in [("estimate", self.estimates[i].contains_key(&k)), ("health", self.has_health_from(i, k))] {
                 if !has && out.len() < most {
                     out.push((i, what));
                 }
@@ -267,7 +279,7 @@ impl<P: Payloads> RowFinaliser<P> {
             let r = entry(roster, i);
             let first = self.row_roster.get(i).is_none_or(|&p| p != r);
             let health = self.has_health_from(i, k);
-            let sent = self.commands[i].contains_key(&k) && (first || self.estimates[i].contains_key(&k)) && health;
+            let sent = (first || self.estimates[i].contains_key(&k)) && health;
             r == 0 || sent || self.verdict[i] == r || self.given_up[i] == Some(r)
         })
     }
@@ -285,7 +297,8 @@ impl<P: Payloads> RowFinaliser<P> {
             k,
             tick,
             estimates: self.estimates.iter_mut().map(|e| e.remove(&k)).collect(),
-            commands: self.commands.iter_mut().map(|c| c.remove(&k)).collect(),
+            commands: (0..self.m).map(|i| self.command_in_force(i, k)).collect(),
+            reported: (0..self.m).map(|i| self.has_health_from(i, k)).collect(),
             published: self.published.remove(&k),
             settled: 0,
             absent: vec![false; self.m],
@@ -299,15 +312,27 @@ impl<P: Payloads> RowFinaliser<P> {
         while row.settled < row.absent.len() {
             let i = row.settled;
             let r = entry(roster, i);
-            if r != 0 && row.commands[i].is_none() && self.given_up[i] != Some(r) {
+            if r != 0 && !row.reported[i] && self.given_up[i] != Some(r) {
                 return Close::GiveUp(row, i, r);
             }
             let gone = r == 0 || self.given_up[i] == Some(r);
+            if gone {
+                row.commands[i] = None;
+            }
             self.held[i] += u64::from(gone);
             row.absent[i] = gone || (row.estimates[i].is_none() && self.rejoined[i]);
             row.settled += 1;
         }
         Close::Done(self.finish(row))
+    }
+
+    /// Agent index `i`'s command in force at tick k: its latest of a tick ≤ k, which becomes
+    /// the held one.
+    fn command_in_force(&mut self, i: usize, k: u64) -> Option<P::Command> {
+        while let Some(entry) = self.commands[i].first_entry().filter(|e| *e.key() <= k) {
+            self.held_command[i] = Some(entry.remove());
+        }
+        self.held_command[i].clone()
     }
 
     fn finish(&mut self, row: OpenRow<P>) -> Row<P> {
@@ -317,7 +342,6 @@ impl<P: Payloads> RowFinaliser<P> {
         let health = self.health.iter_mut().map(|h| h.remove(&k)).collect();
         for i in 0..self.m {
             drop_through(&mut self.estimates[i], k);
-            drop_through(&mut self.commands[i], k);
             drop_through(&mut self.health[i], k);
         }
         self.next_row += 1;

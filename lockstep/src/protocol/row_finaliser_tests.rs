@@ -24,7 +24,7 @@ enum Seen {
     Lost(u64),
     /// (row, agent index, incarnation)
     GaveUp(u64, usize, u32),
-    /// (row, absent, which agents' commands it carries)
+    /// (row, absent, which agents have a command in force)
     Row(u64, Vec<bool>, Vec<bool>),
 }
 
@@ -47,7 +47,11 @@ fn close_all(f: &mut Rows) -> Vec<Seen> {
                     row = open;
                 }
                 Close::Done(done) => {
-                    assert!(done.commands.iter().chain(&done.estimates).chain(&done.health).all(|x| x.is_none_or(|t| t == done.k)));
+                    assert!(done.estimates.iter().chain(&done.health).all(|x| x.is_none_or(|t| t == done.k)));
+                    assert!(
+                        done.commands.iter().all(|x| x.is_none_or(|t| t <= done.k)),
+                        "a command in force is of the row's tick or before"
+                    );
                     seen.push(Seen::Row(done.k, done.absent, done.commands.iter().map(Option::is_some).collect()));
                     break;
                 }
@@ -181,23 +185,51 @@ fn an_absent_roster_entry_is_not_waited_for_and_has_its_input_held() {
 }
 
 #[test]
-fn a_command_late_for_the_deadline_but_in_before_the_row_is_used_and_one_after_it_is_dropped() {
+fn a_tick_served_late_for_the_deadline_but_before_the_row_is_used_and_one_after_it_is_dropped() {
     let mut f = swarm(5, &[1, 1], 2);
     f.tick_in(2, 2);
     sends(&mut f, 0, 2);
     f.merge_verdict(&[0, 1]);
     f.command_in(1, 2, 2);
+    f.health_in(1, 2, 2);
     f.tick_in(3, 3);
     let seen = close_all(&mut f);
-    assert_eq!(seen[2..], [row(2, [false; 2], [true; 2])], "no give-up: its command is in");
+    assert_eq!(seen[2..], [row(2, [false; 2], [true; 2])], "no give-up: it served tick 2");
     sends(&mut f, 0, 3);
     f.tick_in(4, 4);
     assert_eq!(close_all(&mut f), vec![Seen::GaveUp(3, 1, 1), row(3, [false, true], [true, false])]);
     f.command_in(1, 3, 3);
+    f.health_in(1, 3, 3);
     sends(&mut f, 0, 4);
     f.tick_in(5, 5);
     assert_eq!(close_all(&mut f), vec![row(4, [false, true], [true, false])], "tick 3's command belongs to no later row");
-    assert_eq!(f.last_command(1), Some(3));
+    assert_eq!(f.last_health(1), Some(3));
+}
+
+#[test]
+fn between_the_commands_an_agent_sends_its_rows_hold_the_last_one() {
+    let mut f = swarm(5, &[1, 1], 1);
+    for k in 1..4 {
+        f.tick_in(k, k);
+        for i in 0..2 {
+            if i == 0 || k == 3 {
+                f.command_in(i, k, k);
+            }
+            f.estimate_in(i, k, k);
+            f.health_in(i, k, k);
+        }
+    }
+    f.tick_in(4, 4);
+    let commands = |f: &mut Rows| {
+        let mut out = Vec::new();
+        while let Some(Open::Row(open)) = f.open() {
+            let Close::Done(row) = f.close(open) else { panic!("nobody is given up") };
+            out.push(row.commands);
+        }
+        out
+    };
+    let held = commands(&mut f);
+    assert_eq!(held, vec![vec![Some(0), Some(0)], vec![Some(1), Some(0)], vec![Some(2), Some(0)], vec![Some(3), Some(3)]]);
 }
 
 #[test]
@@ -238,7 +270,7 @@ fn an_open_row_is_not_opened_twice() {
 }
 
 #[test]
-fn an_agent_has_served_a_tick_once_its_command_and_its_health_report_are_in() {
+fn an_agent_has_served_a_tick_once_its_health_report_is_in() {
     let mut f = swarm(3, &[1, 1], 1);
     assert!(f.served_through(0, 0) && !f.served_through(0, 1));
     f.command_in(0, 1, 1);

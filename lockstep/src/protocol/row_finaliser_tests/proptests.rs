@@ -46,9 +46,11 @@ fn interleave(mut queues: Vec<Vec<Fact>>, picks: &[usize]) -> Vec<Fact> {
 }
 
 /// The per-source queues of a run with `rosters`: a listed agent sends everything, and `keep`
-/// (given a running count) says whether a fact arrives. The shutdown header always does.
+/// (given a running count) says whether a fact arrives. The shutdown header always does. An
+/// agent's command of a tick is seen before its health report of that tick (the coordinator
+/// drains the commands after the reports), so the two share a queue.
 fn queues(rosters: &[Vec<u32>], mut keep: impl FnMut(usize, Fact) -> bool) -> Vec<Vec<Fact>> {
-    let mut q: Vec<Vec<Fact>> = vec![Vec::new(); 1 + 3 * M];
+    let mut q: Vec<Vec<Fact>> = vec![Vec::new(); 1 + 2 * M];
     let mut n = 0;
     let mut arrives = |fact| {
         n += 1;
@@ -60,9 +62,9 @@ fn queues(rosters: &[Vec<u32>], mut keep: impl FnMut(usize, Fact) -> bool) -> Ve
         }
         for i in 0..M {
             let listed = rosters.get(k as usize).is_some_and(|r| r[i] != 0);
-            for (s, fact) in [Fact::Command(i, k), Fact::Estimate(i, k), Fact::Health(i, k)].into_iter().enumerate() {
+            for (s, fact) in [(1, Fact::Command(i, k)), (0, Fact::Estimate(i, k)), (1, Fact::Health(i, k))] {
                 if listed && arrives(fact) {
-                    q[1 + 3 * i + s].push(fact);
+                    q[1 + 2 * i + s].push(fact);
                 }
             }
         }
@@ -84,8 +86,9 @@ fn rosters() -> impl Strategy<Value = Vec<Vec<u32>>> {
 
 proptest! {
     /// Whatever arrives in whatever order, rows close in order, never before their successor
-    /// tick and every input of their roster are in or a verdict covers the agent, and the
-    /// coordinator gives up only agents the world gave up whose command is missing.
+    /// tick and every input of their roster are in or a verdict covers the agent, the
+    /// coordinator gives up only agents the world gave up that did not serve the row's tick, and
+    /// a row's command is the latest of its tick or before.
     #[test]
     fn rows_close_in_order_and_only_when_their_inputs_are_in_or_covered(
         rosters in rosters(),
@@ -116,7 +119,7 @@ proptest! {
                         prop_assert_eq!(k, next);
                         prop_assert_eq!(rosters[k as usize][i], r);
                         prop_assert_eq!(verdict(i), Some(r), "the world gave it up");
-                        prop_assert!(!has(&|a| matches!(a, Fact::Command(j, t) if *j == i && *t == k)));
+                        prop_assert!(!has(&|a| matches!(a, Fact::Health(j, t) if *j == i && *t >= k)));
                         gave_up[i] = Some(r);
                     }
                     Seen::Row(k, absent, commands) => {
@@ -126,13 +129,14 @@ proptest! {
                         for i in 0..M {
                             let r = roster[i];
                             let first = prev_roster.get(i) != Some(&r);
-                            let inputs = commands[i]
-                                && (first || has(&|a| matches!(a, Fact::Estimate(j, t) if *j == i && *t == k)))
+                            let inputs = (first || has(&|a| matches!(a, Fact::Estimate(j, t) if *j == i && *t == k)))
                                 && has(&|a| matches!(a, Fact::Health(j, t) if *j == i && *t >= k));
                             let covered = verdict(i) == Some(r) || gave_up[i] == Some(r);
                             prop_assert!(r == 0 || inputs || covered, "row {} closed without agent {}", k, i + 1);
                             let gone = r == 0 || gave_up[i] == Some(r);
                             prop_assert_eq!(absent[i], gone);
+                            let any_command = has(&|a| matches!(a, Fact::Command(j, t) if *j == i && *t <= k));
+                            prop_assert!(!commands[i] || any_command, "row {} holds a command agent {} never sent", k, i + 1);
                             held[i] += u64::from(gone);
                         }
                         prev_roster = roster.clone();
