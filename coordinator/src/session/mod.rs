@@ -225,7 +225,7 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
             })?;
         }
         for (i, sub) in self.estimates.iter_mut().enumerate() {
-            counters.received += sub.drain(|s, _| rows.estimate_in(i, s.tick(), Box::new(*s)))? as u64;
+            counters.received += sub.drain(|s, _| rows.estimate_in(i, s.tick(), *s))? as u64;
         }
         let last_verdict_seq = &mut self.last_verdict_seq;
         counters.received += self.verdicts.drain(|h, payload| {

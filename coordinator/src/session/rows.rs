@@ -12,8 +12,8 @@ pub(super) struct Samples<P>(std::marker::PhantomData<P>);
 
 impl<P> Payloads for Samples<P> {
     type Tick = (TickHeader, Vec<Measurement>);
-    /// Boxed: an estimate is 1.4 kB, and a B-tree moves its values when nodes split.
-    type Estimate = Box<P>;
+    /// By value: the finaliser's deques move an estimate only when they grow.
+    type Estimate = P;
     type Command = Command;
     /// (the tick's statistics, isolated ticks, per-edge counters)
     type Health = (TickStats, u64, Vec<EdgeHealth>);
@@ -67,7 +67,7 @@ impl<T: Transport, P: Wire + PayloadRow + NeighbourPayload> Session<T, P> {
 
     fn write_row(&mut self, collector: &mut Collector, row: Row<Samples<P>>) -> Result<(), CoordError> {
         let (header, measurements) = &row.tick;
-        let estimates: Vec<Option<&P>> = row.estimates.iter().map(|e| e.as_deref()).collect();
+        let estimates: Vec<Option<&P>> = row.estimates.iter().map(Option::as_ref).collect();
         collector.absent = row.absent;
         let stats: Vec<Option<TickStats>> = row.health.iter().map(|h| h.as_ref().map(|(s, _, _)| *s)).collect();
         let tick_row = TickRow { header, measurements, estimates: &estimates, commands: &row.commands, stats: &stats };

@@ -9,6 +9,7 @@
 
 mod agent_schedule;
 pub mod row_finaliser;
+mod tick_queue;
 pub mod world_schedule;
 
 pub use agent_schedule::{AgentSchedule, Expect};

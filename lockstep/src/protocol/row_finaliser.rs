@@ -23,7 +23,7 @@
 //! The finaliser stores the samples until their row is final, typed by [`Payloads`], and decides;
 //! the caller receives, gives up and writes.
 
-use std::collections::BTreeMap;
+use super::tick_queue::TickQueue;
 
 /// The samples a finaliser keeps until their row is final (whatever the transport delivers).
 pub trait Payloads {
@@ -104,16 +104,16 @@ pub struct RowFinaliser<P: Payloads> {
     next_row: u64,
     /// A row was opened and not yet closed (its inputs are out of the store).
     is_open: bool,
-    ticks: BTreeMap<u64, P::Tick>,
+    ticks: TickQueue<P::Tick>,
     latest_tick: Option<u64>,
-    estimates: Vec<BTreeMap<u64, P::Estimate>>,
-    commands: Vec<BTreeMap<u64, P::Command>>,
+    estimates: Vec<TickQueue<P::Estimate>>,
+    commands: Vec<TickQueue<P::Command>>,
     /// Per agent: the command in force at the last row opened (None after a give-up or restart).
     held_command: Vec<Option<P::Command>>,
-    health: Vec<BTreeMap<u64, P::Health>>,
+    health: Vec<TickQueue<P::Health>>,
     last_health: Vec<Option<u64>>,
     /// Published (weights, roster) by tick, until the row is final.
-    published: BTreeMap<u64, (P::Weights, Vec<u32>)>,
+    published: TickQueue<(P::Weights, Vec<u32>)>,
     /// Per agent: the incarnation the world gave up on (0 = none).
     verdict: Vec<u32>,
     /// Per agent: the incarnation the coordinator gave up on.
@@ -138,14 +138,14 @@ impl<P: Payloads> RowFinaliser<P> {
             last,
             next_row: 0,
             is_open: false,
-            ticks: BTreeMap::new(),
+            ticks: TickQueue::default(),
             latest_tick: None,
-            estimates: (0..n_agents).map(|_| BTreeMap::new()).collect(),
-            commands: (0..n_agents).map(|_| BTreeMap::new()).collect(),
+            estimates: (0..n_agents).map(|_| TickQueue::default()).collect(),
+            commands: (0..n_agents).map(|_| TickQueue::default()).collect(),
             held_command: vec![None; n_agents],
-            health: (0..n_agents).map(|_| BTreeMap::new()).collect(),
+            health: (0..n_agents).map(|_| TickQueue::default()).collect(),
             last_health: vec![None; n_agents],
-            published: BTreeMap::new(),
+            published: TickQueue::default(),
             verdict: vec![0; n_agents],
             given_up: vec![None; n_agents],
             rejoined: vec![false; n_agents],
@@ -200,8 +200,8 @@ impl<P: Payloads> RowFinaliser<P> {
     /// Agent index `i` was restarted at tick k (and said hello with a health report of tick k
     /// or later): its reports up to k belong to no row.
     pub fn restarted(&mut self, i: usize, k: u64) {
-        self.health[i].retain(|&t, _| t > k);
-        self.commands[i].retain(|&t, _| t > k);
+        self.health[i].pop_through(k);
+        self.commands[i].pop_through(k);
         self.held_command[i] = None;
         self.given_up[i] = None;
         self.rejoined[i] = true;
@@ -221,7 +221,7 @@ impl<P: Payloads> RowFinaliser<P> {
 
     /// Whether agent index `i` sent a health report of tick k or later.
     pub fn has_health_from(&self, i: usize, k: u64) -> bool {
-        self.health[i].range(k..).next().is_some()
+        self.health[i].has_from(k)
     }
 
     /// Whether agent index `i` has sent everything of tick k: its health report, which an agent
@@ -252,7 +252,7 @@ impl<P: Payloads> RowFinaliser<P> {
     /// The successor tick of the next row if that row is final now (and not open already).
     pub fn final_row(&self) -> Option<&P::Tick> {
         let k = self.next_row;
-        let successor = self.ticks.get(&(k + 1)).filter(|_| k <= self.last && !self.is_open)?;
+        let successor = self.ticks.get(k + 1).filter(|_| k <= self.last && !self.is_open)?;
         self.complete(k).then_some(successor)
     }
 
@@ -260,26 +260,26 @@ impl<P: Payloads> RowFinaliser<P> {
     /// up to `most` agent indices of its roster that lack an estimate or a health report of it.
     pub fn waiting_for(&self, most: usize) -> (u64, bool, Vec<(usize, &'static str)>) {
         let k = self.next_row;
-        let roster = self.published.get(&k).map(|(_, r)| r.clone()).unwrap_or_default();
+        let roster = self.published.get(k).map(|(_, r)| r.clone()).unwrap_or_default();
         let mut out = Vec::new();
         for i in (0..self.m).filter(|&i| entry(&roster, i) != 0) {
-            for (what, has) in [("estimate", self.estimates[i].contains_key(&k)), ("health", self.has_health_from(i, k))] {
+            for (what, has) in [("estimate", self.estimates[i].contains(k)), ("health", self.has_health_from(i, k))] {
                 if !has && out.len() < most {
                     out.push((i, what));
                 }
             }
         }
-        (k, self.ticks.contains_key(&(k + 1)), out)
+        (k, self.ticks.contains(k + 1), out)
     }
 
     /// Whether every agent of tick k's roster sent what row k needs, or was given up.
     fn complete(&self, k: u64) -> bool {
-        let Some((_, roster)) = self.published.get(&k) else { return true };
+        let Some((_, roster)) = self.published.get(k) else { return true };
         (0..self.m).all(|i| {
             let r = entry(roster, i);
             let first = self.row_roster.get(i).is_none_or(|&p| p != r);
             let health = self.has_health_from(i, k);
-            let sent = (first || self.estimates[i].contains_key(&k)) && health;
+            let sent = (first || self.estimates[i].contains(k)) && health;
             r == 0 || sent || self.verdict[i] == r || self.given_up[i] == Some(r)
         })
     }
@@ -288,7 +288,7 @@ impl<P: Payloads> RowFinaliser<P> {
     pub fn open(&mut self) -> Option<Open<P>> {
         self.final_row()?;
         let k = self.next_row;
-        let Some(tick) = self.ticks.remove(&k) else {
+        let Some(tick) = self.ticks.remove(k) else {
             self.next_row += 1;
             return Some(Open::Lost(k));
         };
@@ -296,10 +296,10 @@ impl<P: Payloads> RowFinaliser<P> {
         Some(Open::Row(OpenRow {
             k,
             tick,
-            estimates: self.estimates.iter_mut().map(|e| e.remove(&k)).collect(),
+            estimates: self.estimates.iter_mut().map(|e| e.remove(k)).collect(),
             commands: (0..self.m).map(|i| self.command_in_force(i, k)).collect(),
             reported: (0..self.m).map(|i| self.has_health_from(i, k)).collect(),
-            published: self.published.remove(&k),
+            published: self.published.remove(k),
             settled: 0,
             absent: vec![false; self.m],
         }))
@@ -329,8 +329,8 @@ impl<P: Payloads> RowFinaliser<P> {
     /// Agent index `i`'s command in force at tick k: its latest of a tick ≤ k, which becomes
     /// the held one.
     fn command_in_force(&mut self, i: usize, k: u64) -> Option<P::Command> {
-        while let Some(entry) = self.commands[i].first_entry().filter(|e| *e.key() <= k) {
-            self.held_command[i] = Some(entry.remove());
+        if let Some(command) = self.commands[i].pop_through(k) {
+            self.held_command[i] = Some(command);
         }
         self.held_command[i].clone()
     }
@@ -339,20 +339,13 @@ impl<P: Payloads> RowFinaliser<P> {
         let k = row.k;
         let (weights, roster) = row.published.map_or((None, Vec::new()), |(w, r)| (Some(w), r));
         self.row_roster.clone_from(&roster);
-        let health = self.health.iter_mut().map(|h| h.remove(&k)).collect();
+        let health = self.health.iter_mut().map(|h| h.remove(k)).collect();
         for i in 0..self.m {
-            drop_through(&mut self.estimates[i], k);
-            drop_through(&mut self.health[i], k);
+            self.estimates[i].pop_through(k);
+            self.health[i].pop_through(k);
         }
         self.next_row += 1;
         self.is_open = false;
         Row { k, tick: row.tick, estimates: row.estimates, commands: row.commands, health, weights, roster, absent: row.absent }
-    }
-}
-
-/// Removes the entries of ticks ≤ k (the map's oldest).
-fn drop_through<V>(map: &mut BTreeMap<u64, V>, k: u64) {
-    while map.first_key_value().is_some_and(|(&t, _)| t <= k) {
-        map.pop_first();
     }
 }
