@@ -75,19 +75,42 @@ pub fn matrix_from_row_major(nx: usize, data: &[f64]) -> DMatrix<f64> {
 const MAX_SUBSTEPS: usize = 200;
 
 /// exp(A·τ): a Taylor series when ‖Aτ‖₁ is small (every observer half-step), nalgebra otherwise.
+///
+/// The series runs on a stack matrix for the leader sizes the shipped scenarios have (3 and 6
+/// states): a heap 6 × 6 product goes through matrixmultiply with a packing buffer each, and
+/// this was 14 % of a one-process run's CPU. Any other size takes the heap path.
 pub fn expm_scaled(a: &DMatrix<f64>, tau: f64) -> DMatrix<f64> {
     let at = a * tau;
     if at.lp_norm(1) > 0.05 {
         return at.exp();
     }
-    let n = a.nrows();
-    let mut sum = DMatrix::identity(n, n);
-    let mut term = DMatrix::identity(n, n);
+    match at.nrows() {
+        3 => taylor_fixed::<3>(&at),
+        6 => taylor_fixed::<6>(&at),
+        n => taylor(at, DMatrix::identity(n, n)),
+    }
+}
+
+/// Σ_{k=0..8} (Aτ)^k / k! of `at`, starting from the identity `one`.
+fn taylor<M>(at: M, one: M) -> M
+where
+    for<'a> &'a M: std::ops::Mul<&'a M, Output = M>,
+    M: std::ops::Div<f64, Output = M> + for<'a> std::ops::AddAssign<&'a M> + Clone,
+{
+    let mut sum = one.clone();
+    let mut term = one;
     for k in 1..=8 {
         term = &term * &at / k as f64;
         sum += &term;
     }
     sum
+}
+
+/// [`taylor`] on an N × N stack matrix.
+fn taylor_fixed<const N: usize>(at: &DMatrix<f64>) -> DMatrix<f64> {
+    let at = nalgebra::SMatrix::<f64, N, N>::from_iterator(at.iter().copied());
+    let sum = taylor(at, nalgebra::SMatrix::<f64, N, N>::identity());
+    DMatrix::from_column_slice(N, N, sum.as_slice())
 }
 
 /// The consensus terms of one tick, aggregated: Σ_k w_k (X − X_k) = W·X − Σ_k w_k X_k, so the
