@@ -31,7 +31,7 @@ fn killed_agent_is_named_and_everything_stops() {
 }
 
 #[test]
-fn stopped_agent_is_named_as_the_one_missing_its_command() {
+fn stopped_agent_is_named_as_the_one_that_did_not_serve_its_tick() {
     let (out, prefix) = unique("hang");
     let (child, pids) = start_ch6(&out, &prefix, "600");
     std::thread::sleep(Duration::from_millis(500));

@@ -11,7 +11,7 @@
 //! Unpinned, most hops also wake the other CPU. `docs/performance.md` ("The sixth part") has
 //! what it printed here and what it says about the processes of a run.
 
-use std::io::{Read, Write};
+use std::io::{self, PipeReader, PipeWriter, Read, Write};
 use std::process::{Command, Stdio};
 use std::time::Instant;
 
@@ -60,7 +60,7 @@ fn touch(buf: &mut [u8], pages: usize) {
 }
 
 /// A member other than the first: `laps` times, take the token, touch the pages, pass it on.
-fn member(mut from: impl Read, mut to: impl Write, pages: usize, laps: usize) -> std::io::Result<()> {
+fn member(mut from: impl Read, mut to: impl Write, pages: usize, laps: usize) -> io::Result<()> {
     let mut buf = memory(pages);
     let mut token = [0u8; 1];
     for _ in 0..laps {
@@ -74,10 +74,10 @@ fn member(mut from: impl Read, mut to: impl Write, pages: usize, laps: usize) ->
 
 /// The first member: one lap to warm up (every member is running and has its memory), then
 /// `laps - 1` timed laps. Returns µs per hop.
-fn lead(mut to: impl Write, mut from: impl Read, a: &Args) -> std::io::Result<f64> {
+fn lead(mut to: impl Write, mut from: impl Read, a: &Args) -> io::Result<f64> {
     let mut buf = memory(a.pages);
     let mut token = [0u8; 1];
-    let mut lap = |buf: &mut [u8]| -> std::io::Result<()> {
+    let mut lap = |buf: &mut [u8]| -> io::Result<()> {
         to.write_all(&token)?;
         from.read_exact(&mut token)?;
         touch(buf, a.pages);
@@ -91,22 +91,29 @@ fn lead(mut to: impl Write, mut from: impl Read, a: &Args) -> std::io::Result<f6
     Ok(t0.elapsed().as_secs_f64() * 1e6 / ((a.laps - 1) * a.members) as f64)
 }
 
-/// The ring as processes: this executable again, with `--member`, stdin and stdout on pipes.
-fn processes(a: &Args) -> std::io::Result<f64> {
-    let exe = std::env::current_exe()?;
-    let (mut from_prev, to_first) = std::io::pipe()?;
-    let mut children = Vec::with_capacity(a.members - 1);
+/// Builds the ring: `start` starts one member on the two pipe ends it reads and writes; this
+/// process leads it. Returns the lead's µs per hop and the members started.
+fn ring<H>(a: &Args, mut start: impl FnMut(PipeReader, PipeWriter) -> io::Result<H>) -> io::Result<(io::Result<f64>, Vec<H>)> {
+    let (mut from_prev, to_first) = io::pipe()?;
+    let mut members = Vec::with_capacity(a.members - 1);
     for _ in 1..a.members {
-        let (next_in, to_next) = std::io::pipe()?;
-        let child = Command::new(&exe)
-            .args(["--member", "--pages", &a.pages.to_string(), "--laps", &a.laps.to_string()])
-            .stdin(Stdio::from(from_prev))
-            .stdout(Stdio::from(to_next))
-            .spawn()?;
-        children.push(child);
+        let (next_in, to_next) = io::pipe()?;
+        members.push(start(from_prev, to_next)?);
         from_prev = next_in;
     }
-    let per_hop = lead(to_first, from_prev, a);
+    Ok((lead(to_first, from_prev, a), members))
+}
+
+/// The ring as processes: this executable again, with `--member`, stdin and stdout on pipes.
+fn processes(a: &Args) -> io::Result<f64> {
+    let exe = std::env::current_exe()?;
+    let (per_hop, children) = ring(a, |from, to| {
+        Command::new(&exe)
+            .args(["--member", "--pages", &a.pages.to_string(), "--laps", &a.laps.to_string()])
+            .stdin(Stdio::from(from))
+            .stdout(Stdio::from(to))
+            .spawn()
+    })?;
     for mut c in children {
         c.wait()?;
     }
@@ -114,18 +121,11 @@ fn processes(a: &Args) -> std::io::Result<f64> {
 }
 
 /// The ring as threads of this process.
-fn threads(a: &Args) -> std::io::Result<f64> {
-    let (mut from_prev, to_first) = std::io::pipe()?;
-    let mut handles = Vec::with_capacity(a.members - 1);
-    for _ in 1..a.members {
-        let (next_in, to_next) = std::io::pipe()?;
-        let (pages, laps) = (a.pages, a.laps);
-        handles.push(std::thread::spawn(move || member(from_prev, to_next, pages, laps)));
-        from_prev = next_in;
-    }
-    let per_hop = lead(to_first, from_prev, a);
+fn threads(a: &Args) -> io::Result<f64> {
+    let (pages, laps) = (a.pages, a.laps);
+    let (per_hop, handles) = ring(a, |from, to| Ok(std::thread::spawn(move || member(from, to, pages, laps))))?;
     for h in handles {
-        h.join().map_err(|_| std::io::Error::other("a member thread panicked"))??;
+        h.join().map_err(|_| io::Error::other("a member thread panicked"))??;
     }
     per_hop
 }
@@ -139,13 +139,13 @@ fn main() {
         }
     };
     if a.member {
-        if let Err(e) = member(std::io::stdin().lock(), std::io::stdout().lock(), a.pages, a.laps) {
+        if let Err(e) = member(io::stdin().lock(), io::stdout().lock(), a.pages, a.laps) {
             eprintln!("switch_cost member: {e}");
             std::process::exit(1);
         }
         return;
     }
-    for (name, run) in [("processes", processes as fn(&Args) -> std::io::Result<f64>), ("threads", threads)] {
+    for (name, run) in [("processes", processes as fn(&Args) -> io::Result<f64>), ("threads", threads)] {
         match run(&a) {
             Ok(us) => println!("{name:>9}: {} members, {} pages each: {us:.2} µs per hop", a.members, a.pages),
             Err(e) => {
